@@ -1,0 +1,43 @@
+"""rangemi: mutual information between occupancy maps and range scans.
+
+Computes, at every cell of an occupancy grid, how much a range sensor
+(lidar, sonar, depth camera) would learn about the map from there — the
+mutual information I(M; Z_x) of Henderson's 2019 thesis — and uses it to
+explore. Units are metres and nats; arrays are indexed ``[y, x]`` /
+``[z, y, x]`` with row 0 at the map origin (ROS convention).
+
+The public names below are imported lazily, on first use, so that
+``import rangemi`` and ``rangemi --help`` stay fast.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+__version__ = "0.1.0"
+
+# public name -> module that defines it
+_EXPORTS = {
+    "OccupancyGrid": "grid",
+    "DEFAULT_MEAN_FREE_PATH": "grid",
+    "load_map": "io",
+    "save_map": "io",
+    "mutual_information": "information",
+    "beam_mutual_information": "information",
+    "beam_directions": "geometry",
+}
+
+__all__ = sorted([*_EXPORTS, "__version__"])
+
+
+def __getattr__(name: str):
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'rangemi' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return __all__
