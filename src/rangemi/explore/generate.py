@@ -1,0 +1,236 @@
+"""Seeded procedural worlds: rooms with corridors and doors, caves, cubicle offices.
+
+Every generator returns a :class:`~rangemi.explore.world.World` whose free
+space is one 4-connected region, surrounded by a wall one cell thick, and in
+which every door, corridor and aisle is at least ``passage`` metres wide, so
+a robot of radius up to ``(passage - resolution) / 2`` reaches every free cell
+(caves are pruned to guarantee it). The same ``(kind, shape, resolution,
+seed, options)`` always gives the same world.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import ndimage
+
+from .._validation import check_positive
+from .world import World, footprint, traversable_mask
+
+__all__ = ["KINDS", "generate_world"]
+
+KINDS = ("rooms", "caves", "offices")
+
+
+def _cells(metres: float, resolution: float, minimum: int = 1) -> int:
+    return max(minimum, int(math.ceil(metres / resolution - 1e-9)))
+
+
+def _largest_component(free: np.ndarray) -> np.ndarray:
+    labels, n = ndimage.label(free)
+    if n <= 1:
+        return free
+    sizes = np.bincount(labels.ravel())
+    sizes[0] = 0
+    return labels == int(np.argmax(sizes))
+
+
+# ---------------------------------------------------------------------- rooms
+def _rooms(shape, resolution, rng, *, room, passage, corridor, corridor_probability):
+    ny, nx = shape
+    occ = np.zeros(shape, dtype=bool)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+    min_room = _cells(room[0], resolution, 3)
+    max_room = _cells(room[1], resolution, min_room)
+    door = _cells(passage, resolution)
+    band = _cells(corridor, resolution, door)
+    walls = []  # (axis, position, lo, hi): a wall line to pierce with a door
+
+    def split(y0, y1, x0, x1, depth):
+        """Free interior [y0, y1) x [x0, x1), walls just outside it."""
+        h, w = y1 - y0, x1 - x0
+        if max(h, w) < 2 * min_room + 1:
+            return
+        if max(h, w) <= max_room and rng.random() < 0.5:
+            return
+        axis = 0 if (h > w or (h == w and rng.random() < 0.5)) else 1  # 0: wall is a row
+        lo, hi = (y0, y1) if axis == 0 else (x0, x1)
+        size = hi - lo
+        if size < 2 * min_room + 1:
+            axis = 1 - axis
+            lo, hi = (y0, y1) if axis == 0 else (x0, x1)
+            size = hi - lo
+        use_corridor = (
+            depth <= 1 and size >= 2 * min_room + band + 2 and rng.random() < corridor_probability
+        )
+        width = band + 2 if use_corridor else 1  # cells taken by the wall(s) and corridor
+        s = int(rng.integers(lo + min_room, hi - min_room - width + 2))
+        a_lo, a_hi = (x0, x1) if axis == 0 else (y0, y1)
+        first, last = s, s + width - 1
+        for pos in {first, last}:
+            if axis == 0:
+                occ[pos, a_lo:a_hi] = True
+            else:
+                occ[a_lo:a_hi, pos] = True
+            walls.append((axis, pos, a_lo, a_hi))
+        if axis == 0:
+            split(y0, first, x0, x1, depth + 1)
+            split(last + 1, y1, x0, x1, depth + 1)
+        else:
+            split(y0, y1, x0, first, depth + 1)
+            split(y0, y1, last + 1, x1, depth + 1)
+
+    split(1, ny - 1, 1, nx - 1, 0)
+    for axis, pos, a_lo, a_hi in walls:
+        line = occ[pos] if axis == 0 else occ[:, pos]
+        before = occ[pos - 1] if axis == 0 else occ[:, pos - 1]
+        after = occ[pos + 1] if axis == 0 else occ[:, pos + 1]
+        ok = line & ~before & ~after  # wall cells with free space on both sides
+        starts = [
+            t for t in range(a_lo, a_hi - door + 1) if ok[t : t + door].all()
+        ]
+        if starts:
+            t = starts[int(rng.integers(len(starts)))]
+            if axis == 0:
+                occ[pos, t : t + door] = False
+            else:
+                occ[t : t + door, pos] = False
+    return occ
+
+
+# ---------------------------------------------------------------------- caves
+def _caves(shape, resolution, rng, *, feature, fill, passage, iterations=5):
+    ny, nx = shape
+    f = max(1, round(feature / resolution))
+    cy, cx = -(-ny // f), -(-nx // f)
+    occ = rng.random((cy, cx)) < fill
+    kernel = np.ones((3, 3), dtype=int)
+    for _ in range(iterations):
+        occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+        walls = ndimage.convolve(occ.astype(int), kernel, mode="constant", cval=1)
+        occ = walls >= 5
+    occ = np.kron(occ, np.ones((f, f), dtype=bool))[:ny, :nx]
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+    # prune what a robot of the design radius cannot reach and cover
+    radius = max(0.0, 0.5 * (passage - resolution))
+    centres = _largest_component(traversable_mask(occ, resolution, radius))
+    if not centres.any():
+        return np.ones(shape, dtype=bool)
+    return ~(footprint(centres, resolution, radius) & ~occ)
+
+
+# ---------------------------------------------------------------------- offices
+def _offices(shape, resolution, rng, *, cubicle, passage, opening):
+    ny, nx = shape
+    occ = np.zeros(shape, dtype=bool)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+    aisle = _cells(passage, resolution, 1) + int(rng.integers(0, 2))
+    depth = _cells(cubicle, resolution, 3)
+    width = _cells(cubicle * (0.8 + 0.4 * rng.random()), resolution, 3)
+    gap = max(_cells(opening, resolution, 1), min(width - 2, _cells(passage, resolution)))
+
+    def row(y_back, facing):  # back wall at y_back, cubicles towards y_back + facing*depth
+        x = 1 + aisle
+        occ[y_back, x : nx - 1 - aisle] = True
+        front = y_back + facing * depth
+        while x + width + 1 <= nx - 1 - aisle:
+            lo, hi = sorted((y_back, front))
+            occ[lo : hi + 1, x] = True  # partition
+            occ[lo : hi + 1, x + width] = True
+            stub = (width - 1 - gap) // 2
+            if stub > 0:  # front wall stubs leave an opening in the middle
+                occ[front, x : x + stub + 1] = True
+                occ[front, x + width - stub : x + width + 1] = True
+            x += width
+
+    y = 1 + aisle
+    while y + 2 * depth + aisle + 1 <= ny - 1:  # back-to-back pairs
+        back = y + depth
+        row(back, -1)
+        row(back, +1)
+        y = back + depth + 1 + aisle
+    if y + depth + aisle <= ny - 1:
+        row(y, +1)
+    return occ
+
+
+# ---------------------------------------------------------------------- public
+def generate_world(
+    kind: str,
+    shape=(80, 80),
+    resolution: float = 0.1,
+    seed: int = 0,
+    *,
+    passage: float | None = None,
+    name: str | None = None,
+    **options,
+) -> World:
+    """A seeded procedural world.
+
+    Parameters
+    ----------
+    kind : {"rooms", "caves", "offices"}
+        ``rooms``: rooms split recursively (binary space partition) with a
+        door in every wall and, near the top of the partition, corridors;
+        ``caves``: a cellular automaton (fill 45 %, 4-5 rule) at the scale
+        ``feature`` metres, pruned to what a robot reaches; ``offices``: an
+        open hall with rows of cubicles, back to back, along aisles.
+    shape : (int, int)
+        Cells ``(ny, nx)``; at least 12 each.
+    resolution : float
+        Cell side in metres.
+    seed : int
+        Seed of the generator (``numpy.random.default_rng``).
+    passage : float, optional
+        Narrowest door, corridor or aisle in metres (default
+        ``max(0.8, 3 * resolution)``).
+    name : str, optional
+        Label (default ``"{kind}-{seed}"``).
+    **options
+        ``rooms``: ``room=(min, max)`` room side in metres (default (2.5, 6)),
+        ``corridor`` width in metres (default 1.5 × passage),
+        ``corridor_probability`` (default 0.7). ``caves``: ``feature`` in
+        metres (default 0.5), ``fill`` (default 0.45). ``offices``:
+        ``cubicle`` side in metres (default 2), ``opening`` in metres
+        (default = passage).
+
+    Raises
+    ------
+    ValueError
+        Unknown kind or option, a shape too small, bad sizes.
+    """
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {', '.join(KINDS)}; got {kind!r}")
+    try:
+        ny, nx = (int(v) for v in shape)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"shape must be two cell counts (ny, nx), got {shape!r}") from exc
+    if ny < 12 or nx < 12:
+        raise ValueError(f"shape must be at least 12 x 12 cells, got {ny} x {nx}")
+    resolution = check_positive(resolution, "resolution")
+    passage = max(0.8, 3 * resolution) if passage is None else check_positive(passage, "passage")
+    rng = np.random.default_rng(seed)
+    defaults = {
+        "rooms": {"room": (2.5, 6.0), "corridor": 1.5 * passage, "corridor_probability": 0.7},
+        "caves": {"feature": 0.5, "fill": 0.45},
+        "offices": {"cubicle": 2.0, "opening": passage},
+    }[kind]
+    unknown = set(options) - set(defaults)
+    if unknown:
+        raise ValueError(
+            f"unknown option(s) {sorted(unknown)} for kind {kind!r}; valid: {sorted(defaults)}"
+        )
+    opts = {**defaults, **options}
+    build = {"rooms": _rooms, "caves": _caves, "offices": _offices}[kind]
+    for _ in range(20):  # caves may come out empty: draw again (still deterministic)
+        occ = build((ny, nx), resolution, rng, passage=passage, **opts)
+        free = _largest_component(~occ)
+        if free.sum() >= 0.2 * free.size:
+            break
+    else:
+        raise ValueError(
+            f"could not generate a {kind} world with enough free space at shape {shape}; "
+            "use a larger shape or other options"
+        )
+    return World(~free, resolution, (0.0, 0.0), name=f"{kind}-{seed}" if name is None else name)

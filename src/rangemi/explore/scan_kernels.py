@@ -1,0 +1,96 @@
+"""numba kernels of the simulated range sensor and of the scan-to-map update.
+
+Arrays and scalars only, everything in **cell units** (one cell = 1) with
+continuous cell coordinates ``(x, y)``: cell ``[iy, ix]`` spans
+``[ix, ix + 1) x [iy, iy + 1)``. Flat indices are ``iy * nx + ix``.
+
+Both kernels walk each beam with :func:`rangemi.geometry.raycast.trace2d`
+and accumulate the distance travelled the same way (``s += w``, in the same
+order), so the mapper finds exactly the cell the sensor stopped at.
+
+A beam stops at the first occupied cell it touches, including a cell it only
+grazes at a corner (width 0): walls whose cells meet diagonally are opaque.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._numba import jit
+from ..geometry.raycast import trace2d
+
+__all__ = ["cast_beams", "mark_beams"]
+
+#: Slack (cells) when comparing a travelled length with a range read back
+#: from metres: ranges round-trip through ``* h`` and ``/ h``.
+ENDPOINT_SLACK = 1e-9
+
+
+@jit
+def cast_beams(occupied, x0, y0, dirs, max_length, ranges, hits):
+    """Ranges of beams from ``(x0, y0)`` along ``dirs`` in the grid ``occupied``.
+
+    Parameters
+    ----------
+    occupied : 2-D bool array [y, x]
+        Ground truth; outside the array counts as occupied.
+    x0, y0 : float
+        Sensor position, cell units.
+    dirs : (B, 2) float array
+        Unit directions ``(dx, dy)``.
+    max_length : float
+        Maximum range, cell units.
+    ranges : (B,) float array, output
+        Distance to the first occupied cell (or the map edge), else ``max_length``.
+    hits : (B,) bool array, output
+        True where the beam hit something (a cell or the edge) within range.
+    """
+    ny, nx = occupied.shape
+    flat = occupied.ravel()
+    cap = nx + ny + 4
+    idx = np.empty(cap, dtype=np.int64)
+    w = np.empty(cap, dtype=np.float64)
+    for b in range(dirs.shape[0]):
+        n = trace2d(ny, nx, x0, y0, dirs[b, 0], dirs[b, 1], max_length, idx, w)
+        s = 0.0
+        hit = False
+        for i in range(n):
+            if flat[idx[i]]:
+                hit = True
+                break
+            s += w[i]
+        if not hit and s < max_length - ENDPOINT_SLACK * max(1.0, max_length):
+            hit = True  # left the map: the outside is occupied
+        ranges[b] = s if hit else max_length
+        hits[b] = hit
+
+
+@jit
+def mark_beams(ny, nx, x0, y0, dirs, ranges, hits, free_count, hit_count):
+    """Count, per cell, the beams that crossed it freely and that ended in it.
+
+    ``free_count`` and ``hit_count`` (flat int arrays of ``ny * nx``) are
+    incremented. A cell is crossed freely when the beam runs a positive
+    length through it before its endpoint; the endpoint cell of a beam that
+    hit is the first cell reaching past the range (or a zero-width corner
+    cell at the range).
+    """
+    cap = nx + ny + 4
+    idx = np.empty(cap, dtype=np.int64)
+    w = np.empty(cap, dtype=np.float64)
+    for b in range(dirs.shape[0]):
+        r = ranges[b]
+        hit = hits[b]
+        length = r + 2.0 if hit else r
+        n = trace2d(ny, nx, x0, y0, dirs[b, 0], dirs[b, 1], length, idx, w)
+        s = 0.0
+        for i in range(n):
+            wi = w[i]
+            if hit and (
+                s + wi > r + ENDPOINT_SLACK or (wi <= ENDPOINT_SLACK and s >= r - ENDPOINT_SLACK)
+            ):
+                hit_count[idx[i]] += 1
+                break
+            if wi > 0.0:
+                free_count[idx[i]] += 1
+            s += wi

@@ -1,0 +1,367 @@
+"""Ground-truth worlds for exploration: binary grids of occupied cells.
+
+A :class:`World` is what the simulated robot explores: a 2-D boolean array
+``occupied[y, x]`` (row 0 at the origin, ROS convention), the cell side in
+metres and the world position of the outer corner of cell ``[0, 0]``. Space
+outside the array counts as occupied.
+
+Worlds come from ROS map_server maps (:func:`load_world`), from images
+(:func:`world_from_image`) or from the seeded generators of
+:mod:`rangemi.explore.generate`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy import ndimage
+
+from .._validation import as_float_array, check_positive
+from ..grid import DEFAULT_MEAN_FREE_PATH, OccupancyGrid, unknown_rate
+
+__all__ = [
+    "World",
+    "load_world",
+    "reachable_free",
+    "traversable_mask",
+    "world_from_image",
+]
+
+#: The grey level ROS's map_saver writes for unknown cells.
+_ROS_UNKNOWN_LEVEL = 205
+
+
+@dataclass(frozen=True, eq=False)
+class World:
+    """A binary ground-truth world.
+
+    Parameters
+    ----------
+    occupied : ndarray of bool, shape ``[y, x]``
+        True where a cell is an obstacle. Row 0 is at the origin (the bottom
+        of the picture), column 0 at the origin's x.
+    resolution : float
+        Cell side in metres.
+    origin : array_like of 2 floats
+        World position ``(x, y)`` in metres of the outer corner of cell
+        ``[0, 0]``.
+    name : str
+        A label for logs and plots.
+    """
+
+    occupied: np.ndarray
+    resolution: float
+    origin: np.ndarray
+    name: str = "world"
+
+    def __post_init__(self):
+        occ = np.array(self.occupied, copy=True)
+        if occ.dtype != bool:
+            raise ValueError(f"occupied must be a boolean array, got dtype {occ.dtype}")
+        if occ.ndim != 2 or occ.size == 0:
+            raise ValueError(f"occupied must be a non-empty 2-D array [y, x], got {occ.shape}")
+        occ.flags.writeable = False
+        origin = as_float_array(self.origin, "origin").ravel()
+        if origin.size != 2:
+            raise ValueError(f"origin must be (x, y) in metres, got {origin.size} values")
+        origin.flags.writeable = False
+        object.__setattr__(self, "occupied", occ)
+        object.__setattr__(self, "resolution", check_positive(self.resolution, "resolution"))
+        object.__setattr__(self, "origin", origin)
+
+    # ------------------------------------------------------------------ geometry
+    @property
+    def shape(self) -> tuple[int, int]:
+        """Cells ``(rows, columns)`` = ``(ny, nx)``."""
+        return self.occupied.shape
+
+    @property
+    def free(self) -> np.ndarray:
+        """True where a cell is free."""
+        return ~self.occupied
+
+    @property
+    def extent(self) -> np.ndarray:
+        """Size ``(x, y)`` in metres."""
+        return np.array(self.shape[::-1], dtype=np.float64) * self.resolution
+
+    def to_cell(self, points) -> np.ndarray:
+        """Continuous cell coordinates ``(x, y)`` (cell units) of world points (metres)."""
+        return (np.asarray(points, dtype=np.float64) - self.origin) / self.resolution
+
+    def cell_of(self, point) -> tuple[int, int]:
+        """Array index ``(iy, ix)`` of the cell holding world point ``(x, y)``.
+
+        Raises
+        ------
+        ValueError
+            If the point lies outside the world.
+        """
+        cx, cy = self.to_cell(point)
+        ix, iy = math.floor(cx), math.floor(cy)
+        ny, nx = self.shape
+        if not (0 <= ix < nx and 0 <= iy < ny):
+            raise ValueError(
+                f"point {tuple(float(v) for v in point)} lies outside the world "
+                f"(x from {self.origin[0]:g} to {self.origin[0] + self.extent[0]:g} m, "
+                f"y from {self.origin[1]:g} to {self.origin[1] + self.extent[1]:g} m)"
+            )
+        return iy, ix
+
+    def cell_centre(self, iy, ix) -> np.ndarray:
+        """World position ``(x, y)`` in metres of the centre of cell ``[iy, ix]``."""
+        return self.origin + (np.array([ix, iy], dtype=np.float64) + 0.5) * self.resolution
+
+    def is_free_at(self, point) -> bool:
+        """Whether the world point ``(x, y)`` lies in a free cell (outside = occupied)."""
+        try:
+            iy, ix = self.cell_of(point)
+        except ValueError:
+            return False
+        return not self.occupied[iy, ix]
+
+    # ------------------------------------------------------------------ conversions
+    def to_grid(self) -> OccupancyGrid:
+        """The world as a fully known :class:`~rangemi.OccupancyGrid` (λ = 0 or ∞)."""
+        rate = np.where(self.occupied, np.inf, 0.0)
+        return OccupancyGrid(rate, self.resolution, origin=self.origin)
+
+    def unknown_grid(self, unknown=DEFAULT_MEAN_FREE_PATH) -> OccupancyGrid:
+        """An all-unknown map of the world's geometry with the prior ``unknown``.
+
+        Parameters
+        ----------
+        unknown : float or "half"
+            Mean free path of unknown space in metres (or ``"half"``), see
+            :func:`rangemi.grid.unknown_rate`.
+        """
+        rate = np.full(self.shape, unknown_rate(unknown, self.resolution))
+        return OccupancyGrid(
+            rate, self.resolution, origin=self.origin, known=np.zeros(self.shape, dtype=bool)
+        )
+
+    def coarsened(self, factor: int) -> World:
+        """The world on cells ``factor`` times larger; a coarse cell is occupied
+        if any of its fine cells is (walls never open up)."""
+        if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:
+            raise ValueError(f"factor must be a positive integer, got {factor!r}")
+        if factor == 1:
+            return self
+        ny, nx = self.shape
+        py, px = -ny % factor, -nx % factor
+        occ = np.pad(self.occupied, ((0, py), (0, px)), constant_values=True)
+        occ = occ.reshape(occ.shape[0] // factor, factor, occ.shape[1] // factor, factor)
+        return World(
+            occ.any(axis=(1, 3)), self.resolution * factor, self.origin, name=self.name
+        )
+
+
+# ---------------------------------------------------------------------- reachability
+def traversable_mask(blocked: np.ndarray, resolution: float, radius: float) -> np.ndarray:
+    """Cells where a disc robot of ``radius`` metres fits, centred on the cell centre.
+
+    A cell is traversable when it is not blocked and the distance from its
+    centre to the nearest blocked cell centre is at least ``radius + h/2``
+    (``h`` the resolution): the disc then stays clear of every blocked
+    cell's edge along the axes. Outside the array counts as blocked.
+
+    Parameters
+    ----------
+    blocked : ndarray of bool, shape ``[y, x]``
+        Obstacles (and, for planning, unknown cells).
+    resolution : float
+        Cell side in metres.
+    radius : float
+        Robot radius in metres, ``>= 0``.
+    """
+    if radius < 0 or not math.isfinite(radius):
+        raise ValueError(f"radius must be a finite length >= 0 in metres, got {radius!r}")
+    padded = np.pad(~blocked, 1, constant_values=False)
+    clearance = ndimage.distance_transform_edt(padded)[1:-1, 1:-1]
+    return clearance * resolution >= radius + 0.5 * resolution - 1e-9 * resolution
+
+
+def _component(mask: np.ndarray, iy: int, ix: int) -> np.ndarray:
+    """The 4-connected component of ``mask`` holding cell ``[iy, ix]``."""
+    labels, _ = ndimage.label(mask)
+    if not mask[iy, ix]:
+        return np.zeros_like(mask)
+    return labels == labels[iy, ix]
+
+
+def reachable_free(world: World, start, radius: float = 0.0) -> np.ndarray:
+    """The free space a robot of ``radius`` starting at ``start`` can cover.
+
+    The robot's centre can reach the 4-connected component of traversable
+    cells (:func:`traversable_mask` on the ground truth) that holds the start;
+    the covered space is every free cell within ``radius`` of such a centre
+    (the robot's footprint). With ``radius = 0`` it is the 4-connected free
+    component of the start. Exploration coverage is the known fraction of
+    this set: every cell in it is visible from a reachable position.
+
+    Parameters
+    ----------
+    world : World
+    start : array_like
+        ``(x, y)`` in metres.
+    radius : float
+        Robot radius in metres.
+
+    Raises
+    ------
+    ValueError
+        If the robot does not fit at the start.
+    """
+    iy, ix = world.cell_of(start)
+    centres = traversable_mask(world.occupied, world.resolution, radius)
+    if not centres[iy, ix]:
+        raise ValueError(
+            f"a robot of radius {radius:g} m does not fit at the start "
+            f"({float(start[0]):g}, {float(start[1]):g}) m: "
+            "choose a start in open free space or a smaller radius"
+        )
+    reach = _component(centres, iy, ix)
+    if radius > 0:
+        reach = footprint(reach, world.resolution, radius) & world.free
+    return reach
+
+
+def footprint(centres: np.ndarray, resolution: float, radius: float) -> np.ndarray:
+    """Cells within ``radius + h/2`` of a cell in ``centres`` (centre to centre)."""
+    dist = ndimage.distance_transform_edt(~centres)
+    return dist * resolution <= radius + 0.5 * resolution + 1e-9 * resolution
+
+
+# ---------------------------------------------------------------------- loaders
+def _read_yaml(path: Path) -> dict:
+    import yaml
+
+    try:
+        meta = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{path}: not valid YAML ({exc})") from exc
+    if not isinstance(meta, dict):
+        raise ValueError(f"{path}: expected a map_server YAML mapping, got {type(meta).__name__}")
+    for key in ("image", "resolution", "origin"):
+        if key not in meta:
+            raise ValueError(f"{path}: the map_server YAML lacks the field {key!r}")
+    return meta
+
+
+def _read_image(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
+    """Grey levels 0..255 (float) and alpha (or None), rows as in the file (top first)."""
+    from PIL import Image
+
+    if not path.is_file():
+        raise FileNotFoundError(f"image {path} does not exist")
+    try:
+        with Image.open(path) as im:
+            im.load()
+            alpha = None
+            if im.mode in ("RGBA", "LA", "PA"):
+                alpha = np.asarray(im.getchannel("A"), dtype=np.float64)
+            if im.mode in ("I;16", "I;16B", "I;16L", "I"):
+                arr = np.asarray(im, dtype=np.float64)
+                top = 65535.0 if arr.max() > 255 else 255.0
+                grey = arr * (255.0 / top)
+            else:
+                grey = np.asarray(im.convert("L"), dtype=np.float64)
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot read the image ({exc})") from exc
+    return grey, alpha
+
+
+def load_world(path, name: str | None = None) -> World:
+    """Read a ground-truth world from a ROS map_server YAML (or an image).
+
+    ROS thresholds decide each cell: with ``p = (255 - v) / 255`` (``v / 255``
+    when ``negate``), ``p > occupied_thresh`` is occupied, ``p <
+    free_thresh`` free, the rest unknown. Unknown cells, and the map_saver's
+    unknown level 205 in ``trinary`` mode whatever the thresholds say (the
+    ``nav2_depot`` map's ``free_thresh`` of 0.25 would otherwise turn its
+    outside into floor), count as **occupied**: the robot may not go there.
+    ``mode: raw`` reads values 0..100 as percent occupancy, others unknown.
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.yaml``/``.yml`` map_server file, or an image (read by
+        :func:`world_from_image` with a resolution of 1 m).
+    name : str, optional
+        Label (default: the file stem).
+
+    Raises
+    ------
+    FileNotFoundError
+        The YAML or the image it names does not exist.
+    ValueError
+        Malformed YAML, an unknown mode, a rotated origin.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"world file {path} does not exist")
+    name = path.stem if name is None else name
+    if path.suffix.lower() not in (".yaml", ".yml"):
+        return world_from_image(path, resolution=1.0, name=name)
+    meta = _read_yaml(path)
+    resolution = check_positive(float(meta["resolution"]), "resolution")
+    origin = np.asarray(meta["origin"], dtype=np.float64).ravel()
+    if origin.size not in (2, 3):
+        raise ValueError(f"{path}: origin must be [x, y] or [x, y, yaw], got {meta['origin']}")
+    if origin.size == 3 and origin[2] != 0.0:
+        raise ValueError(
+            f"{path}: the origin is rotated (yaw {origin[2]:g} rad); rotated worlds are not "
+            "supported, rotate the image instead"
+        )
+    mode = str(meta.get("mode", "trinary"))
+    if mode not in ("trinary", "scale", "raw"):
+        raise ValueError(f"{path}: unknown mode {mode!r}; expected trinary, scale or raw")
+    grey, alpha = _read_image(path.parent / str(meta["image"]))
+    if mode == "raw":  # values are percent occupancy, above 100 unknown
+        occupied = ~((grey <= 100.0) & (grey < 100.0 * float(meta.get("free_thresh", 0.196))))
+    else:
+        negate = bool(int(meta.get("negate", 0)))
+        p = grey / 255.0 if negate else (255.0 - grey) / 255.0
+        free = p < float(meta.get("free_thresh", 0.196))
+        if mode == "trinary":
+            free &= grey != _ROS_UNKNOWN_LEVEL
+        occupied = ~free
+    if alpha is not None:
+        occupied |= alpha < 128
+    return World(np.ascontiguousarray(occupied[::-1]), resolution, origin[:2], name=name)
+
+
+def world_from_image(
+    path, resolution: float, origin=(0.0, 0.0), threshold: float = 0.5, name: str | None = None
+) -> World:
+    """A world from a picture: dark pixels are occupied.
+
+    Parameters
+    ----------
+    path : str or Path
+        Any image Pillow reads (grey, RGB, RGBA: transparent pixels are
+        occupied). The top row of the picture is the far side from the
+        origin (as ROS draws maps).
+    resolution : float
+        Metres per pixel.
+    origin : (float, float)
+        World position of the bottom-left corner, metres.
+    threshold : float in (0, 1)
+        Grey levels (0 black .. 1 white) below this are occupied.
+    """
+    path = Path(path)
+    if not 0.0 < threshold < 1.0:
+        raise ValueError(f"threshold must lie strictly between 0 and 1, got {threshold!r}")
+    grey, alpha = _read_image(path)
+    occupied = grey < threshold * 255.0
+    if alpha is not None:
+        occupied |= alpha < 128
+    return World(
+        np.ascontiguousarray(occupied[::-1]),
+        resolution,
+        origin,
+        name=path.stem if name is None else name,
+    )
