@@ -1,0 +1,159 @@
+"""Algorithm 1 at every cell: sweeps of parallel lines per beam direction (SPEC §3).
+
+2-D: for direction ``u`` the lines are parallel to ``u`` and spaced
+``|u_x| + |u_y|`` cells apart across it — the width of a unit square seen
+across ``u`` — so every cell is crossed by exactly one line and the lines of
+one direction write disjoint cells: they run in parallel without atomics.
+Each line is traced backwards (from where a beam along ``u`` would leave the
+map), carrying the recursion state of :mod:`.recursion`; the state after a
+cell is the MI of a beam that enters the cell, added to it.
+
+3-D: lines on a square lattice of spacing :data:`LATTICE_3D` < 1/√2 across
+``u`` (so every voxel's inscribed ball, hence the voxel, is crossed); each
+voxel receives the width-weighted mean of the values of its crossings, one
+value per direction. Directions are shared out between threads, each with
+its own accumulators, summed at the end.
+
+Inputs are cell-unit arrays (see :mod:`.recursion`); outputs are added into
+``out`` (flat, C order) already multiplied by ``weights[d] * scale``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from .._numba import jit, pjit
+from ..geometry.raycast import trace2d, trace3d
+from .recursion import step1, step2, step3, wall1, wall2, wall3
+
+__all__ = ["LATTICE_3D", "LINE_OFFSET", "line_layout_2d", "sweep1d", "sweep2d", "sweep3d"]
+
+#: Lines are shifted by this fraction of their spacing from the centred
+#: layout, so that no line runs exactly through the grid's vertices.
+LINE_OFFSET = 1e-6
+#: Lattice spacing (cells) of the 3-D lines across a direction.
+LATTICE_3D = 0.7
+
+
+@jit
+def line_layout_2d(ny, nx, ux, uy):
+    """Parallel lines of direction ``(ux, uy)`` covering an ``ny x nx`` grid.
+
+    Returns ``(count, s_first, spacing, cx, cy, far)``: line ``k`` is the set
+    of points ``c + (s_first + k spacing) n + t u`` with ``c = (cx, cy)`` the
+    grid centre, ``n = (-uy, ux)``; ``far`` is a distance along ``u`` beyond
+    the grid from which the line can be traced backwards.
+    """
+    spacing = abs(ux) + abs(uy)
+    # perpendicular extent of the grid about its centre
+    half = 0.5 * (nx * abs(uy) + ny * abs(ux))
+    count = int(2.0 * half / spacing) + 2
+    s_first = -0.5 * (count - 1) * spacing + LINE_OFFSET * spacing
+    return count, s_first, spacing, 0.5 * nx, 0.5 * ny, float(nx + ny + 2)
+
+
+@jit
+def sweep1d(lam, logr, nx, lam_max, scale, out):
+    """Both beams (+x and -x) of a 1-D map; ``out[i]`` += MI of the two beams."""
+    a0 = wall1(lam_max)
+    for i in range(nx - 1, -1, -1):  # beams towards +x: walk from the right end
+        a0 = step1(a0, lam[i], 1.0, logr[i])
+        out[i] += a0 * scale
+    a0 = wall1(lam_max)
+    for i in range(nx):  # beams towards -x
+        a0 = step1(a0, lam[i], 1.0, logr[i])
+        out[i] += a0 * scale
+
+
+@pjit
+def sweep2d(lam, logr, ny, nx, dirs, weights, lam_max, scale, out, idx_scratch, w_scratch):
+    """Add ``Σ_d weights[d] scale I_d(x)`` to ``out`` for every cell (2-D).
+
+    ``idx_scratch``/``w_scratch`` are ``(chunks, nx + ny + 4)`` work arrays;
+    lines of a direction are shared among ``chunks`` parallel workers.
+    """
+    chunks = idx_scratch.shape[0]
+    for d in range(dirs.shape[0]):
+        ux = dirs[d, 0]
+        uy = dirs[d, 1]
+        wt = weights[d] * scale
+        count, s_first, spacing, cx, cy, far = line_layout_2d(ny, nx, ux, uy)
+        for c in prange(chunks):
+            idx = idx_scratch[c]
+            wid = w_scratch[c]
+            for k in range(c, count, chunks):
+                s = s_first + k * spacing
+                x0 = cx - s * uy + far * ux
+                y0 = cy + s * ux + far * uy
+                m = trace2d(ny, nx, x0, y0, -ux, -uy, np.inf, idx, wid)
+                a0, a1, b1 = wall2(lam_max)
+                for i in range(m):
+                    j = idx[i]
+                    a0, a1, b1 = step2(a0, a1, b1, lam[j], wid[i], logr[j])
+                    out[j] += a1 * wt
+
+
+@jit
+def _perpendicular_basis(u):
+    """Two unit vectors orthogonal to ``u`` and to each other."""
+    ax = np.abs(u)
+    if ax[0] <= ax[1] and ax[0] <= ax[2]:
+        t = np.array((1.0, 0.0, 0.0))
+    elif ax[1] <= ax[2]:
+        t = np.array((0.0, 1.0, 0.0))
+    else:
+        t = np.array((0.0, 0.0, 1.0))
+    e1 = np.cross(u, t)
+    e1 /= math.sqrt((e1 * e1).sum())
+    e2 = np.cross(u, e1)
+    return e1, e2
+
+
+@pjit
+def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out):
+    """Add ``Σ_d weights[d] scale I_d(x)`` to ``out`` for every voxel (3-D).
+
+    Directions are shared among ``chunks`` workers with private accumulators.
+    """
+    size = nz * ny * nx
+    acc = np.zeros((chunks, size))
+    for c in prange(chunks):
+        num = np.zeros(size)
+        den = np.zeros(size)
+        room = nx + ny + nz + 4
+        idx = np.empty(room, dtype=np.int64)
+        wid = np.empty(room)
+        centre = np.array((0.5 * nx, 0.5 * ny, 0.5 * nz))
+        far = float(nx + ny + nz + 3)
+        half = 0.5 * math.sqrt(float(nx * nx + ny * ny + nz * nz))
+        steps = int(half / LATTICE_3D) + 1
+        for d in range(c, dirs.shape[0], chunks):
+            u = dirs[d].copy()
+            e1, e2 = _perpendicular_basis(u)
+            wt = weights[d] * scale
+            for ia in range(-steps, steps + 1):
+                for ib in range(-steps, steps + 1):
+                    a = (ia + LINE_OFFSET) * LATTICE_3D
+                    b = (ib + 2.0 * LINE_OFFSET) * LATTICE_3D
+                    p = centre + a * e1 + b * e2 + far * u
+                    m = trace3d(nz, ny, nx, p[0], p[1], p[2], -u[0], -u[1], -u[2], np.inf,
+                                idx, wid)
+                    a0, a1, a2, b1, b2 = wall3(lam_max)
+                    for i in range(m):
+                        j = idx[i]
+                        w = wid[i]
+                        a0, a1, a2, b1, b2 = step3(a0, a1, a2, b1, b2, lam[j], w, logr[j])
+                        num[j] += w * a2
+                        den[j] += w
+            for j in range(size):
+                if den[j] > 0.0:
+                    acc[c, j] += wt * num[j] / den[j]
+                num[j] = 0.0
+                den[j] = 0.0
+    for c in range(chunks):
+        for j in range(size):
+            out[j] += acc[c, j]
+
