@@ -8,8 +8,12 @@ Both kernels walk each beam with :func:`rangemi.geometry.raycast.trace2d`
 and accumulate the distance travelled the same way (``s += w``, in the same
 order), so the mapper finds exactly the cell the sensor stopped at.
 
-A beam stops at the first occupied cell it touches, including a cell it only
-grazes at a corner (width 0): walls whose cells meet diagonally are opaque.
+A beam stops at the first occupied cell it runs through for more than
+``ENDPOINT_SLACK`` cells. Cells it only touches at a corner (widths of
+order 1e-14 from rounding) are ignored by both kernels, so a beam through
+the exact corner point between two diagonal wall cells passes; whatever it
+then maps is still free in the world, and the planner's paths never cut
+such corners.
 """
 
 from __future__ import annotations
@@ -21,8 +25,9 @@ from ..geometry.raycast import trace2d
 
 __all__ = ["cast_beams", "mark_beams"]
 
-#: Slack (cells) when comparing a travelled length with a range read back
-#: from metres: ranges round-trip through ``* h`` and ``/ h``.
+#: Widths at most this (cells) are corner touches, not crossings; it is also
+#: the slack when comparing a travelled length with a range read back from
+#: metres (ranges round-trip through ``* h`` and ``/ h``).
 ENDPOINT_SLACK = 1e-9
 
 
@@ -55,7 +60,7 @@ def cast_beams(occupied, x0, y0, dirs, max_length, ranges, hits):
         s = 0.0
         hit = False
         for i in range(n):
-            if flat[idx[i]]:
+            if flat[idx[i]] and w[i] > ENDPOINT_SLACK:
                 hit = True
                 break
             s += w[i]
@@ -70,10 +75,9 @@ def mark_beams(ny, nx, x0, y0, dirs, ranges, hits, free_count, hit_count):
     """Count, per cell, the beams that crossed it freely and that ended in it.
 
     ``free_count`` and ``hit_count`` (flat int arrays of ``ny * nx``) are
-    incremented. A cell is crossed freely when the beam runs a positive
-    length through it before its endpoint; the endpoint cell of a beam that
-    hit is the first cell reaching past the range (or a zero-width corner
-    cell at the range).
+    incremented. A cell is crossed freely when the beam runs more than
+    ``ENDPOINT_SLACK`` through it before its endpoint; the endpoint cell of
+    a beam that hit is the first such cell reaching past the range.
     """
     cap = nx + ny + 4
     idx = np.empty(cap, dtype=np.int64)
@@ -86,11 +90,9 @@ def mark_beams(ny, nx, x0, y0, dirs, ranges, hits, free_count, hit_count):
         s = 0.0
         for i in range(n):
             wi = w[i]
-            if hit and (
-                s + wi > r + ENDPOINT_SLACK or (wi <= ENDPOINT_SLACK and s >= r - ENDPOINT_SLACK)
-            ):
-                hit_count[idx[i]] += 1
-                break
-            if wi > 0.0:
+            if wi > ENDPOINT_SLACK:
+                if hit and s + wi > r + ENDPOINT_SLACK:
+                    hit_count[idx[i]] += 1
+                    break
                 free_count[idx[i]] += 1
             s += wi

@@ -1,0 +1,362 @@
+"""Next-best-path heuristics (SPEC §8, thesis chapter 4).
+
+Each planner looks at a :class:`PlanningContext` — the map, where the robot
+may stand, geodesic distances from it, and the mutual information of a scan
+at every orientation and cell, ``information[k, y, x]`` — and returns a
+:class:`Goal` (a cell and a yaw) or ``None`` when nothing informative is
+reachable. Planners never compute MI themselves (the loop does, or a test
+passes any array), so each is testable on its own.
+
+Candidates are cells the robot can reach over known free space (finite
+distance) that the loop has not dropped (``ctx.excluded``). A state is
+*informative* when its MI is at least ``ctx.min_information``.
+
+* :class:`GonzalezBanosLatombe`: ``argmax exp(-η d) I`` (η per metre).
+* :class:`NextBestView`: the same with η = 0, ``argmax I``.
+* :class:`ConditionalPlanner`: the thesis's heuristic (§4.3). Key states
+  chosen greedily, the next one maximising the MI *conditioned* on scans at
+  the ones already chosen (bounds from ``ctx.conditional``), until the best
+  falls below ``e^-η`` times the first one's MI; then go to the nearest key
+  state.
+* :class:`NearestFrontier`: Yamauchi (1997): the nearest place next to a
+  frontier (a known free cell with an unknown 4-neighbour).
+* :class:`RandomGoal`: a uniformly random informative candidate (seeded).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import ndimage
+
+from ..grid import OccupancyGrid
+from .paths import DistanceField, free_space
+
+__all__ = [
+    "PLANNERS",
+    "ConditionalPlanner",
+    "Goal",
+    "GonzalezBanosLatombe",
+    "NearestFrontier",
+    "NextBestView",
+    "PlanningContext",
+    "RandomGoal",
+    "make_planner",
+]
+
+#: ``conditional(given) -> (lower, upper, q)``: conditional MI bounds, each
+#: ``(K, H, W)`` (or ``(H, W)`` for one orientation), of a scan at every state
+#: given scans at the states ``given`` (rows ``(x, y, yaw)``, metres, radians).
+ConditionalFn = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+@dataclass
+class PlanningContext:
+    """What a planner may look at.
+
+    Attributes
+    ----------
+    grid : OccupancyGrid
+        The robot's map.
+    distances : DistanceField
+        Geodesic distances (metres) from the robot's cell over traversable cells.
+    information : ndarray, shape (K, H, W), or None
+        MI (nats·m) of a scan at each orientation and cell; ``None`` for
+        planners that do not need it.
+    yaws : ndarray, shape (K,)
+        Yaw (radians) of each orientation; ``[0.0]`` for a full-circle sensor.
+    pose : (float, float, float)
+        The robot's ``(x, y, yaw)``.
+    rng : numpy.random.Generator
+        Randomness (seeded by the caller).
+    excluded : ndarray of bool, shape (H, W)
+        Cells the loop dropped as goals.
+    min_information : float
+        MI below which a state is not worth visiting (nats·m).
+    radius : float
+        Robot radius in metres.
+    conditional : callable, optional
+        Conditional MI bounds, see :data:`ConditionalFn`.
+    """
+
+    grid: OccupancyGrid
+    distances: DistanceField
+    information: np.ndarray | None
+    yaws: np.ndarray
+    pose: tuple[float, float, float]
+    rng: np.random.Generator
+    excluded: np.ndarray
+    min_information: float = 0.0
+    radius: float = 0.0
+    conditional: ConditionalFn | None = None
+
+    def __post_init__(self):
+        if self.information is not None:
+            info = np.asarray(self.information, dtype=np.float64)
+            if info.ndim == 2:
+                info = info[None]
+            if info.shape[1:] != self.grid.shape or info.shape[0] != len(self.yaws):
+                raise ValueError(
+                    f"information has shape {info.shape}; expected ({len(self.yaws)}, "
+                    f"{self.grid.shape[0]}, {self.grid.shape[1]}) (orientations, y, x)"
+                )
+            if np.isnan(info).any():
+                raise ValueError("information holds NaN")
+            self.information = info
+
+    @property
+    def candidates(self) -> np.ndarray:
+        """Cells the robot may go to: reachable and not dropped, shape (H, W)."""
+        return self.distances.reachable & ~self.excluded
+
+    def informative(self) -> np.ndarray:
+        """Candidate states with MI >= ``min_information``, shape (K, H, W)."""
+        return (self.information >= self.min_information) & (
+            self.information > 0.0
+        ) & self.candidates[None]
+
+
+@dataclass(frozen=True)
+class Goal:
+    """Where to go: cell ``(iy, ix)``, the yaw to scan at, and why.
+
+    ``key_states`` (conditional planner) lists the chosen key states as rows
+    ``(iy, ix, k)``; ``information`` is the MI of the goal state.
+    """
+
+    cell: tuple[int, int]
+    yaw: float
+    information: float = float("nan")
+    score: float = float("nan")
+    key_states: tuple = field(default=())
+
+
+def _argmax_state(score: np.ndarray, valid: np.ndarray) -> tuple[int, int, int] | None:
+    """Orientation and cell of the largest score among valid states (ties: first)."""
+    if not valid.any():
+        return None
+    masked = np.where(valid, score, -np.inf)
+    k, iy, ix = np.unravel_index(int(np.argmax(masked)), masked.shape)
+    return int(k), int(iy), int(ix)
+
+
+class GonzalezBanosLatombe:
+    """``argmax exp(-η d(x)) I(x, yaw)`` over reachable states (thesis eq. 4.1).
+
+    Parameters
+    ----------
+    eta : float
+        Distance penalty η per metre, ``>= 0``.
+    """
+
+    name = "gbl"
+    needs_information = True
+
+    def __init__(self, eta: float = 0.5):
+        if not (math.isfinite(eta) and eta >= 0):
+            raise ValueError(f"eta must be a finite rate >= 0 per metre, got {eta!r}")
+        self.eta = float(eta)
+
+    def choose(self, ctx: PlanningContext) -> Goal | None:
+        valid = ctx.informative()
+        d = np.where(ctx.candidates, ctx.distances.distance, 0.0)  # others are not valid
+        # log-score avoids exp underflow at large η d
+        with np.errstate(divide="ignore"):
+            score = np.log(np.maximum(ctx.information, 0.0)) - self.eta * d[None]
+        best = _argmax_state(score, valid)
+        if best is None:
+            return None
+        k, iy, ix = best
+        info = float(ctx.information[k, iy, ix])
+        return Goal((iy, ix), float(ctx.yaws[k]), info, float(np.exp(score[k, iy, ix])))
+
+
+class NextBestView(GonzalezBanosLatombe):
+    """The most informative reachable state, whatever the distance (η = 0)."""
+
+    name = "nbv"
+
+    def __init__(self):
+        super().__init__(eta=0.0)
+
+
+class ConditionalPlanner:
+    """The thesis's conditional heuristic (§4.3).
+
+    Key states: the next best view ``s_1``, then ``s_j = argmax I(x | s_1..s_{j-1})``
+    with the conditional MI taken from ``ctx.conditional`` (bound ``bound``),
+    stopping when that maximum falls below ``e^-η I(s_1)`` or after
+    ``max_key_states``. The goal is the key state nearest to the robot.
+
+    Parameters
+    ----------
+    eta : float
+        The threshold ``e^-η`` on the conditional MI, ``>= 0``.
+    bound : {"lower", "upper", "mean"}
+        Which conditional MI bound ranks the states (they coincide with one
+        given scan).
+    max_key_states : int
+        Cap on the key states per decision (each costs one MI surface).
+    """
+
+    name = "conditional"
+    needs_information = True
+
+    def __init__(self, eta: float = 0.5, bound: str = "mean", max_key_states: int = 8):
+        if not (math.isfinite(eta) and eta >= 0):
+            raise ValueError(f"eta must be a finite number >= 0, got {eta!r}")
+        if bound not in ("lower", "upper", "mean"):
+            raise ValueError(f"bound must be 'lower', 'upper' or 'mean', got {bound!r}")
+        if max_key_states < 1:
+            raise ValueError(f"max_key_states must be >= 1, got {max_key_states!r}")
+        self.eta = float(eta)
+        self.bound = bound
+        self.max_key_states = int(max_key_states)
+
+    def _pick(self, lower, upper):
+        if self.bound == "lower":
+            return lower
+        if self.bound == "upper":
+            return upper
+        return 0.5 * (lower + upper)
+
+    def key_states(self, ctx: PlanningContext) -> list[tuple[int, int, int]]:
+        """The key states ``(k, iy, ix)`` in the order they were chosen."""
+        if ctx.conditional is None:
+            raise ValueError("the conditional planner needs ctx.conditional (MI bounds)")
+        valid = ctx.informative()
+        first = _argmax_state(ctx.information, valid)
+        if first is None:
+            return []
+        keys = [first]
+        threshold = math.exp(-self.eta) * float(ctx.information[first])
+        while len(keys) < self.max_key_states:
+            given = np.array(
+                [
+                    (*ctx.grid.cell_to_world([iy, ix]), float(ctx.yaws[k]))
+                    for k, iy, ix in keys
+                ]
+            )
+            lower, upper, _ = ctx.conditional(given)
+            cond = self._pick(np.asarray(lower), np.asarray(upper))
+            if cond.ndim == 2:
+                cond = cond[None]
+            taken = np.zeros(cond.shape, dtype=bool)
+            for k, iy, ix in keys:
+                taken[k, iy, ix] = True
+            best = _argmax_state(cond, valid & ~taken)
+            if best is None or not cond[best] >= threshold:
+                break
+            keys.append(best)
+        return keys
+
+    def choose(self, ctx: PlanningContext) -> Goal | None:
+        keys = self.key_states(ctx)
+        if not keys:
+            return None
+        d = ctx.distances.distance
+        k, iy, ix = min(keys, key=lambda s: (d[s[1], s[2]], s))
+        return Goal(
+            (iy, ix),
+            float(ctx.yaws[k]),
+            float(ctx.information[k, iy, ix]),
+            float(ctx.information[k, iy, ix]),
+            key_states=tuple(keys),
+        )
+
+
+def frontier_cells(grid: OccupancyGrid, threshold: float = 0.5) -> np.ndarray:
+    """Known free cells with at least one unknown 4-neighbour (the frontier)."""
+    free = free_space(grid, threshold)
+    unknown = ~grid.known
+    near = np.zeros_like(unknown)
+    near[1:] |= unknown[:-1]
+    near[:-1] |= unknown[1:]
+    near[:, 1:] |= unknown[:, :-1]
+    near[:, :-1] |= unknown[:, 1:]
+    return free & near
+
+
+class NearestFrontier:
+    """Go to the nearest reachable place next to the frontier (Yamauchi 1997).
+
+    The robot's centre cannot stand on a frontier cell (it is inflated
+    against the unknown space beside it), so a goal is a reachable cell
+    within ``radius + 1.5`` cells of a frontier cell; frontier regions of
+    fewer than ``min_size`` cells (8-connected) are ignored. The yaw faces
+    the nearest frontier cell.
+
+    Parameters
+    ----------
+    min_size : int
+        Smallest frontier region worth visiting, in cells.
+    """
+
+    name = "frontier"
+    needs_information = False
+
+    def __init__(self, min_size: int = 1):
+        if min_size < 1:
+            raise ValueError(f"min_size must be >= 1 cell, got {min_size!r}")
+        self.min_size = int(min_size)
+
+    def choose(self, ctx: PlanningContext) -> Goal | None:
+        front = frontier_cells(ctx.grid)
+        if self.min_size > 1 and front.any():
+            labels, n = ndimage.label(front, structure=np.ones((3, 3)))
+            sizes = np.bincount(labels.ravel(), minlength=n + 1)
+            front = front & (sizes[labels] >= self.min_size)
+        if not front.any():
+            return None
+        h = ctx.grid.resolution
+        dist, (ny_idx, nx_idx) = ndimage.distance_transform_edt(~front, return_indices=True)
+        near = dist <= ctx.radius / h + 1.5
+        valid = ctx.candidates & near
+        if not valid.any():
+            return None
+        d = np.where(valid, ctx.distances.distance, np.inf)
+        iy, ix = np.unravel_index(int(np.argmin(d)), d.shape)
+        fy, fx = ny_idx[iy, ix], nx_idx[iy, ix]
+        yaw = math.atan2(fy - iy, fx - ix) if (fy, fx) != (iy, ix) else ctx.pose[2]
+        return Goal((int(iy), int(ix)), float(yaw), score=float(d[iy, ix]))
+
+
+class RandomGoal:
+    """A uniformly random informative reachable state (a baseline)."""
+
+    name = "random"
+    needs_information = True
+
+    def choose(self, ctx: PlanningContext) -> Goal | None:
+        states = np.argwhere(ctx.informative())
+        if states.size == 0:
+            return None
+        k, iy, ix = (int(v) for v in states[ctx.rng.integers(len(states))])
+        info = float(ctx.information[k, iy, ix])
+        return Goal((iy, ix), float(ctx.yaws[k]), info, info)
+
+
+PLANNERS = ("nbv", "gbl", "conditional", "frontier", "random")
+
+
+def make_planner(name: str, eta: float = 0.5, **options):
+    """A planner by name: ``nbv``, ``gbl``, ``conditional``, ``frontier`` or ``random``.
+
+    ``eta`` applies to ``gbl`` and ``conditional``; ``options`` go to the
+    planner's constructor (``bound``, ``max_key_states`` for conditional,
+    ``min_size`` for frontier).
+    """
+    if name == "nbv":
+        return NextBestView(**options)
+    if name == "gbl":
+        return GonzalezBanosLatombe(eta=eta, **options)
+    if name == "conditional":
+        return ConditionalPlanner(eta=eta, **options)
+    if name == "frontier":
+        return NearestFrontier(**options)
+    if name == "random":
+        return RandomGoal(**options)
+    raise ValueError(f"unknown planner {name!r}; choose one of {', '.join(PLANNERS)}")

@@ -1,0 +1,469 @@
+"""The exploration loop: sense, map, compute MI, choose, travel while scanning.
+
+:func:`explore` runs one robot in one :class:`~rangemi.explore.world.World`
+and returns an :class:`ExplorationResult` with a log row per scan (world
+metres, radians, nats, fractions, seconds):
+
+``step, x, y, yaw, distance, entropy, coverage, planning_time, decision``
+
+``planning_time`` is the time of the decision taken just before the step
+(distances + MI + choice), 0 on the other steps.
+
+Rules the loop keeps:
+
+* the robot only travels over cells its map knows to be free, inflated by
+  its radius against occupied and unknown cells (:mod:`rangemi.explore.paths`);
+  it checks every position against the ground truth and raises if it ever
+  stood in an occupied cell (that would be a bug);
+* a path that the map later blocks (noisy sensing) is abandoned and the
+  goal replanned; a goal that is unreachable, or whose trip revealed nothing,
+  is dropped (its cell and neighbours are never chosen again), so no goal is
+  retried forever;
+* it stops when the coverage target or the distance budget is reached, when
+  no informative state is reachable, or after ``max_decisions``.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .mapping import InverseSensorModel, coverage, integrate_scan
+from .paths import geodesic, resample_path, traversable
+from .planners import PLANNERS, PlanningContext, make_planner
+from .sensor import RangeSensor
+from .world import World, reachable_free, traversable_mask
+
+__all__ = ["LOG_COLUMNS", "ExplorationConfig", "ExplorationResult", "explore", "random_start"]
+
+LOG_COLUMNS = (
+    "step",
+    "x",
+    "y",
+    "yaw",
+    "distance",
+    "entropy",
+    "coverage",
+    "planning_time",
+    "decision",
+)
+
+
+@dataclass(frozen=True)
+class ExplorationConfig:
+    """Every parameter of a run (all recorded in ``run.json``).
+
+    Parameters
+    ----------
+    planner : str
+        ``nbv``, ``gbl``, ``conditional``, ``frontier`` or ``random``.
+    eta : float
+        η of ``gbl`` (per metre) and ``conditional`` (the threshold ``e^-η``).
+    beams, fov, max_range, noise
+        The sensor (:class:`~rangemi.explore.sensor.RangeSensor`): beams,
+        field of view in **radians**, metres, range noise σ in metres.
+    robot_radius : float
+        Metres.
+    scan_spacing : float
+        Metres travelled between scans.
+    unknown : float
+        Prior for unknown space: mean free path in metres.
+    coverage_target : float
+        Stop at this known fraction of the reachable free space.
+    distance_budget : float
+        Stop after this many metres (``inf``: no budget).
+    orientations : int
+        Yaws evaluated per cell for a limited field of view.
+    mi_beams : int, optional
+        Beams over the full circle for the MI (default: the sensor's
+        angular density, ``beams * 2π / fov``, rounded up to a multiple of
+        ``orientations``).
+    min_information : float, optional
+        MI (nats·m) below which a state is not informative; default
+        ``information_floor`` times the largest MI of the first decision.
+    information_floor : float
+        See ``min_information``.
+    conditional_bound, max_key_states
+        Options of the conditional planner.
+    frontier_min_size : int
+        Smallest frontier region (cells) for the frontier planner.
+    max_decisions : int
+        Hard cap on planning decisions.
+    seed : int
+        Seeds the start (when ``start`` is None), the random planner and noise.
+    start : (float, float), optional
+        Start position in metres (default: a random traversable cell).
+    """
+
+    planner: str = "gbl"
+    eta: float = 0.5
+    beams: int = 100
+    fov: float = 2.0 * math.pi
+    max_range: float = 8.0
+    noise: float = 0.0
+    robot_radius: float = 0.2
+    scan_spacing: float = 0.25
+    unknown: float = 3.0
+    coverage_target: float = 0.95
+    distance_budget: float = math.inf
+    orientations: int = 36
+    mi_beams: int | None = None
+    min_information: float | None = None
+    information_floor: float = 1e-3
+    conditional_bound: str = "mean"
+    max_key_states: int = 8
+    frontier_min_size: int = 1
+    max_decisions: int = 2000
+    seed: int = 0
+    start: tuple[float, float] | None = None
+
+    def __post_init__(self):
+        if self.planner not in PLANNERS:
+            raise ValueError(f"planner must be one of {', '.join(PLANNERS)}, got {self.planner!r}")
+        if not 0.0 < self.coverage_target <= 1.0:
+            raise ValueError(f"coverage_target must lie in (0, 1], got {self.coverage_target!r}")
+        if not (self.distance_budget > 0):
+            raise ValueError(f"distance_budget must be > 0 metres, got {self.distance_budget!r}")
+        if not (math.isfinite(self.scan_spacing) and self.scan_spacing > 0):
+            raise ValueError(f"scan_spacing must be > 0 metres, got {self.scan_spacing!r}")
+        if self.orientations < 1:
+            raise ValueError(f"orientations must be >= 1, got {self.orientations!r}")
+        if self.max_decisions < 1:
+            raise ValueError(f"max_decisions must be >= 1, got {self.max_decisions!r}")
+        if self.information_floor < 0:
+            raise ValueError(f"information_floor must be >= 0, got {self.information_floor!r}")
+
+    @property
+    def sensor(self) -> RangeSensor:
+        """The simulated sensor."""
+        return RangeSensor(self.beams, self.fov, self.max_range, self.noise)
+
+    def to_dict(self) -> dict:
+        """Parameters as plain JSON-ready values."""
+        d = asdict(self)
+        d["start"] = None if self.start is None else [float(v) for v in self.start]
+        for key in ("distance_budget",):
+            if math.isinf(d[key]):
+                d[key] = None
+        return d
+
+
+@dataclass
+class ExplorationResult:
+    """What a run produced.
+
+    Attributes
+    ----------
+    log : dict of str -> ndarray
+        One entry per column of :data:`LOG_COLUMNS`, one value per scan.
+    grid : OccupancyGrid
+        The final map.
+    target : ndarray of bool
+        The reachable free space coverage was measured on.
+    goals : list of dict
+        Every decision: goal cell, yaw, MI, key states, whether it was reached.
+    summary : dict
+        Totals: distance, coverage, entropy, decisions, stop reason, distance
+        to 90 % and 95 % coverage (None when not reached), timings.
+    config : ExplorationConfig
+    world : World
+    """
+
+    log: dict
+    grid: object
+    target: np.ndarray
+    goals: list
+    summary: dict
+    config: ExplorationConfig
+    world: World = field(repr=False)
+
+    def distance_to(self, fraction: float) -> float | None:
+        """Distance travelled when coverage first reached ``fraction`` (None if never)."""
+        return _distance_to(self.log, fraction)
+
+
+def _distance_to(log, fraction):
+    cov = np.asarray(log["coverage"])
+    reached = np.flatnonzero(cov >= fraction - 1e-12)
+    return None if reached.size == 0 else float(np.asarray(log["distance"])[reached[0]])
+
+
+def random_start(world: World, radius: float, rng: np.random.Generator) -> tuple[float, float]:
+    """A uniformly random cell centre where the robot fits, within the largest
+    traversable region (so that there is something to explore)."""
+    from scipy import ndimage
+
+    centres = traversable_mask(world.occupied, world.resolution, radius)
+    labels, n = ndimage.label(centres)
+    if n == 0:
+        raise ValueError(f"a robot of radius {radius:g} m fits nowhere in world {world.name!r}")
+    sizes = np.bincount(labels.ravel())
+    sizes[0] = 0
+    cells = np.argwhere(labels == int(np.argmax(sizes)))
+    iy, ix = cells[rng.integers(len(cells))]
+    x, y = world.cell_centre(iy, ix)
+    return float(x), float(y)
+
+
+# ---------------------------------------------------------------------- information
+def _mi_beams(cfg: ExplorationConfig, k: int) -> int:
+    if cfg.mi_beams is not None:
+        beams = int(cfg.mi_beams)
+    else:
+        beams = math.ceil(cfg.beams * 2.0 * math.pi / cfg.fov - 1e-9)
+    return -(-beams // k) * k
+
+
+def information_sources(cfg: ExplorationConfig):
+    """``(information(grid) -> (K, H, W), yaws, conditional(grid) -> ConditionalFn)``.
+
+    Full-circle sensors use one orientation (yaw 0); limited fields of view
+    ``cfg.orientations`` yaws ``2π k / K``, each a sensor centred on its yaw.
+    """
+    import rangemi
+
+    sensor = cfg.sensor
+    k = 1 if sensor.full_circle else int(cfg.orientations)
+    beams = _mi_beams(cfg, k)
+    yaws = 2.0 * math.pi * np.arange(k) / k
+    extra = {}
+    if not sensor.full_circle:
+        params = inspect.signature(rangemi.mutual_information).parameters
+        if "fov" not in params:
+            raise NotImplementedError(
+                "this rangemi has no limited field of view in mutual_information yet; "
+                "use --fov 360"
+            )
+        extra = {"fov": sensor.fov, "orientations": k}
+
+    def information(grid):
+        mi = np.asarray(rangemi.mutual_information(grid, beams, **extra), dtype=np.float64)
+        return mi.reshape(k, *grid.shape)
+
+    def conditional_for(grid):
+        fn = getattr(rangemi, "conditional_mutual_information", None)
+        if fn is None:
+            raise NotImplementedError(
+                "this rangemi has no conditional_mutual_information yet; the conditional "
+                "planner needs it"
+            )
+
+        def conditional(given):
+            pts = np.asarray(given, dtype=np.float64)
+            if sensor.full_circle:
+                pts = pts[:, :2]
+            lower, upper, q = fn(grid, pts, beams=beams, **extra)
+            return (
+                np.asarray(lower).reshape(k, *grid.shape),
+                np.asarray(upper).reshape(k, *grid.shape),
+                q,
+            )
+
+        return conditional
+
+    return information, yaws, conditional_for
+
+
+# ---------------------------------------------------------------------- the loop
+def _disc(shape, iy, ix, cells):
+    yy, xx = np.ogrid[: shape[0], : shape[1]]
+    return (yy - iy) ** 2 + (xx - ix) ** 2 <= cells * cells
+
+
+def explore(
+    world: World,
+    config: ExplorationConfig | None = None,
+    *,
+    information=None,
+    progress=None,
+) -> ExplorationResult:
+    """Explore ``world`` with one robot.
+
+    Parameters
+    ----------
+    world : World
+        Ground truth.
+    config : ExplorationConfig, optional
+        Parameters (defaults: :class:`ExplorationConfig`).
+    information : tuple, optional
+        ``(information, yaws, conditional_for)`` replacing
+        :func:`information_sources` (tests pass cheap stand-ins).
+    progress : callable, optional
+        ``progress(coverage, distance)`` after every scan.
+
+    Returns
+    -------
+    ExplorationResult
+    """
+    cfg = ExplorationConfig() if config is None else config
+    rng = np.random.default_rng(cfg.seed)
+    sensor = cfg.sensor
+    model = InverseSensorModel() if sensor.noise > 0 else None
+    planner = make_planner(
+        cfg.planner,
+        eta=cfg.eta,
+        **(
+            {"bound": cfg.conditional_bound, "max_key_states": cfg.max_key_states}
+            if cfg.planner == "conditional"
+            else {"min_size": cfg.frontier_min_size}
+            if cfg.planner == "frontier"
+            else {}
+        ),
+    )
+    start = random_start(world, cfg.robot_radius, rng) if cfg.start is None else cfg.start
+    target = reachable_free(world, start, cfg.robot_radius)
+    if planner.needs_information:
+        info_fn, yaws, conditional_for = (
+            information_sources(cfg) if information is None else information
+        )
+    else:
+        info_fn, yaws, conditional_for = None, np.array([0.0]), None
+    h = world.resolution
+    grid = world.unknown_grid(cfg.unknown)
+    log = {c: [] for c in LOG_COLUMNS}
+    goals = []
+    state = {"x": float(start[0]), "y": float(start[1]), "yaw": 0.0, "distance": 0.0}
+    excluded = np.zeros(world.shape, dtype=bool)
+    t_start = time.perf_counter()
+
+    def sense(planning_time=0.0, decision=-1):
+        nonlocal grid
+        pose = (state["x"], state["y"], state["yaw"])
+        if not world.is_free_at(pose[:2]):
+            raise RuntimeError(f"the robot entered an occupied cell at {pose[:2]} (a bug)")
+        grid = integrate_scan(grid, sensor.scan(world, pose, rng), model)
+        cov = coverage(grid, target)
+        row = (
+            len(log["step"]),
+            state["x"],
+            state["y"],
+            state["yaw"],
+            state["distance"],
+            grid.entropy(),
+            cov,
+            planning_time,
+            decision,
+        )
+        for c, v in zip(LOG_COLUMNS, row, strict=True):
+            log[c].append(v)
+        if progress is not None:
+            progress(cov, state["distance"])
+        return cov
+
+    # initial look around: one scan, or a spin for a limited field of view
+    turns = 1 if sensor.full_circle else math.ceil(2.0 * math.pi / sensor.fov - 1e-9)
+    for j in range(turns):
+        state["yaw"] = 2.0 * math.pi * j / turns
+        cov = sense()
+    min_info = cfg.min_information
+    reason = "coverage target reached" if cov >= cfg.coverage_target else None
+    decision = 0
+    while reason is None:
+        if decision >= cfg.max_decisions:
+            reason = "decision limit"
+            break
+        t0 = time.perf_counter()
+        cell = world.cell_of((state["x"], state["y"]))
+        passable = traversable(grid, cfg.robot_radius)
+        passable[cell] = True  # the robot stands there (a free cell of the world)
+        dist = geodesic(passable, cell, h)
+        info = info_fn(grid) if info_fn is not None else None
+        if info is not None and min_info is None:
+            min_info = cfg.information_floor * float(info.max())
+        ctx = PlanningContext(
+            grid=grid,
+            distances=dist,
+            information=info,
+            yaws=yaws,
+            pose=(state["x"], state["y"], state["yaw"]),
+            rng=rng,
+            excluded=excluded,
+            min_information=0.0 if min_info is None else min_info,
+            radius=cfg.robot_radius,
+            conditional=(
+                conditional_for(grid) if cfg.planner == "conditional" else None
+            ),
+        )
+        goal = planner.choose(ctx)
+        planning_time = time.perf_counter() - t0
+        if goal is None:
+            reason = "nothing informative reachable"
+            break
+        gy, gx = goal.cell
+        known_before = int(np.count_nonzero(grid.known))
+        path = dist.path(gy, gx)
+        points = np.vstack([[state["x"], state["y"]], grid.cell_to_world(path)])
+        positions, headings = resample_path(points, cfg.scan_spacing)
+        record = {
+            "decision": decision,
+            "cell": [gy, gx],
+            "position": [float(v) for v in grid.cell_to_world([gy, gx])],
+            "yaw": goal.yaw,
+            "information": goal.information,
+            "key_states": [list(s) for s in goal.key_states],
+            "path_length": float(dist.distance[gy, gx]),
+            "planning_time": planning_time,
+            "reached": False,
+        }
+        goals.append(record)
+        first = True
+        blocked = False
+        for pos, heading in zip(positions, headings, strict=True):
+            ci = world.cell_of(pos)
+            if model is not None and not (traversable(grid, cfg.robot_radius)[ci] or ci == cell):
+                blocked = True  # the map changed under the path (noise): replan
+                break
+            step = math.hypot(pos[0] - state["x"], pos[1] - state["y"])
+            state.update(x=float(pos[0]), y=float(pos[1]), yaw=float(heading))
+            state["distance"] += step
+            cov = sense(planning_time if first else 0.0, decision)
+            first = False
+            if cov >= cfg.coverage_target:
+                reason = "coverage target reached"
+                break
+            if state["distance"] >= cfg.distance_budget:
+                reason = "distance budget spent"
+                break
+        if reason is None and not blocked:
+            record["reached"] = True
+            if not sensor.full_circle or first:
+                # turn to the goal's yaw (no distance) and look
+                state["yaw"] = float(goal.yaw)
+                cov = sense(planning_time if first else 0.0, decision)
+                if cov >= cfg.coverage_target:
+                    reason = "coverage target reached"
+        if reason is None and int(np.count_nonzero(grid.known)) == known_before:
+            # the trip revealed nothing: never choose this place again
+            excluded |= _disc(world.shape, gy, gx, max(1.0, cfg.robot_radius / h + 1.0))
+        if blocked and not record["reached"]:
+            excluded[gy, gx] |= not traversable(grid, cfg.robot_radius)[gy, gx]
+        decision += 1
+    summary = {
+        "world": world.name,
+        "planner": cfg.planner,
+        "start": [float(start[0]), float(start[1])],
+        "steps": len(log["step"]),
+        "decisions": decision,
+        "distance": state["distance"],
+        "coverage": log["coverage"][-1],
+        "entropy_start": log["entropy"][0],
+        "entropy_end": log["entropy"][-1],
+        "distance_to_90": _distance_to(log, 0.90),
+        "distance_to_95": _distance_to(log, 0.95),
+        "planning_time_total": float(np.sum(log["planning_time"])),
+        "planning_time_mean": float(
+            np.mean([g["planning_time"] for g in goals]) if goals else 0.0
+        ),
+        "wall_time": time.perf_counter() - t_start,
+        "stop_reason": reason,
+        "target_cells": int(np.count_nonzero(target)),
+    }
+    arrays = {
+        c: np.asarray(v, dtype=np.int64 if c in ("step", "decision") else np.float64)
+        for c, v in log.items()
+    }
+    return ExplorationResult(arrays, grid, target, goals, summary, cfg, world)
