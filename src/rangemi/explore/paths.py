@@ -23,6 +23,7 @@ __all__ = [
     "DistanceField",
     "free_space",
     "geodesic",
+    "polyline_prefix",
     "resample_path",
     "traversable",
 ]
@@ -119,15 +120,19 @@ def geodesic(passable: np.ndarray, source, resolution: float) -> DistanceField:
     return DistanceField(dist, parent, (iy, ix))
 
 
-def resample_path(points: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]:
-    """Poses every ``spacing`` metres along a polyline, ending at its last point.
+def resample_path(points: np.ndarray, spacing: float):
+    """Poses every ``spacing`` metres of arc length along a polyline, ending at its last point.
+
+    The robot follows the polyline itself (through its vertices), so the
+    distance it travels between two poses is the arc length between them,
+    not the chord.
 
     Parameters
     ----------
     points : ndarray, shape (n, 2)
         World positions ``(x, y)``, the robot's current position first.
     spacing : float
-        Metres between consecutive poses (the last step may be shorter).
+        Metres of arc between consecutive poses (the last step may be shorter).
 
     Returns
     -------
@@ -136,6 +141,8 @@ def resample_path(points: np.ndarray, spacing: float) -> tuple[np.ndarray, np.nd
         polyline has no length.
     headings : ndarray, shape (m,)
         Direction of travel (radians) at each position.
+    arc : ndarray, shape (m,)
+        Arc length (metres) from the first point to each position.
     """
     if not (math.isfinite(spacing) and spacing > 0):
         raise ValueError(f"spacing must be a length > 0 in metres, got {spacing!r}")
@@ -145,7 +152,7 @@ def resample_path(points: np.ndarray, spacing: float) -> tuple[np.ndarray, np.nd
     keep = length > 0
     seg, length, starts = seg[keep], length[keep], pts[:-1][keep]
     if length.size == 0:
-        return np.empty((0, 2)), np.empty(0)
+        return np.empty((0, 2)), np.empty(0), np.empty(0)
     cum = np.concatenate([[0.0], np.cumsum(length)])
     total = cum[-1]
     n = max(1, math.ceil(total / spacing - 1e-9))
@@ -154,5 +161,18 @@ def resample_path(points: np.ndarray, spacing: float) -> tuple[np.ndarray, np.nd
     k = np.clip(np.searchsorted(cum, s, side="left") - 1, 0, length.size - 1)
     frac = (s - cum[k]) / length[k]
     positions = starts[k] + frac[:, None] * seg[k]
+    positions[-1] = pts[-1]
     headings = np.arctan2(seg[k, 1], seg[k, 0])
-    return positions, headings
+    return positions, headings, s
+
+
+def polyline_prefix(points: np.ndarray, arc: float) -> np.ndarray:
+    """The vertices of a polyline up to arc length ``arc`` (metres), that point included."""
+    pts = np.asarray(points, dtype=np.float64)
+    seg = np.hypot(*np.diff(pts, axis=0).T)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    k = int(np.searchsorted(cum, arc, side="right"))
+    if k >= len(pts):
+        return pts.copy()
+    frac = (arc - cum[k - 1]) / seg[k - 1] if seg[k - 1] > 0 else 0.0
+    return np.vstack([pts[:k], pts[k - 1] + frac * (pts[k] - pts[k - 1])])

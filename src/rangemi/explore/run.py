@@ -33,7 +33,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .mapping import InverseSensorModel, coverage, integrate_scan
-from .paths import geodesic, resample_path, traversable
+from .paths import geodesic, polyline_prefix, resample_path, traversable
 from .planners import PLANNERS, PlanningContext, make_planner
 from .sensor import RangeSensor
 from .world import World, reachable_free, traversable_mask
@@ -171,6 +171,9 @@ class ExplorationResult:
         to 90 % and 95 % coverage (None when not reached), timings.
     config : ExplorationConfig
     world : World
+    trajectory : ndarray, shape (n, 2)
+        The polyline the robot followed (world metres): its start, every
+        path vertex (cell centres) and where it stopped.
     """
 
     log: dict
@@ -180,6 +183,7 @@ class ExplorationResult:
     summary: dict
     config: ExplorationConfig
     world: World = field(repr=False)
+    trajectory: np.ndarray = field(default_factory=lambda: np.empty((0, 2)), repr=False)
 
     def distance_to(self, fraction: float) -> float | None:
         """Distance travelled when coverage first reached ``fraction`` (None if never)."""
@@ -328,6 +332,7 @@ def explore(
     goals = []
     state = {"x": float(start[0]), "y": float(start[1]), "yaw": 0.0, "distance": 0.0}
     excluded = np.zeros(world.shape, dtype=bool)
+    trajectory = [np.array([[float(start[0]), float(start[1])]])]
     t_start = time.perf_counter()
 
     def sense(planning_time=0.0, decision=-1):
@@ -397,7 +402,7 @@ def explore(
         known_before = int(np.count_nonzero(grid.known))
         path = dist.path(gy, gx)
         points = np.vstack([[state["x"], state["y"]], grid.cell_to_world(path)])
-        positions, headings = resample_path(points, cfg.scan_spacing)
+        positions, headings, arcs = resample_path(points, cfg.scan_spacing)
         record = {
             "decision": decision,
             "cell": [gy, gx],
@@ -412,14 +417,15 @@ def explore(
         goals.append(record)
         first = True
         blocked = False
-        for pos, heading in zip(positions, headings, strict=True):
+        travelled = 0.0  # arc length along this path
+        for pos, heading, arc in zip(positions, headings, arcs, strict=True):
             ci = world.cell_of(pos)
             if model is not None and not (traversable(grid, cfg.robot_radius)[ci] or ci == cell):
                 blocked = True  # the map changed under the path (noise): replan
                 break
-            step = math.hypot(pos[0] - state["x"], pos[1] - state["y"])
             state.update(x=float(pos[0]), y=float(pos[1]), yaw=float(heading))
-            state["distance"] += step
+            state["distance"] += arc - travelled
+            travelled = arc
             cov = sense(planning_time if first else 0.0, decision)
             first = False
             if cov >= cfg.coverage_target:
@@ -428,6 +434,7 @@ def explore(
             if state["distance"] >= cfg.distance_budget:
                 reason = "distance budget spent"
                 break
+        trajectory.append(polyline_prefix(points, travelled)[1:])
         if reason is None and not blocked:
             record["reached"] = True
             if not sensor.full_circle or first:
@@ -448,7 +455,7 @@ def explore(
         "start": [float(start[0]), float(start[1])],
         "steps": len(log["step"]),
         "decisions": decision,
-        "distance": state["distance"],
+        "distance": float(state["distance"]),
         "coverage": log["coverage"][-1],
         "entropy_start": log["entropy"][0],
         "entropy_end": log["entropy"][-1],
@@ -466,4 +473,6 @@ def explore(
         c: np.asarray(v, dtype=np.int64 if c in ("step", "decision") else np.float64)
         for c, v in log.items()
     }
-    return ExplorationResult(arrays, grid, target, goals, summary, cfg, world)
+    return ExplorationResult(
+        arrays, grid, target, goals, summary, cfg, world, np.vstack(trajectory)
+    )

@@ -1,0 +1,123 @@
+"""Scan-to-map updates: a slab-test twin, invariants along random walks, log-odds."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from rangemi.explore.generate import generate_world
+from rangemi.explore.mapping import InverseSensorModel, coverage, integrate_scan, scan_counts
+from rangemi.explore.sensor import RangeSensor
+from rangemi.explore.world import World, traversable_mask
+from tests.reference.raycasting import reference_marks
+from tests.tolerances import CROSSING_EPS, FLOAT_RTOL
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 10_000), fx=st.floats(0.05, 0.95), fy=st.floats(0.05, 0.95))
+def test_marks_match_slab_reference(seed, fx, fy):
+    rng = np.random.default_rng(seed)
+    occ = rng.random((8, 10)) < 0.25
+    free = np.argwhere(~occ)
+    if free.size == 0:
+        return
+    iy, ix = free[rng.integers(len(free))]
+    h = 0.5
+    w = World(occ, h, (0.0, 0.0))
+    scan = RangeSensor(beams=11, max_range=3.0).scan(w, ((ix + fx) * h, (iy + fy) * h, 0.3))
+    got_free, got_hit = scan_counts(w.unknown_grid(), scan)
+    ref_free, ref_hit = reference_marks(
+        occ.shape, ix + fx, iy + fy, scan.directions, scan.ranges / h, scan.hits, CROSSING_EPS
+    )
+    assert got_free.tolist() == ref_free.tolist()
+    assert got_hit.tolist() == ref_hit.tolist()
+    # exact sensing never contradicts the world
+    assert not (got_free > 0)[occ].any()
+    assert not (got_hit > 0)[~occ].any()
+
+
+def _walk(world, steps, rng, radius=0.2):
+    """Poses of a random walk over cells where the robot fits."""
+    ok = np.argwhere(traversable_mask(world.occupied, world.resolution, radius))
+    picks = ok[rng.integers(len(ok), size=steps)]
+    return [(*world.cell_centre(iy, ix), rng.uniform(-math.pi, math.pi)) for iy, ix in picks]
+
+
+@pytest.mark.parametrize("kind", ["rooms", "caves", "offices"])
+def test_exact_sensing_invariants(kind):
+    world = generate_world(kind, (40, 40), 0.25, seed=4)
+    rng = np.random.default_rng(0)
+    sensor = RangeSensor(beams=60, max_range=4.0)
+    grid = world.unknown_grid()
+    entropy = grid.entropy()
+    for pose in _walk(world, 25, rng):
+        new = integrate_scan(grid, sensor.scan(world, pose))
+        # known cells never revert or change
+        assert (new.known | ~grid.known).all()
+        assert np.array_equal(new.rate[grid.known], grid.rate[grid.known])
+        # unknown cells no beam reached keep the prior
+        still = ~new.known
+        assert np.array_equal(new.rate[still], grid.rate[still])
+        # entropy never rises
+        assert new.entropy() <= entropy * (1 + FLOAT_RTOL)
+        # the map agrees with the world where it is known
+        assert not (new.known & (new.rate == 0))[world.occupied].any()
+        assert not (new.known & np.isinf(new.rate))[world.free].any()
+        assert set(np.unique(new.rate[new.known])) <= {0.0, np.inf}
+        grid, entropy = new, new.entropy()
+    assert grid.known.mean() > 0.5
+
+
+def test_log_odds_update_follows_the_model():
+    occ = np.zeros((6, 12), bool)
+    occ[:, 9] = True
+    w = World(occ, 0.5, (0.0, 0.0))
+    sensor = RangeSensor(beams=1, fov=0.01, max_range=20.0, noise=1e-6)
+    model = InverseSensorModel(p_free=0.3, p_occupied=0.8, clamp=3.0)
+    grid = w.unknown_grid(unknown=2.0)
+    p0 = 1 - math.exp(-0.5 / 2.0)
+    pose = (0.75, 1.25, 0.0)  # a beam along row 2 to the wall at column 9
+    grid1 = integrate_scan(grid, sensor.scan(w, pose, np.random.default_rng(0)), model)
+    p = grid1.occupancy[2]
+    logit0 = math.log(p0 / (1 - p0))
+    sig = lambda v: 1 / (1 + math.exp(-v))  # noqa: E731
+    assert p[1:9] == pytest.approx(sig(logit0 + math.log(0.3 / 0.7)), rel=1e-9)
+    assert p[9] == pytest.approx(sig(logit0 + math.log(0.8 / 0.2)), rel=1e-9)
+    assert p[10:] == pytest.approx(p0, rel=1e-12)  # behind the wall: the prior
+    assert grid1.known[2, 1:10].all() and not grid1.known[2, 10:].any()
+    # many scans saturate at the clamp, never NaN, never certain
+    g = grid1
+    for seed in range(12):
+        g = integrate_scan(g, sensor.scan(w, pose, np.random.default_rng(seed)), model)
+    assert g.occupancy[2, 3] == pytest.approx(sig(-3.0), rel=1e-9)
+    assert g.occupancy[2, 9] == pytest.approx(sig(3.0), rel=1e-9)
+    assert np.isfinite(g.rate).all()
+
+
+def test_coverage_counts_known_target_cells():
+    w = World(np.zeros((4, 4), bool), 1.0, (0, 0))
+    g = w.unknown_grid()
+    target = np.zeros((4, 4), bool)
+    target[:2] = True
+    known = np.zeros((4, 4), bool)
+    known[0, :3] = True
+    known[3, 3] = True
+    g = g.with_rate(g.rate, known=known)
+    assert coverage(g, target) == 3 / 8
+    with pytest.raises(ValueError, match="no cells"):
+        coverage(g, np.zeros((4, 4), bool))
+    with pytest.raises(ValueError, match="shape"):
+        coverage(g, np.zeros((3, 4), bool))
+
+
+def test_model_validation():
+    with pytest.raises(ValueError, match="p_free"):
+        InverseSensorModel(p_free=0.6)
+    with pytest.raises(ValueError, match="p_occupied"):
+        InverseSensorModel(p_occupied=0.4)
+    with pytest.raises(ValueError, match="clamp"):
+        InverseSensorModel(clamp=math.inf)
