@@ -11,6 +11,7 @@ seed, options)`` always gives the same world.
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 from scipy import ndimage
@@ -18,13 +19,13 @@ from scipy import ndimage
 from .._validation import check_positive
 from .world import World, footprint, traversable_mask
 
-__all__ = ["KINDS", "generate_world"]
+__all__ = ["KINDS", "generate_world", "world_from_spec"]
 
 KINDS = ("rooms", "caves", "offices")
 
 
 def _cells(metres: float, resolution: float, minimum: int = 1) -> int:
-    return max(minimum, int(math.ceil(metres / resolution - 1e-9)))
+    return max(minimum, math.ceil(metres / resolution - 1e-9))
 
 
 def _largest_component(free: np.ndarray) -> np.ndarray:
@@ -87,9 +88,7 @@ def _rooms(shape, resolution, rng, *, room, passage, corridor, corridor_probabil
         before = occ[pos - 1] if axis == 0 else occ[:, pos - 1]
         after = occ[pos + 1] if axis == 0 else occ[:, pos + 1]
         ok = line & ~before & ~after  # wall cells with free space on both sides
-        starts = [
-            t for t in range(a_lo, a_hi - door + 1) if ok[t : t + door].all()
-        ]
+        starts = [t for t in range(a_lo, a_hi - door + 1) if ok[t : t + door].all()]
         if starts:
             t = starts[int(rng.integers(len(starts)))]
             if axis == 0:
@@ -234,3 +233,33 @@ def generate_world(
             "use a larger shape or other options"
         )
     return World(~free, resolution, (0.0, 0.0), name=f"{kind}-{seed}" if name is None else name)
+
+
+_SPEC = re.compile(r"^(rooms|caves|offices)(?::(\d+)x(\d+))?(?::([0-9]*\.?[0-9]+))?(?::(\d+))?$")
+
+
+def world_from_spec(spec: str) -> World:
+    """A generated world from ``KIND[:NYxNX[:RESOLUTION[:SEED]]]``.
+
+    Examples: ``rooms`` (80 x 80 cells of 0.1 m, seed 0), ``caves:120x160:0.05:3``.
+
+    Raises
+    ------
+    ValueError
+        If ``spec`` does not have that form.
+    """
+    m = _SPEC.match(spec.strip())
+    if m is None:
+        raise ValueError(
+            f"{spec!r} is neither a map file nor a generated world KIND[:NYxNX[:RES[:SEED]]] "
+            f"with KIND one of {', '.join(KINDS)} (e.g. rooms:80x80:0.1:3)"
+        )
+    kind, ny, nx, res, seed = m.groups()
+    shape = (int(ny), int(nx)) if ny else (80, 80)
+    return generate_world(
+        kind,
+        shape,
+        float(res) if res else 0.1,
+        int(seed) if seed else 0,
+        name=spec.strip().replace(":", "_"),
+    )

@@ -114,9 +114,11 @@ class PlanningContext:
 
     def informative(self) -> np.ndarray:
         """Candidate states with MI >= ``min_information``, shape (K, H, W)."""
-        return (self.information >= self.min_information) & (
-            self.information > 0.0
-        ) & self.candidates[None]
+        return (
+            (self.information >= self.min_information)
+            & (self.information > 0.0)
+            & self.candidates[None]
+        )
 
 
 @dataclass(frozen=True)
@@ -235,10 +237,7 @@ class ConditionalPlanner:
         threshold = math.exp(-self.eta) * float(ctx.information[first])
         while len(keys) < self.max_key_states:
             given = np.array(
-                [
-                    (*ctx.grid.cell_to_world([iy, ix]), float(ctx.yaws[k]))
-                    for k, iy, ix in keys
-                ]
+                [(*ctx.grid.cell_to_world([iy, ix]), float(ctx.yaws[k])) for k, iy, ix in keys]
             )
             lower, upper, _ = ctx.conditional(given)
             cond = self._pick(np.asarray(lower), np.asarray(upper))

@@ -239,8 +239,7 @@ def information_sources(cfg: ExplorationConfig):
         params = inspect.signature(rangemi.mutual_information).parameters
         if "fov" not in params:
             raise NotImplementedError(
-                "this rangemi has no limited field of view in mutual_information yet; "
-                "use --fov 360"
+                "this rangemi has no limited field of view in mutual_information yet; use --fov 360"
             )
         extra = {"fov": sensor.fov, "orientations": k}
 
@@ -389,9 +388,7 @@ def explore(
             excluded=excluded,
             min_information=0.0 if min_info is None else min_info,
             radius=cfg.robot_radius,
-            conditional=(
-                conditional_for(grid) if cfg.planner == "conditional" else None
-            ),
+            conditional=(conditional_for(grid) if cfg.planner == "conditional" else None),
         )
         goal = planner.choose(ctx)
         planning_time = time.perf_counter() - t0
@@ -462,9 +459,7 @@ def explore(
         "distance_to_90": _distance_to(log, 0.90),
         "distance_to_95": _distance_to(log, 0.95),
         "planning_time_total": float(np.sum(log["planning_time"])),
-        "planning_time_mean": float(
-            np.mean([g["planning_time"] for g in goals]) if goals else 0.0
-        ),
+        "planning_time_mean": float(np.mean([g["planning_time"] for g in goals]) if goals else 0.0),
         "wall_time": time.perf_counter() - t_start,
         "stop_reason": reason,
         "target_cells": int(np.count_nonzero(target)),

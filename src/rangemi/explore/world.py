@@ -154,9 +154,7 @@ class World:
         py, px = -ny % factor, -nx % factor
         occ = np.pad(self.occupied, ((0, py), (0, px)), constant_values=True)
         occ = occ.reshape(occ.shape[0] // factor, factor, occ.shape[1] // factor, factor)
-        return World(
-            occ.any(axis=(1, 3)), self.resolution * factor, self.origin, name=self.name
-        )
+        return World(occ.any(axis=(1, 3)), self.resolution * factor, self.origin, name=self.name)
 
 
 # ---------------------------------------------------------------------- reachability

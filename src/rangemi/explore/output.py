@@ -1,0 +1,99 @@
+"""Writing exploration runs: ``log.csv`` and ``run.json``.
+
+Nothing is overwritten unless asked: writers raise ``FileExistsError`` for an
+existing file when ``overwrite`` is False.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .run import LOG_COLUMNS, ExplorationResult
+
+__all__ = ["check_writable", "read_log_csv", "write_log_csv", "write_run_json"]
+
+
+def check_writable(paths, overwrite: bool) -> None:
+    """Raise ``FileExistsError`` naming the first existing path unless ``overwrite``."""
+    if overwrite:
+        return
+    for p in paths:
+        if Path(p).exists():
+            raise FileExistsError(f"{p} exists; choose another output or pass --force")
+
+
+def write_log_csv(result: ExplorationResult, path, overwrite: bool = False) -> Path:
+    """One row per scan with the columns of :data:`~rangemi.explore.run.LOG_COLUMNS`."""
+    path = Path(path)
+    check_writable([path], overwrite)
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(LOG_COLUMNS)
+        for i in range(len(result.log["step"])):
+            w.writerow([_fmt(result.log[c][i]) for c in LOG_COLUMNS])
+    return path
+
+
+def _fmt(v):
+    if isinstance(v, (np.integer, int)):
+        return int(v)
+    return repr(float(v))
+
+
+def read_log_csv(path) -> dict:
+    """A ``log.csv`` back as column arrays."""
+    with Path(path).open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        raise ValueError(f"{path} holds no rows")
+    return {c: np.array([float(r[c]) for r in rows]) for c in rows[0]}
+
+
+def _clean(obj):
+    """JSON-ready: numpy scalars to Python, inf/NaN to None."""
+    if isinstance(obj, dict):
+        return {str(k): _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _clean(obj.tolist())
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    return obj
+
+
+def write_run_json(result: ExplorationResult, path, extra=None, overwrite: bool = False) -> Path:
+    """Every parameter, the world, the summary and the goals of a run."""
+    path = Path(path)
+    check_writable([path], overwrite)
+    world = result.world
+    doc = {
+        "parameters": result.config.to_dict(),
+        "world": {
+            "name": world.name,
+            "shape": list(world.shape),
+            "resolution": world.resolution,
+            "origin": world.origin.tolist(),
+            **(extra or {}),
+        },
+        "summary": result.summary,
+        "goals": result.goals,
+        "units": {
+            "x, y, distance, max_range, robot_radius": "metres",
+            "yaw, fov": "radians",
+            "entropy": "nats",
+            "information": "nats·metres (2-D MI with the volume element)",
+            "coverage": "fraction of the reachable free space",
+            "planning_time": "seconds",
+        },
+    }
+    path.write_text(json.dumps(_clean(doc), indent=2))
+    return path

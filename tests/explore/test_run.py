@@ -1,0 +1,144 @@
+"""The exploration loop on small generated worlds: coverage, safety, termination."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+import rangemi
+from rangemi.explore.generate import generate_world
+from rangemi.explore.run import LOG_COLUMNS, ExplorationConfig, explore
+from rangemi.explore.world import World
+
+HAS_CONDITIONAL = hasattr(rangemi, "conditional_mutual_information") or (
+    "conditional_mutual_information" in getattr(rangemi, "_EXPORTS", {})
+)
+PLANNERS = [
+    "nbv",
+    "gbl",
+    pytest.param(
+        "conditional",
+        marks=pytest.mark.skipif(
+            not HAS_CONDITIONAL, reason="rangemi.conditional_mutual_information not available"
+        ),
+    ),
+    "frontier",
+    "random",
+]
+
+
+def _segment_is_free(world, a, b):
+    """Sample the straight segment a-b densely (a tenth of a cell) against the world."""
+    n = max(2, (math.ceil(np.hypot(*(b - a)) / (0.1 * world.resolution))) + 1)
+    return all(world.is_free_at(a + t * (b - a)) for t in np.linspace(0, 1, n))
+
+
+def _check_safe(result):
+    world = result.world
+    traj = result.trajectory
+    for a, b in itertools.pairwise(traj):
+        assert _segment_is_free(world, a, b), (a, b)
+    for x, y in zip(result.log["x"], result.log["y"], strict=True):
+        assert world.is_free_at((x, y))
+
+
+@pytest.mark.parametrize("kind", ["rooms", "caves", "offices"])
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_every_planner_covers_small_worlds(kind, planner):
+    world = generate_world(kind, (40, 40), 0.25, seed=3)
+    cfg = ExplorationConfig(planner=planner, beams=60, max_range=6.0, seed=2)
+    result = explore(world, cfg)
+    assert result.summary["coverage"] >= 0.95, result.summary
+    assert result.summary["stop_reason"] == "coverage target reached"
+    _check_safe(result)
+    log = result.log
+    assert set(log) == set(LOG_COLUMNS)
+    assert np.all(np.diff(log["distance"]) >= 0)
+    assert np.all(np.diff(log["coverage"]) >= 0)  # exact sensing: knowledge only grows
+    assert np.all(np.diff(log["entropy"]) <= 1e-9 * log["entropy"][0])
+    assert result.summary["distance_to_95"] == pytest.approx(log["distance"][-1])
+    # the distance is the length of the path followed
+    traj = result.trajectory
+    assert np.hypot(*np.diff(traj, axis=0).T).sum() == pytest.approx(log["distance"][-1])
+
+
+def test_full_coverage_target_ends_cleanly():
+    """Asking for 100 % ends when nothing informative is reachable, not by the cap."""
+    world = generate_world("rooms", (30, 30), 0.25, seed=1)
+    cfg = ExplorationConfig(planner="frontier", coverage_target=1.0, beams=60, seed=0)
+    result = explore(world, cfg)
+    assert result.summary["stop_reason"] in (
+        "nothing informative reachable",
+        "coverage target reached",
+    )
+    assert result.summary["coverage"] > 0.97
+    cfg = ExplorationConfig(planner="gbl", coverage_target=1.0, beams=60, seed=0)
+    result = explore(world, cfg)
+    assert result.summary["stop_reason"] != "decision limit"
+
+
+def test_unreachable_space_is_not_chased():
+    """A closed room beside the start room: the robot explores its own room and stops."""
+    occ = np.zeros((20, 36), bool)
+    occ[0] = occ[-1] = occ[:, 0] = occ[:, -1] = True
+    occ[:, 18] = True  # no door
+    world = World(occ, 0.25, (0.0, 0.0))
+    for planner in ("frontier", "gbl", "random"):
+        cfg = ExplorationConfig(
+            planner=planner, coverage_target=1.0, beams=60, seed=0, start=(1.5, 2.5)
+        )
+        result = explore(world, cfg)
+        assert result.summary["stop_reason"] in (
+            "nothing informative reachable",
+            "coverage target reached",
+        ), planner
+        assert result.summary["decisions"] < 200
+        assert (result.trajectory[:, 0] < 18 * 0.25).all()
+        assert not result.grid.known[:, 19:].any()  # the other room stays unknown
+
+
+def test_distance_budget_is_respected():
+    world = generate_world("offices", (40, 40), 0.25, seed=0)
+    cfg = ExplorationConfig(planner="gbl", distance_budget=6.0, beams=60, seed=1)
+    result = explore(world, cfg)
+    assert result.summary["stop_reason"] == "distance budget spent"
+    assert 6.0 <= result.summary["distance"] <= 6.0 + cfg.scan_spacing + 1e-9
+
+
+def test_noisy_sensing_stays_safe_and_terminates():
+    world = generate_world("rooms", (40, 40), 0.25, seed=2)
+    cfg = ExplorationConfig(planner="frontier", noise=0.05, beams=60, seed=4, max_decisions=300)
+    result = explore(world, cfg)
+    _check_safe(result)
+    assert result.summary["coverage"] > 0.8
+    assert np.isfinite(result.log["entropy"]).all()
+
+
+def test_runs_are_reproducible():
+    world = generate_world("caves", (40, 40), 0.25, seed=0)
+    cfg = ExplorationConfig(planner="random", beams=60, seed=9)
+    a, b = explore(world, cfg), explore(world, cfg)
+    for c in ("x", "y", "yaw", "distance", "coverage"):
+        assert np.array_equal(a.log[c], b.log[c])
+
+
+def test_limited_fov_needs_orientations_or_says_so():
+    world = generate_world("rooms", (30, 30), 0.25, seed=0)
+    cfg = ExplorationConfig(planner="frontier", fov=math.radians(120), beams=40, seed=0)
+    result = explore(world, cfg)  # frontier needs no MI
+    assert result.summary["coverage"] >= 0.95
+    _check_safe(result)
+    # the initial spin covers the circle: three scans before moving
+    assert np.count_nonzero(result.log["distance"] == 0.0) >= 3
+
+
+def test_config_validation():
+    with pytest.raises(ValueError, match="planner"):
+        ExplorationConfig(planner="astar")
+    with pytest.raises(ValueError, match="coverage_target"):
+        ExplorationConfig(coverage_target=1.5)
+    with pytest.raises(ValueError, match="scan_spacing"):
+        ExplorationConfig(scan_spacing=0.0)
