@@ -32,11 +32,12 @@ def _check_dimension(dimension) -> int:
 
 
 def _cell_terms(rate, noise_rate):
-    """Clipped rates λ (same units as ``noise_rate``) and ``ln(λ/Λ)``."""
+    """Clipped rates λ (same units as ``noise_rate``) and ``ln(λ/Λ)`` (0 where λ = 0)."""
     lam = np.minimum(rate, noise_rate)
     with np.errstate(divide="ignore"):
         logr = np.log(lam) - math.log(noise_rate)
     logr[lam == noise_rate] = 0.0
+    logr[lam == 0.0] = 0.0  # multiplied by g_0 = 0 there
     return np.ascontiguousarray(lam), np.ascontiguousarray(logr)
 
 
@@ -104,7 +105,7 @@ def _check_beams(beams, ndim) -> int:
 
 
 def mutual_information(
-    grid, beams=200, *, noise_rate=DEFAULT_NOISE_RATE, progress=None
+    grid, beams=200, *, noise_rate=DEFAULT_NOISE_RATE, volume_element=True, progress=None
 ) -> np.ndarray:
     """MI between the map and a full scan taken at every cell (Algorithm 1).
 
@@ -119,6 +120,10 @@ def mutual_information(
     noise_rate : float
         Λ per metre of the barely distorted range noise (SPEC §2). The MI of
         beams that may end in partly free space grows like ``ln Λ``.
+    volume_element : bool
+        ``False`` sums the beams of a 2-D scan as 1-D measurements, without
+        the radial volume element (how earlier works sum a scan, Remark 3.1);
+        for comparisons only (2-D and 3-D). Values are then in nats.
     progress : callable, optional
         Called as ``progress(done, total)`` (directions) while computing.
 
@@ -152,7 +157,11 @@ def mutual_information(
     lam_max = noise_rate * h
     lam, logr = _cell_terms(grid.rate.ravel() * h, lam_max)
     out = np.zeros(grid.size)
-    scale = h ** (ndim - 1)
+    if not isinstance(volume_element, bool):
+        raise ValueError(f"volume_element must be True or False, got {volume_element!r}")
+    if not volume_element and ndim == 1:
+        raise ValueError("volume_element=False needs a 2-D or 3-D map (1-D has none)")
+    scale = h ** (ndim - 1) if volume_element else 1.0
     if ndim == 1:
         sweep.sweep1d(lam, logr, grid.shape[0], lam_max, scale, out)
         return out.reshape(grid.shape)
@@ -163,6 +172,11 @@ def mutual_information(
 
     chunks = numba.get_num_threads()
     batch = max(1, beams // 20) if progress is not None else beams
+    if ndim == 2:
+        ny, nx = grid.shape
+        lam_t = np.ascontiguousarray(lam.reshape(ny, nx).T).ravel()
+        logr_t = np.ascontiguousarray(logr.reshape(ny, nx).T).ravel()
+        out_t = np.zeros(grid.size)
     for start in range(0, beams, batch):
         d = np.ascontiguousarray(dirs[start : start + batch])
         wt = np.ascontiguousarray(weights[start : start + batch])
@@ -171,11 +185,14 @@ def mutual_information(
             room = nx + ny + 4
             idx = np.empty((chunks, room), dtype=np.int64)
             wid = np.empty((chunks, room))
-            sweep.sweep2d(lam, logr, ny, nx, d, wt, lam_max, scale, out, idx, wid)
+            sweep.sweep2d(lam, logr, lam_t, logr_t, ny, nx, d, wt, lam_max, scale, out,
+                          out_t, idx, wid, volume_element)
         else:
             nz, ny, nx = grid.shape
             sweep.sweep3d(lam, logr, nz, ny, nx, d, wt, lam_max, scale,
-                          min(chunks, d.shape[0]), out)
+                          min(chunks, d.shape[0]), out, volume_element)
         if progress is not None:
             progress(min(start + batch, beams), beams)
+    if ndim == 2:
+        out += out_t.reshape(nx, ny).T.ravel()
     return out.reshape(grid.shape)

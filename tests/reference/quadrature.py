@@ -17,6 +17,24 @@ def beam_mi_quadrature(rates, widths, dimension, noise_rate, dps=40):
 
     ``rates`` are λ per metre (``inf`` allowed), ``widths`` metres.
     """
+    return _entropies(rates, widths, dimension, noise_rate, dps)[0]
+
+
+def entropy_scale(rates, widths, dimension, noise_rate, dps=40):
+    """``|h(Z)| + |h(Z|M)|``: the size of the terms whose difference is the MI."""
+    _, h_z, h_given = _entropies(rates, widths, dimension, noise_rate, dps)
+    return abs(h_z) + abs(h_given)
+
+
+def _quad(f, cut, scale):
+    """``∫ f`` to relative precision: mpmath's stopping rule is absolute, so the
+    integrand is normalised by its size ``scale`` first."""
+    if scale == 0:
+        return mp.mpf(0)
+    return scale * mp.quad(lambda t: f(t) / scale, cut)
+
+
+def _entropies(rates, widths, dimension, noise_rate, dps):
     with mp.workdps(dps):
         lam_max = mp.mpf(noise_rate)
         n1 = dimension - 1
@@ -36,30 +54,30 @@ def beam_mi_quadrature(rates, widths, dimension, noise_rate, dps=40):
                 def info(t, lam=lam, log_t=log_t):
                     return -(log_t + mp.log(lam) - t)
 
-                h_z += mp.quad(lambda t: dens(t) * info(t), [0, 1, 10, 50, mp.inf])
-                moment += mp.quad(dens, [0, 1, 10, 50, mp.inf])
+                size = mp.exp(log_t) * (s + 1 / lam) ** n1
+                h_z += _quad(lambda t: dens(t) * info(t), [0, 1, 10, 50, mp.inf],
+                             size * (abs(log_t + mp.log(lam)) + 1))
+                moment += _quad(dens, [0, 1, 10, 50, mp.inf], size)
                 break
             w = mp.mpf(width)
             if lam > 0:
                 x = lam * w
-                # r = s + u, u in [0, w]; substitute u = τ/λ when the cell is opaque
-                def f(u, lam=lam, log_t=log_t):
-                    return mp.exp(log_t - lam * u) * lam
+                # cell piece in the scaled variable τ = λu, u = r - s in [0, w]:
+                # f(u) du = T e^{-τ} dτ, ln f = ln T + ln λ - τ
+                def integrand_h(t, lam=lam, log_t=log_t, s=s):
+                    return mp.exp(log_t - t) * (log_t + mp.log(lam) - t) * (s + t / lam) ** n1
 
-                def integrand_h(u, lam=lam, log_t=log_t, s=s):
-                    return f(u) * (log_t + mp.log(lam) - lam * u) * (s + u) ** n1
+                def integrand_m(t, lam=lam, log_t=log_t, s=s):
+                    return mp.exp(log_t - t) * (s + t / lam) ** n1
 
-                def integrand_m(u, s=s):
-                    return f(u) * (s + u) ** n1
-
-                if x > 50:
-                    cut = [0] + [k / lam for k in (1, 10, 50)] + [w]
-                    cut = sorted(set(c for c in cut if c <= w))
+                if x > 700:  # opaque: the mass beyond x is below e^-700, integrate to ∞
+                    cut = [0, 1, 10, 50, mp.inf]
                 else:
-                    cut = [0, w]
-                h_z -= mp.quad(integrand_h, cut)  # integrand is f ln f
-                moment += mp.quad(integrand_m, cut)
+                    cut = sorted({mp.mpf(0), x} | {mp.mpf(c) for c in (1, 10, 50) if c < x})
+                size = mp.exp(log_t) * (s + min(w, 1 / lam)) ** n1
+                h_z -= _quad(integrand_h, cut, size * (abs(log_t + mp.log(lam)) + 1))  # f ln f
+                moment += _quad(integrand_m, cut, size)
                 log_t -= x
             start = s + w
         h_given = (1 - mp.log(lam_max)) * moment
-        return h_z - h_given
+        return h_z - h_given, h_z, h_given

@@ -12,33 +12,30 @@ the thesis carries ``α_k ≈ E[Z^k I(Z)]`` and ``β_k ≈ E[Z^k]``. We carry
 ``a_k = α_k − (1 − ln Λ) β_k`` instead: the huge ``ln Λ`` parts of ``α`` and
 ``h(Z|M)`` then cancel *analytically* rather than in floating point, and the
 MI of a beam is ``a_{n-1}`` directly. ``β_0 = 1`` always and is not stored.
-The recursion for ``a`` follows from the thesis's by linearity:
+With ``x = λw``, ``p = e^{-x}``, ``L = ln(λ/Λ)``, ``g_k = γ(k+1, x) / x^k``
+(``γ`` the lower incomplete gamma function) the thesis's update becomes, by
+linearity and the identities ``x g_{k+1} = (k+1) g_k − x^{k+1} p / x^k``,
 
-    a_k ← p Σ_i C(k,i) w^{k-i} (a_i + x b_i) + λ^{-k} (γ_{k+1} − γ_k (1 + ln(λ/Λ)))
-    b_k ← p Σ_i C(k,i) w^{k-i} b_i         + λ^{-k} γ_k
+    a_0 ← p a_0 − g_0 L
+    a_1 ← p (a_1 + w a_0 + x b_1) + w g_1 (1 − L)
+    b_1 ← p (b_1 + w) + w g_1
+    a_2 ← p (a_2 + 2w a_1 + w² a_0 + x (b_2 + 2w b_1)) + w² g_2 (2 − L)
+    b_2 ← p (b_2 + 2w b_1 + w²) + w² g_2
 
-with ``x = λw``, ``p = e^{-x}``, ``γ_k = γ(k+1, x)`` the lower incomplete
-gamma function. The wall (λ = Λ, w → ∞) gives ``a_k = k·k!/Λ^k`` and
-``b_k = k!/Λ^k``.
+(the ``k``-th lines use the values of the cell behind). The wall (λ = Λ,
+w → ∞) gives ``a_k = k·k!/Λ^k``, ``b_k = k!/Λ^k``.
 
 Stability
 ---------
-We never form ``λ^{-k} γ_k`` from the textbook recurrence, which cancels
-catastrophically when ``x`` is small (near-free cells). Instead
-``g_k(x) = γ(k+1, x) / x^k`` (so ``λ^{-k} γ_k = w^k g_k`` and
-``λ^{-k} γ_{k+1} = w^k x g_{k+1}``) is computed
-
-* for ``x < 1`` from the positive series
-  ``g_k = k! e^{-x} Σ_{m≥1} x^m / (m+k)!`` for the highest ``k`` and the
-  *downward* recurrence ``g_{k-1} = x (g_k + e^{-x}) / k`` (sums of positive
-  terms, full relative precision down to ``x = 1e-300``);
-* for ``x >= 1`` from ``g_0 = 1 − e^{-x}`` and the upward recurrence
-  ``g_k = k g_{k-1} / x − e^{-x}``, stable there.
-
-Free cells (λ = 0) skip the gamma terms (their limit is 0); in cells so
-occupied that ``e^{-x}`` underflows, nothing behind them is seen and
-``g_k = k!/x^k`` exactly, so the state restarts at
-``a_k = k! (k − ln(λ/Λ)) / λ^k``, ``b_k = k!/λ^k`` (the wall when λ = Λ).
+The textbook recurrence ``γ_j = j γ_{j−1} − p x^j`` cancels
+catastrophically when ``x`` is small (near-free cells). Here
+``g_0 = −expm1(−x)`` and ``p = 1 + expm1(−x)`` are exact, and ``g_1``,
+``g_2`` come from their alternating power series
+``g_k = x Σ_m (−x)^m / (m! (m+k+1))`` below a threshold and from the closed
+forms ``g_1 = (g_0 − x p)/x``, ``g_2 = (2 g_1 − x p)/x`` above it, where the
+cancellation costs at most a few units in the 14th digit. Free cells (λ = 0)
+take a short path; opaque cells need none (``expm1`` saturates at −1, giving
+exactly the wall values).
 """
 
 from __future__ import annotations
@@ -50,7 +47,9 @@ import numpy as np
 from .._numba import jit
 
 __all__ = [
-    "SERIES_THRESHOLD",
+    "SERIES_2D",
+    "SERIES_3D",
+    "g_series",
     "gamma_terms",
     "line_mi",
     "line_mi_1d",
@@ -64,65 +63,66 @@ __all__ = [
     "wall3",
 ]
 
-#: Below this x = λw the gamma terms come from the series.
-SERIES_THRESHOLD = 1.0
-#: Above this x, e^{-x} is exactly 0 in float64: the cell acts as a wall.
+#: Below this x = λw, g_1 (2-D) comes from its series (7 terms).
+SERIES_2D = 0.01
+#: Below this x = λw, g_1 and g_2 (3-D) come from their series (16 terms).
+SERIES_3D = 0.5
+
+#: Below this x, e^{-x} and g_1 (2-D) come from one short polynomial, no libm.
+SMALL_X = 0.1
+_Q_TERMS = 11
+_Q_COEF = np.array([(-1.0) ** m / math.factorial(m + 2) for m in range(_Q_TERMS)])
+#: Above this x, e^{-x} underflows to 0: the cell is opaque.
 WALL_X = 746.0
+_LN2 = math.log(2.0)
 
-# 1/(m+k)! for the series, m = 1..M, k = 0..3 (rows k)
-_M = 20
-_INV_FACT = np.zeros((4, _M + 1))
-_FACT = np.array([1.0, 1.0, 2.0, 6.0])
-for _k in range(4):
-    for _m in range(1, _M + 1):
-        _INV_FACT[_k, _m] = 1.0 / math.factorial(_m + _k)
-
-
-@jit
-def _series_terms(x):
-    """Terms of the series that reach full double precision at ``x < 1``."""
-    if x < 1e-4:
-        return 4
-    if x < 0.01:
-        return 6
-    if x < 0.1:
-        return 9
-    return _M
+# series coefficients (-1)^m / (m! (m + k + 1)) of g_k / x, rows k = 1, 2
+_TERMS = 16
+_COEF = np.zeros((3, _TERMS))
+for _k in (1, 2):
+    for _m in range(_TERMS):
+        _COEF[_k, _m] = (-1.0) ** _m / (math.factorial(_m) * (_m + _k + 1))
 
 
 @jit
-def gamma_terms(x, top):
-    """``(e^{-x}, g_0, g_1, g_2, g_3)`` with ``g_k = γ(k+1, x) / x^k``, for ``x > 0``.
+def g_series(k, x, terms):
+    """``g_k(x) = γ(k+1, x)/x^k`` from its power series (``terms`` terms, small ``x``)."""
+    s = 0.0
+    for m in range(terms - 1, -1, -1):
+        s = s * x + _COEF[k, m]
+    return s * x
 
-    Only ``g_0 .. g_top`` are computed (``top <= 3``); the rest are 0.
-    """
+
+@jit
+def exp_pair(x):
+    """``(e^{-x} − 1, e^{-x})`` for ``x >= 0``, both to full relative precision."""
+    if x < SMALL_X:
+        e = x * (x * q_poly(x) - 1.0)
+        return e, 1.0 + e
+    if x < _LN2:
+        e = math.expm1(-x)
+        return e, 1.0 + e
+    if x > WALL_X:
+        return -1.0, 0.0
     p = math.exp(-x)
-    g0 = g1 = g2 = g3 = 0.0
-    if x < SERIES_THRESHOLD:
-        s = 0.0
-        for m in range(_series_terms(x), 0, -1):
-            s = (s + _INV_FACT[top, m]) * x
-        cur = _FACT[top] * p * s
-        for k in range(top, -1, -1):
-            if k == 3:
-                g3 = cur
-            elif k == 2:
-                g2 = cur
-            elif k == 1:
-                g1 = cur
-            else:
-                g0 = cur
-            if k > 0:
-                cur = x * (cur + p) / k
+    return p - 1.0, p
+
+
+@jit
+def gamma_terms(x):
+    """``(p, g_0, g_1, g_2)`` at ``x = λw >= 0``, each to full double precision.
+
+    ``p = e^{-x}``, ``g_k = γ(k+1, x) / x^k`` (0 at ``x = 0``).
+    """
+    e, p = exp_pair(x)
+    g0 = -e
+    if x < SERIES_3D:
+        g1 = g_series(1, x, _TERMS)
+        g2 = g_series(2, x, _TERMS)
     else:
-        g0 = -math.expm1(-x)
-        if top >= 1:
-            g1 = g0 / x - p
-        if top >= 2:
-            g2 = 2.0 * g1 / x - p
-        if top >= 3:
-            g3 = 3.0 * g2 / x - p
-    return p, g0, g1, g2, g3
+        g1 = (g0 - x * p) / x
+        g2 = (2.0 * g1 - x * p) / x
+    return p, g0, g1, g2
 
 
 @jit
@@ -133,14 +133,9 @@ def wall1(lam_max):
 
 @jit
 def step1(a0, lam, w, logr):
-    """One cell (rate ``lam``, width ``w``, ``ln(λ/Λ)``) of the 1-D recursion."""
-    x = lam * w
-    if x == 0.0:
-        return a0
-    if x > WALL_X:
-        return -logr
-    p, g0, g1, _, _ = gamma_terms(x, 1)
-    return p * (a0 + x) + x * g1 - g0 * (1.0 + logr)
+    """One cell (rate ``lam``, width ``w``, ``logr = ln(λ/Λ)``) of the 1-D recursion."""
+    e, p = exp_pair(lam * w)
+    return p * a0 + e * logr
 
 
 @jit
@@ -151,19 +146,38 @@ def wall2(lam_max):
 
 
 @jit
+def q_poly(x):
+    """``Q(x) = (e^{-x} − 1 + x) / x²`` for ``0 <= x < SMALL_X`` (Taylor, 1 ulp)."""
+    s = 0.0
+    for m in range(_Q_TERMS - 1, -1, -1):
+        s = s * x + _Q_COEF[m]
+    return s
+
+
+@jit
 def step2(a0, a1, b1, lam, w, logr):
-    """One cell of the recursion with the 2-D volume element."""
+    """One cell of the recursion with the 2-D volume element.
+
+    Written so that each state variable depends on its own previous value
+    through a single multiply-add (short dependency chains). Small ``x`` use
+    one polynomial ``Q`` for both ``e^{-x} − 1 = −x + x² Q`` and
+    ``g_1 = x (1 − Q (1 + x))`` (no cancellation, no libm call).
+    """
     x = lam * w
     if x == 0.0:
         return a0, a1 + w * a0, b1 + w
-    if x > WALL_X:
-        inv = 1.0 / lam
-        return -logr, (1.0 - logr) * inv, inv
-    p, g0, g1, g2, _ = gamma_terms(x, 2)
-    c = 1.0 + logr
-    n1 = p * (a1 + w * a0 + x * (b1 + w)) + w * (x * g2 - g1 * c)
-    m1 = p * (b1 + w) + w * g1
-    n0 = p * (a0 + x) + x * g1 - g0 * c
+    if x < SMALL_X:
+        q = q_poly(x)
+        e = x * (x * q - 1.0)
+        p = 1.0 + e
+        g1 = x * (1.0 - q * (1.0 + x))
+    else:
+        e, p = exp_pair(x)
+        g1 = (-e - x * p) / x
+    wg = w * g1
+    n0 = p * a0 + e * logr
+    n1 = p * a1 + (p * (w * a0 + x * b1) + wg * (1.0 - logr))
+    m1 = p * b1 + (p * w + wg)
     return n0, n1, m1
 
 
@@ -187,18 +201,14 @@ def step3(a0, a1, a2, b1, b2, lam, w, logr):
             b1 + w,
             b2 + 2.0 * w * b1 + ww,
         )
-    if x > WALL_X:
-        r = 1.0 / lam
-        return -logr, (1.0 - logr) * r, 2.0 * (2.0 - logr) * r * r, r, 2.0 * r * r
-    p, g0, g1, g2, g3 = gamma_terms(x, 3)
-    c = 1.0 + logr
-    n2 = p * (a2 + 2.0 * w * a1 + ww * a0 + x * (b2 + 2.0 * w * b1 + ww)) + ww * (
-        x * g3 - g2 * c
-    )
-    m2 = p * (b2 + 2.0 * w * b1 + ww) + ww * g2
-    n1 = p * (a1 + w * a0 + x * (b1 + w)) + w * (x * g2 - g1 * c)
-    m1 = p * (b1 + w) + w * g1
-    n0 = p * (a0 + x) + x * g1 - g0 * c
+    p, g0, g1, g2 = gamma_terms(x)
+    wg1 = w * g1
+    wg2 = ww * g2
+    n2 = p * (a2 + 2.0 * w * a1 + ww * a0 + x * (b2 + 2.0 * w * b1)) + wg2 * (2.0 - logr)
+    m2 = p * (b2 + 2.0 * w * b1 + ww) + wg2
+    n1 = p * (a1 + w * a0 + x * b1) + wg1 * (1.0 - logr)
+    m1 = p * (b1 + w) + wg1
+    n0 = p * a0 - g0 * logr
     return n0, n1, n2, m1, m2
 
 
@@ -211,7 +221,8 @@ def line_mi_1d(lam, logr, width, n, lam_max, out):
     lam : float64 array
         Rate of each cell in cell units (λh), already clipped to ``lam_max``.
     logr : float64 array
-        ``ln(λ/Λ)`` of each cell (``-inf`` for λ = 0).
+        ``ln(λ/Λ)`` of each cell; any finite value where λ = 0 (its factor
+        vanishes there).
     width : float64 array
         Width of the beam in each cell (cell units).
     n : int

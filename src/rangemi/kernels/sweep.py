@@ -39,19 +39,20 @@ LATTICE_3D = 0.7
 
 
 @jit
-def line_layout_2d(ny, nx, ux, uy):
+def line_layout_2d(ny, nx, ux, uy, offset):
     """Parallel lines of direction ``(ux, uy)`` covering an ``ny x nx`` grid.
 
     Returns ``(count, s_first, spacing, cx, cy, far)``: line ``k`` is the set
     of points ``c + (s_first + k spacing) n + t u`` with ``c = (cx, cy)`` the
     grid centre, ``n = (-uy, ux)``; ``far`` is a distance along ``u`` beyond
-    the grid from which the line can be traced backwards.
+    the grid from which the line can be traced backwards. The centred
+    layout is shifted by ``offset`` spacings.
     """
     spacing = abs(ux) + abs(uy)
     # perpendicular extent of the grid about its centre
     half = 0.5 * (nx * abs(uy) + ny * abs(ux))
     count = int(2.0 * half / spacing) + 2
-    s_first = -0.5 * (count - 1) * spacing + LINE_OFFSET * spacing
+    s_first = -0.5 * (count - 1) * spacing + offset * spacing
     return count, s_first, spacing, 0.5 * nx, 0.5 * ny, float(nx + ny + 2)
 
 
@@ -68,19 +69,49 @@ def sweep1d(lam, logr, nx, lam_max, scale, out):
         out[i] += a0 * scale
 
 
+@jit
+def _sweep_line(lam, logr, ny, nx, ux, uy, x0, y0, lam_max, wt, out, idx, wid, volume):
+    """Trace one line backwards from ``(x0, y0)`` and add its MI to its cells.
+
+    ``volume=False`` drops the volume element (each beam summed as a 1-D
+    measurement, Remark 3.1) for comparisons with earlier work.
+    """
+    m = trace2d(ny, nx, x0, y0, -ux, -uy, np.inf, idx, wid)
+    if volume:
+        a0, a1, b1 = wall2(lam_max)
+        for i in range(m):
+            j = idx[i]
+            a0, a1, b1 = step2(a0, a1, b1, lam[j], wid[i], logr[j])
+            out[j] += a1 * wt
+    else:
+        a0 = wall1(lam_max)
+        for i in range(m):
+            j = idx[i]
+            a0 = step1(a0, lam[j], wid[i], logr[j])
+            out[j] += a0 * wt
+
+
 @pjit
-def sweep2d(lam, logr, ny, nx, dirs, weights, lam_max, scale, out, idx_scratch, w_scratch):
+def sweep2d(lam, logr, lam_t, logr_t, ny, nx, dirs, weights, lam_max, scale, out, out_t,
+            idx_scratch, w_scratch, volume):
     """Add ``Σ_d weights[d] scale I_d(x)`` to ``out`` for every cell (2-D).
 
-    ``idx_scratch``/``w_scratch`` are ``(chunks, nx + ny + 4)`` work arrays;
-    lines of a direction are shared among ``chunks`` parallel workers.
+    Directions closer to the y axis are swept on the transposed arrays
+    (``lam_t``, ``logr_t``, ``out_t``, flat ``[x, y]``) so that every line
+    walks memory mostly contiguously; the same geometric lines are used
+    (the offset changes sign under the transposition). ``idx_scratch`` and
+    ``w_scratch`` are ``(chunks, nx + ny + 4)`` work arrays; lines of a
+    direction are shared among ``chunks`` parallel workers.
     """
     chunks = idx_scratch.shape[0]
     for d in range(dirs.shape[0]):
-        ux = dirs[d, 0]
-        uy = dirs[d, 1]
         wt = weights[d] * scale
-        count, s_first, spacing, cx, cy, far = line_layout_2d(ny, nx, ux, uy)
+        transposed = abs(dirs[d, 0]) < abs(dirs[d, 1])
+        if transposed:
+            ux, uy, my, mx, off = dirs[d, 1], dirs[d, 0], nx, ny, -LINE_OFFSET
+        else:
+            ux, uy, my, mx, off = dirs[d, 0], dirs[d, 1], ny, nx, LINE_OFFSET
+        count, s_first, spacing, cx, cy, far = line_layout_2d(my, mx, ux, uy, off)
         for c in prange(chunks):
             idx = idx_scratch[c]
             wid = w_scratch[c]
@@ -88,12 +119,12 @@ def sweep2d(lam, logr, ny, nx, dirs, weights, lam_max, scale, out, idx_scratch, 
                 s = s_first + k * spacing
                 x0 = cx - s * uy + far * ux
                 y0 = cy + s * ux + far * uy
-                m = trace2d(ny, nx, x0, y0, -ux, -uy, np.inf, idx, wid)
-                a0, a1, b1 = wall2(lam_max)
-                for i in range(m):
-                    j = idx[i]
-                    a0, a1, b1 = step2(a0, a1, b1, lam[j], wid[i], logr[j])
-                    out[j] += a1 * wt
+                if transposed:
+                    _sweep_line(lam_t, logr_t, my, mx, ux, uy, x0, y0, lam_max, wt, out_t,
+                                idx, wid, volume)
+                else:
+                    _sweep_line(lam, logr, my, mx, ux, uy, x0, y0, lam_max, wt, out, idx, wid,
+                                volume)
 
 
 @jit
@@ -113,7 +144,7 @@ def _perpendicular_basis(u):
 
 
 @pjit
-def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out):
+def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out, volume):
     """Add ``Σ_d weights[d] scale I_d(x)`` to ``out`` for every voxel (3-D).
 
     Directions are shared among ``chunks`` workers with private accumulators.
@@ -141,13 +172,22 @@ def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out):
                     p = centre + a * e1 + b * e2 + far * u
                     m = trace3d(nz, ny, nx, p[0], p[1], p[2], -u[0], -u[1], -u[2], np.inf,
                                 idx, wid)
-                    a0, a1, a2, b1, b2 = wall3(lam_max)
-                    for i in range(m):
-                        j = idx[i]
-                        w = wid[i]
-                        a0, a1, a2, b1, b2 = step3(a0, a1, a2, b1, b2, lam[j], w, logr[j])
-                        num[j] += w * a2
-                        den[j] += w
+                    if volume:
+                        a0, a1, a2, b1, b2 = wall3(lam_max)
+                        for i in range(m):
+                            j = idx[i]
+                            w = wid[i]
+                            a0, a1, a2, b1, b2 = step3(a0, a1, a2, b1, b2, lam[j], w, logr[j])
+                            num[j] += w * a2
+                            den[j] += w
+                    else:
+                        a0 = wall1(lam_max)
+                        for i in range(m):
+                            j = idx[i]
+                            w = wid[i]
+                            a0 = step1(a0, lam[j], w, logr[j])
+                            num[j] += w * a0
+                            den[j] += w
             for j in range(size):
                 if den[j] > 0.0:
                     acc[c, j] += wt * num[j] / den[j]

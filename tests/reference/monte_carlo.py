@@ -1,0 +1,91 @@
+"""Monte Carlo expected entropy reduction of a scan (SPEC §7), the arbiter of shape.
+
+Binary maps are sampled from the per-cell occupancy probabilities; from the
+centre of every cell, rays are cast until they hit an occupied cell of the
+sample (included) or leave the map; the scan's gain is the summed binary
+entropy of the distinct cells it reveals. Averaged over samples. Written
+independently of the package's kernels (own ray walk) so it can judge them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def _walk(nx, ny, nz, x, y, z, dx, dy, dz, occupied, cell_h, stamp, mark):
+    """Entropy of the not-yet-counted cells revealed by one ray (3-D walk; nz = 1 in 2-D)."""
+    ix, iy, iz = int(math.floor(x)), int(math.floor(y)), int(math.floor(z))
+    sx, sy, sz = (1 if dx > 0 else -1), (1 if dy > 0 else -1), (1 if dz > 0 else -1)
+    inf = np.inf
+    tdx = abs(1.0 / dx) if dx != 0 else inf
+    tdy = abs(1.0 / dy) if dy != 0 else inf
+    tdz = abs(1.0 / dz) if dz != 0 else inf
+    tx = ((ix + (dx > 0)) - x) / dx if dx != 0 else inf
+    ty = ((iy + (dy > 0)) - y) / dy if dy != 0 else inf
+    tz = ((iz + (dz > 0)) - z) / dz if dz != 0 else inf
+    gain = 0.0
+    while True:
+        flat = (iz * ny + iy) * nx + ix
+        if stamp[flat] != mark:
+            stamp[flat] = mark
+            gain += cell_h[flat]
+        if occupied[flat]:
+            return gain
+        if tx <= ty and tx <= tz:
+            ix += sx
+            tx += tdx
+            if ix < 0 or ix >= nx:
+                return gain
+        elif ty <= tz:
+            iy += sy
+            ty += tdy
+            if iy < 0 or iy >= ny:
+                return gain
+        else:
+            iz += sz
+            tz += tdz
+            if iz < 0 or iz >= nz:
+                return gain
+
+
+@numba.njit(cache=True)
+def _scan_gains(nx, ny, nz, dirs, occupied, cell_h, stamp, counter, gains):
+    for flat in range(occupied.size):
+        ix = flat % nx
+        iy = (flat // nx) % ny
+        iz = flat // (nx * ny)
+        counter += 1
+        g = 0.0
+        for r in range(dirs.shape[0]):
+            g += _walk(nx, ny, nz, ix + 0.5, iy + 0.5, iz + 0.5, dirs[r, 0], dirs[r, 1],
+                       dirs[r, 2], occupied, cell_h, stamp, counter)
+        gains[flat] += g
+    return counter
+
+
+def expected_entropy_reduction(occupancy, directions, samples, seed):
+    """Monte Carlo gain (nats) of a scan along ``directions`` from every cell centre.
+
+    ``occupancy`` is the per-cell probability array ([y, x] or [z, y, x]);
+    ``directions`` unit vectors in (x, y[, z]) order.
+    """
+    occ = np.asarray(occupancy, dtype=np.float64)
+    nx, ny, nz = (occ.shape[::-1] + (1, 1))[:3]
+    flat_occ = occ.ravel()  # C order: x fastest
+    with np.errstate(divide="ignore", invalid="ignore"):
+        hb = -(flat_occ * np.log(flat_occ) + (1 - flat_occ) * np.log1p(-flat_occ))
+    hb = np.nan_to_num(hb)
+    rng = np.random.default_rng(seed)
+    gains = np.zeros(occ.size)
+    stamp = np.zeros(occ.size, np.int64)
+    counter = 0
+    dirs = np.zeros((len(directions), 3))
+    dirs[:, : occ.ndim] = directions
+    for _ in range(samples):
+        sample = rng.random(occ.size) < flat_occ
+        counter = _scan_gains(nx, ny, nz, dirs, sample, hb, stamp, counter, gains)
+    return (gains / samples).reshape(occ.shape)
