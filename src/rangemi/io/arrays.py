@@ -1,0 +1,128 @@
+"""Maps as numpy files: ``.npy`` (values only) and ``.npz`` (values and geometry).
+
+* ``.npy``: a 1-, 2- or 3-D float array indexed ``[x]``, ``[y, x]`` or
+  ``[z, y, x]`` (row 0 at the origin) of per-cell occupancy probabilities
+  (or, with ``values="metre"``, vacancies per metre); NaN marks unknown
+  cells. It carries no geometry: the resolution is 1 m and the origin 0.
+* ``.npz``: the same array under the key ``occupancy`` (or ``vacancy``,
+  per metre), plus optional ``resolution`` (a scalar, metres) and
+  ``origin`` (``(x, y[, z])``, or ROS ``[x, y, yaw]`` for 2-D maps).
+  :func:`save_npz` writes all three, so a grid comes back with its geometry.
+
+Unknown cells get the prior ``unknown`` when the file is loaded, as in every
+other format: files hold what is known, the prior is the reader's choice.
+"""
+
+from __future__ import annotations
+
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from ..grid import OccupancyGrid
+
+__all__ = ["load_npy", "load_npz", "save_npy", "save_npz"]
+
+_KEYS = ("occupancy", "vacancy")
+
+
+def _check_file(path: Path) -> None:
+    if not path.is_file():
+        if path.exists():
+            raise ValueError(f"{path} is not a file")
+        raise FileNotFoundError(f"map file not found: {path}")
+
+
+def _as_map_array(values, path: Path, what: str) -> np.ndarray:
+    if values.dtype.kind not in "biuf":
+        raise ValueError(f"{path}: {what} must be a numeric array, got dtype {values.dtype}")
+    return np.asarray(values, dtype=np.float64)
+
+
+def _grid(values: np.ndarray, kind: str, resolution, origin, unknown) -> OccupancyGrid:
+    if kind == "occupancy":
+        return OccupancyGrid.from_occupancy(values, resolution, unknown=unknown, origin=origin)
+    mask = np.isnan(values)
+    grid = OccupancyGrid.from_vacancy(np.where(mask, 1.0, values), resolution, origin=origin)
+    return grid.with_unknown(mask, unknown)
+
+
+def load_npy(path, unknown, values="cell") -> OccupancyGrid:
+    """A grid (1 m cells, origin 0) from a ``.npy`` array; see the module doc."""
+    path = Path(path)
+    _check_file(path)
+    try:
+        array = np.load(path, allow_pickle=False)
+    except ValueError as exc:
+        raise ValueError(f"{path}: not a plain numeric .npy array ({exc})") from exc
+    kind = "vacancy" if values == "metre" else "occupancy"
+    return _grid(_as_map_array(array, path, kind), kind, 1.0, None, unknown)
+
+
+def load_npz(path, unknown, values="cell") -> OccupancyGrid:
+    """A grid from a ``.npz`` archive with ``occupancy`` or ``vacancy``, ``resolution``, ``origin``.
+
+    ``values`` is ignored: the key names the meaning of the array.
+    """
+    path = Path(path)
+    _check_file(path)
+    try:
+        archive = np.load(path, allow_pickle=False)
+    except (ValueError, zipfile.BadZipFile) as exc:
+        raise ValueError(f"{path}: not a readable .npz archive ({exc})") from exc
+    with archive:
+        present = [key for key in _KEYS if key in archive.files]
+        if len(present) != 1:
+            raise ValueError(
+                f"{path}: a map archive holds exactly one of the arrays 'occupancy' (per cell) "
+                f"or 'vacancy' (per metre), found {sorted(archive.files)}"
+            )
+        kind = present[0]
+        array = _as_map_array(archive[kind], path, kind)
+        resolution = 1.0
+        if "resolution" in archive.files:
+            res = archive["resolution"]
+            if res.size != 1 or res.dtype.kind not in "iuf":
+                raise ValueError(f"{path}: resolution must be one number (metres per cell)")
+            resolution = float(res.reshape(()))
+        origin = archive["origin"] if "origin" in archive.files else None
+    return _grid(array, kind, resolution, origin, unknown)
+
+
+def _occupancy_with_nan(grid: OccupancyGrid) -> np.ndarray:
+    p = grid.occupancy
+    p[~grid.known] = np.nan
+    return p
+
+
+def _check_folder(path: Path) -> None:
+    if not path.parent.is_dir():
+        raise FileNotFoundError(f"folder {path.parent} does not exist; create it first")
+
+
+def save_npy(grid: OccupancyGrid, path) -> list[Path]:
+    """Write per-cell occupancy (NaN = unknown) as ``.npy``; the geometry is not kept."""
+    path = Path(path)
+    _check_folder(path)
+    np.save(path, _occupancy_with_nan(grid), allow_pickle=False)
+    return [path]
+
+
+def save_npz(grid: OccupancyGrid, path) -> list[Path]:
+    """Write per-cell occupancy (NaN = unknown), resolution and origin as ``.npz``."""
+    path = Path(path)
+    _check_folder(path)
+    origin = grid.origin
+    if grid.ndim == 2:
+        origin = np.array([origin[0], origin[1], grid.yaw])
+    elif grid.yaw != 0.0:
+        origin = np.append(origin, grid.yaw)
+    with path.open("wb") as handle:
+        np.savez(
+            handle,
+            occupancy=_occupancy_with_nan(grid),
+            resolution=np.float64(grid.resolution),
+            origin=origin,
+        )
+    return [path]
