@@ -1,0 +1,5 @@
+"""``python -m rangemi``: the command line (see :mod:`rangemi.cli`)."""
+
+from .cli import main
+
+main()

@@ -1,0 +1,36 @@
+"""``rangemi demo``: the whole job on a floor plan the project generates itself."""
+
+from __future__ import annotations
+
+import click
+
+from ._options import force_option
+
+
+@click.command("demo")
+@click.option(
+    "-o",
+    "--output",
+    "out_dir",
+    default="rangemi-demo",
+    show_default=True,
+    type=click.Path(file_okay=False),
+    help="Folder for the demo's map, MI array and picture (created if missing).",
+)
+@click.option(
+    "--beams", type=click.IntRange(min=1), default=200, show_default=True, help="Beams per scan."
+)
+@force_option
+def command(out_dir, beams, force):
+    """Generate a partly explored floor plan, compute its MI surface, and draw both."""
+    from rangemi.demo import run_demo
+
+    from ._progress import run_with_progress
+
+    def progress(func, *args, **kwargs):
+        return run_with_progress(func, *args, label=f"mutual information, {beams} beams", **kwargs)
+
+    paths = run_demo(out_dir, beams=beams, force=force, progress=progress)
+    click.echo(f"picture: {paths['picture']}")
+    click.echo(f"map:     {paths['map']}  (try: rangemi info {paths['map']})")
+    click.echo(f"MI:      {paths['surface']}  (nats, indexed [y, x], row 0 at the origin)")

@@ -1,0 +1,78 @@
+"""``rangemi mi MAP -o OUT``: the mutual-information surface of a map."""
+
+from __future__ import annotations
+
+import click
+
+from ._options import (
+    check_output,
+    force_option,
+    load_grid,
+    map_argument,
+    unknown_option,
+    values_option,
+)
+
+#: output suffixes: an array, or a picture.
+ARRAY_SUFFIXES = (".npy",)
+PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
+
+
+@click.command("mi")
+@map_argument
+@click.option(
+    "--beams",
+    type=click.IntRange(min=1),
+    default=200,
+    show_default=True,
+    help="Beams of the scan, spread evenly over the full circle (sphere in 3-D).",
+)
+@values_option
+@unknown_option
+@click.option(
+    "--noise-rate",
+    type=click.FloatRange(min=0.0, min_open=True),
+    default=None,
+    help="Rate Λ (per metre) of the barely distorted range noise (default: the library's, 9e100).",
+)
+@click.option(
+    "-o",
+    "--output",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=None),
+    help="Where to write: .npy (the array, indexed [y, x], row 0 at the origin, nats) or "
+    ".png/.pdf/.svg (a heatmap).",
+)
+@force_option
+def command(map_path, beams, values, unknown, noise_rate, output, force):
+    """Compute the mutual information (nats) of a range scan at every cell of MAP."""
+    from pathlib import Path
+
+    output = check_output(Path(output), force, ARRAY_SUFFIXES + PICTURE_SUFFIXES)
+    grid = load_grid(map_path, values, unknown)
+
+    from rangemi import mutual_information
+
+    from ._progress import run_with_progress
+
+    options = {} if noise_rate is None else {"noise_rate": noise_rate}
+    shape = " x ".join(str(n) for n in grid.shape)
+    surface = run_with_progress(
+        mutual_information,
+        grid,
+        beams=beams,
+        label=f"mutual information on {shape} cells, {beams} beams",
+        **options,
+    )
+    if output.suffix.lower() in ARRAY_SUFFIXES:
+        import numpy as np
+
+        np.save(output, surface, allow_pickle=False)
+    else:
+        from rangemi import viz
+
+        axes = viz.plot_surface(
+            surface, grid, title=f"mutual information, {beams} beams ({Path(map_path).name})"
+        )
+        viz.save_figure(axes.figure, output)
+    click.echo(f"wrote {output}")

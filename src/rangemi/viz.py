@@ -1,0 +1,289 @@
+"""Pictures of maps and surfaces (the only module that uses matplotlib).
+
+matplotlib is imported inside the functions, and figures are drawn on
+their own Agg canvas (no pyplot, no global backend switch), so importing
+:mod:`rangemi` or :mod:`rangemi.viz` has no side effects and works without
+a display. Pass ``ax=`` to draw into an existing matplotlib axes instead.
+
+Maps are drawn in the map frame with row 0 at the bottom (the ROS
+convention), axes in metres from the grid's origin.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "OCCUPIED_COLOUR",
+    "UNKNOWN_COLOUR",
+    "map_and_surface",
+    "new_figure",
+    "plot_map",
+    "plot_surface",
+    "save_figure",
+]
+
+#: How occupied cells are drawn over a surface.
+OCCUPIED_COLOUR = "black"
+#: Unknown cells: a light grey-blue wash, hatched on surfaces.
+UNKNOWN_COLOUR = "#a9b8c8"
+_UNKNOWN_HATCH = "////"
+
+
+def new_figure(columns: int = 1, *, width: float = 6.0, height: float = 5.0):
+    """A matplotlib Figure on an Agg canvas and its axes (one per column)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width * columns, height), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = [fig.add_subplot(1, columns, i + 1) for i in range(columns)]
+    return fig, axes
+
+
+def _axes(ax):
+    if ax is None:
+        _, (ax,) = new_figure(1)
+    return ax
+
+
+def _check_2d(grid) -> None:
+    from .grid import OccupancyGrid
+
+    if not isinstance(grid, OccupancyGrid):
+        raise ValueError(f"grid must be an OccupancyGrid, got {type(grid).__name__}")
+    if grid.ndim != 2:
+        raise ValueError(
+            f"only 2-D maps can be drawn, this one is {grid.ndim}-D; draw a slice "
+            "(e.g. OccupancyGrid(grid.rate[k], grid.resolution))"
+        )
+
+
+def _extent(grid) -> list[float]:
+    x0, y0 = grid.origin
+    width, height = grid.extent
+    return [x0, x0 + width, y0, y0 + height]
+
+
+def _label_axes(ax, grid, title) -> None:
+    frame = " (map frame)" if grid.yaw != 0.0 else ""
+    ax.set_xlabel(f"x (m){frame}")
+    ax.set_ylabel(f"y (m){frame}")
+    ax.set_aspect("equal")
+    if title:
+        ax.set_title(title)
+
+
+def _mask_image(mask: np.ndarray, colour, alpha: float = 1.0) -> np.ndarray:
+    from matplotlib.colors import to_rgba
+
+    rgba = np.zeros((*mask.shape, 4))
+    rgba[mask] = to_rgba(colour, alpha)
+    return rgba
+
+
+def _legend(ax, occupied: bool, unknown: bool, hatched: bool) -> None:
+    from matplotlib.patches import Patch
+
+    handles = []
+    if occupied:
+        handles.append(Patch(facecolor=OCCUPIED_COLOUR, edgecolor="none", label="occupied"))
+    if unknown:
+        handles.append(
+            Patch(
+                facecolor=UNKNOWN_COLOUR,
+                edgecolor="0.25" if hatched else "none",
+                hatch=_UNKNOWN_HATCH if hatched else None,
+                label="unknown",
+            )
+        )
+    if handles:
+        ax.legend(handles=handles, loc="upper right", fontsize="small", framealpha=0.85)
+
+
+def plot_map(grid, ax=None, *, title: str | None = None):
+    """Draw an occupancy map: free white, occupied black, levels grey, unknown tinted.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        A 2-D map (indexed ``[y, x]``, row 0 at the origin, drawn at the bottom).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure on an Agg canvas by default.
+    title : str, optional
+        The axes' title.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    _check_2d(grid)
+    ax = _axes(ax)
+    extent = _extent(grid)
+    shade = 1.0 - grid.occupancy
+    ax.imshow(
+        shade,
+        cmap="gray",
+        vmin=0.0,
+        vmax=1.0,
+        origin="lower",
+        extent=extent,
+        interpolation="nearest",
+    )
+    unknown = ~grid.known
+    if unknown.any():
+        ax.imshow(
+            _mask_image(unknown, UNKNOWN_COLOUR),
+            origin="lower",
+            extent=extent,
+            interpolation="nearest",
+        )
+    _legend(ax, occupied=False, unknown=bool(unknown.any()), hatched=False)
+    _label_axes(ax, grid, title)
+    return ax
+
+
+def plot_surface(
+    values,
+    grid,
+    ax=None,
+    *,
+    title: str | None = None,
+    colorbar: bool = True,
+    label: str = "mutual information (nats)",
+    cmap: str = "viridis",
+):
+    """Draw a per-cell surface (e.g. MI) over a map, occupied and unknown cells marked.
+
+    Occupied cells (``rate = inf``) are drawn black over the surface; unknown
+    cells keep their value's colour under a hatched grey wash, so the two are
+    told apart at a glance. The colour scale spans the values of the cells
+    that are not occupied; NaN values are left blank.
+
+    Parameters
+    ----------
+    values : array_like, shape ``grid.shape``
+        One number per cell, indexed ``[y, x]`` like the grid.
+    grid : OccupancyGrid
+        The 2-D map the values belong to.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure on an Agg canvas by default.
+    title : str, optional
+        The axes' title.
+    colorbar : bool, optional
+        Add a colour bar labelled ``label`` (default True).
+    label : str, optional
+        The colour bar's label.
+    cmap : str, optional
+        A matplotlib colour map name.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    _check_2d(grid)
+    surface = np.asarray(values, dtype=np.float64)
+    if surface.shape != grid.shape:
+        raise ValueError(f"values have shape {surface.shape}, the map {grid.shape}")
+    ax = _axes(ax)
+    extent = _extent(grid)
+    occupied = np.isinf(grid.rate)
+    unknown = ~grid.known & ~occupied
+    shown = np.ma.masked_array(surface, mask=occupied | ~np.isfinite(surface))
+    image = ax.imshow(shown, cmap=cmap, origin="lower", extent=extent, interpolation="nearest")
+    if occupied.any():
+        ax.imshow(
+            _mask_image(occupied, OCCUPIED_COLOUR),
+            origin="lower",
+            extent=extent,
+            interpolation="nearest",
+        )
+    if unknown.any():
+        ax.imshow(
+            _mask_image(unknown, UNKNOWN_COLOUR, 0.45),
+            origin="lower",
+            extent=extent,
+            interpolation="nearest",
+        )
+        x0, x1, y0, y1 = extent
+        h = grid.resolution
+        xs = np.linspace(x0 + h / 2, x1 - h / 2, grid.shape[1])
+        ys = np.linspace(y0 + h / 2, y1 - h / 2, grid.shape[0])
+        hatch = ax.contourf(
+            xs,
+            ys,
+            unknown.astype(float),
+            levels=[0.5, 1.5],
+            colors="none",
+            hatches=[_UNKNOWN_HATCH],
+        )
+        hatch.set_edgecolor("0.25")
+        hatch.set_linewidth(0.0)
+    if colorbar:
+        ax.figure.colorbar(image, ax=ax, label=label, shrink=0.9)
+    _legend(ax, occupied=bool(occupied.any()), unknown=bool(unknown.any()), hatched=True)
+    _label_axes(ax, grid, title)
+    return ax
+
+
+def map_and_surface(
+    grid,
+    values,
+    *,
+    map_title: str = "map",
+    surface_title: str | None = None,
+    label: str = "mutual information (nats)",
+):
+    """A figure with the map (left) and a surface over it (right).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    _check_2d(grid)
+    ny, nx = grid.shape
+    width = 5.5 * min(max(nx / ny, 0.6), 2.0)
+    fig, (left, right) = new_figure(2, width=width, height=5.0)
+    plot_map(grid, left, title=map_title)
+    plot_surface(values, grid, right, title=surface_title, label=label)
+    return fig
+
+
+def save_figure(fig, path, *, dpi: int = 150) -> Path:
+    """Write a figure to ``path`` (format from the suffix: .png, .pdf, .svg, ...).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure (e.g. ``ax.figure``).
+    path : str or Path
+        The file; it is replaced if it exists (an explicit request).
+    dpi : int, optional
+        Resolution of raster formats.
+
+    Returns
+    -------
+    Path
+        The path written.
+
+    Raises
+    ------
+    ValueError
+        The suffix names no format matplotlib can write.
+    FileNotFoundError
+        The folder does not exist.
+    """
+    path = Path(path)
+    formats = fig.canvas.get_supported_filetypes()
+    suffix = path.suffix.lower().lstrip(".")
+    if suffix not in formats:
+        raise ValueError(
+            f"cannot write a figure as {path.name!r}; use one of "
+            f"{', '.join('.' + f for f in sorted(formats))}"
+        )
+    if not path.parent.is_dir():
+        raise FileNotFoundError(f"folder {path.parent} does not exist; create it first")
+    fig.savefig(path, dpi=dpi)
+    return path

@@ -1,0 +1,27 @@
+"""Shared fixtures: the project's example maps in ../shared/maps (skipped when absent).
+
+The maps live beside the repository (``../shared/maps``); set
+``RANGEMI_SHARED_MAPS`` to point elsewhere (e.g. from a git worktree).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+SHARED_MAPS = Path(
+    os.environ.get("RANGEMI_SHARED_MAPS", Path(__file__).parents[1] / ".." / "shared" / "maps")
+)
+
+
+@pytest.fixture(scope="session")
+def shared_maps() -> Path:
+    """The folder ../shared/maps beside the repository; skip the test if it is absent."""
+    if not (SHARED_MAPS / "README.md").is_file():
+        pytest.skip(
+            f"the example maps are not at {SHARED_MAPS.resolve()} (../shared/maps beside the "
+            "repository, or set RANGEMI_SHARED_MAPS)"
+        )
+    return SHARED_MAPS
