@@ -152,7 +152,7 @@ def plot_surface(
     *,
     title: str | None = None,
     colorbar: bool = True,
-    label: str = "mutual information (nats)",
+    label: str = "mutual information (nats·m)",
     cmap: str = "viridis",
 ):
     """Draw a per-cell surface (e.g. MI) over a map, occupied and unknown cells marked.
@@ -234,7 +234,7 @@ def map_and_surface(
     *,
     map_title: str = "map",
     surface_title: str | None = None,
-    label: str = "mutual information (nats)",
+    label: str = "mutual information (nats·m)",
 ):
     """A figure with the map (left) and a surface over it (right).
 

@@ -24,14 +24,15 @@ def _accepts_progress(func) -> bool:
 def run_with_progress(func, *args, label: str, unit: str = "direction", **kwargs):
     """Call ``func(*args, **kwargs)`` while showing progress on stderr.
 
-    If ``func`` takes a ``progress`` keyword, it is passed a callback
-    ``progress(done, total)`` that drives a tqdm bar (in ``unit`` steps);
-    otherwise a spinner runs while the call lasts (the kernels release the
-    GIL) when stderr is a terminal, and a start and an end line are printed
-    when it is not.
+    On a terminal: if ``func`` takes a ``progress`` keyword, it is passed a
+    callback ``progress(done, total)`` that drives a tqdm bar (in ``unit``
+    steps); otherwise a spinner runs while the call lasts (the kernels
+    release the GIL). Elsewhere (logs, pipes) a start and an end line are
+    printed.
     """
     start = time.perf_counter()
-    if _accepts_progress(func):
+    interactive = sys.stderr.isatty()
+    if interactive and _accepts_progress(func):
         from tqdm import tqdm
 
         bar = tqdm(desc=label, unit=unit, file=sys.stderr, leave=False)
@@ -46,7 +47,7 @@ def run_with_progress(func, *args, label: str, unit: str = "direction", **kwargs
             result = func(*args, progress=progress, **kwargs)
         finally:
             bar.close()
-    elif sys.stderr.isatty():
+    elif interactive:
         stop = threading.Event()
 
         def spin():

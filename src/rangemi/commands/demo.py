@@ -33,4 +33,4 @@ def command(out_dir, beams, force):
     paths = run_demo(out_dir, beams=beams, force=force, progress=progress)
     click.echo(f"picture: {paths['picture']}")
     click.echo(f"map:     {paths['map']}  (try: rangemi info {paths['map']})")
-    click.echo(f"MI:      {paths['surface']}  (nats, indexed [y, x], row 0 at the origin)")
+    click.echo(f"MI:      {paths['surface']}  (nats·m, indexed [y, x], row 0 at the origin)")

@@ -26,10 +26,7 @@ def describe(grid, prior) -> list[str]:
         count = int(np.count_nonzero(mask))
         return f"{count / cells:7.2%}  ({count} cells)"
 
-    if prior == "half":
-        prior_text = "p = 1/2 per cell"
-    else:
-        prior_text = f"mean free path {prior:g} m"
+    prior_text = "p = 1/2 per cell" if prior == "half" else f"mean free path {prior:g} m"
     return [
         f"shape       {shape} {axes[grid.ndim]}",
         f"resolution  {grid.resolution:g} m",

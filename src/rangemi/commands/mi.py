@@ -23,9 +23,9 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
 @click.option(
     "--beams",
     type=click.IntRange(min=1),
-    default=200,
-    show_default=True,
-    help="Beams of the scan, spread evenly over the full circle (sphere in 3-D).",
+    default=None,
+    help="Beams of the scan, spread evenly over the full circle (sphere in 3-D) "
+    "[default: 200; a 1-D map always has 2].",
 )
 @values_option
 @unknown_option
@@ -40,12 +40,12 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
     "--output",
     required=True,
     type=click.Path(dir_okay=False, path_type=None),
-    help="Where to write: .npy (the array, indexed [y, x], row 0 at the origin, nats) or "
-    ".png/.pdf/.svg (a heatmap).",
+    help="Where to write: .npy (the array, indexed [y, x], row 0 at the origin, in "
+    "nats·m^(n-1), i.e. nats·m for 2-D maps) or .png/.pdf/.svg (a heatmap).",
 )
 @force_option
 def command(map_path, beams, values, unknown, noise_rate, output, force):
-    """Compute the mutual information (nats) of a range scan at every cell of MAP."""
+    """Compute the mutual information of a range scan at every cell of MAP."""
     from pathlib import Path
 
     output = check_output(Path(output), force, ARRAY_SUFFIXES + PICTURE_SUFFIXES)
@@ -55,6 +55,8 @@ def command(map_path, beams, values, unknown, noise_rate, output, force):
 
     from ._progress import run_with_progress
 
+    if beams is None:
+        beams = 2 if grid.ndim == 1 else 200
     options = {} if noise_rate is None else {"noise_rate": noise_rate}
     shape = " x ".join(str(n) for n in grid.shape)
     surface = run_with_progress(
