@@ -189,5 +189,5 @@ def run_demo(out_dir, *, beams: int = 200, force: bool = False, progress=None) -
         map_title="generated floor plan (unknown: tinted)",
         surface_title=f"mutual information of a {beams}-beam scan at every cell",
     )
-    picture = save_figure(fig, out / "rangemi_demo.png")
+    picture = save_figure(fig, out / "rangemi_demo.png", dpi=110)
     return {"picture": picture, "map": map_path, "surface": surface_path}

@@ -244,8 +244,9 @@ def map_and_surface(
     """
     _check_2d(grid)
     ny, nx = grid.shape
-    width = 5.5 * min(max(nx / ny, 0.6), 2.0)
-    fig, (left, right) = new_figure(2, width=width, height=5.0)
+    height = 4.0
+    width = height * min(max(nx / ny, 0.6), 2.5) + 0.8  # room for labels and a colour bar
+    fig, (left, right) = new_figure(2, width=width, height=height)
     plot_map(grid, left, title=map_title)
     plot_surface(values, grid, right, title=surface_title, label=label)
     return fig

@@ -42,6 +42,7 @@ def beam_mi_quadrature(rates, widths, dimension, noise_rate, dps=40):
             w = mp.mpf(width)
             if lam > 0:
                 x = lam * w
+
                 # r = s + u, u in [0, w]; substitute u = τ/λ when the cell is opaque
                 def f(u, lam=lam, log_t=log_t):
                     return mp.exp(log_t - lam * u) * lam
