@@ -28,7 +28,7 @@ def test_bare_image_defaults(tmp_path, suffix):
 
 
 def test_bare_image_missing(tmp_path):
-    with pytest.raises(FileNotFoundError, match="absent.png"):
+    with pytest.raises(FileNotFoundError, match=r"absent\.png"):
         load_map(tmp_path / "absent.png")
 
 
@@ -205,10 +205,10 @@ def test_save_overwrites_on_explicit_request(tmp_path):
 
 def test_save_bad_requests(tmp_path):
     grid = _trinary_grid()
-    with pytest.raises(ValueError, match="cannot save a map as 'out.png'"):
+    with pytest.raises(ValueError, match=r"cannot save a map as 'out\.png'"):
         save_map(grid, tmp_path / "out.png")
     cube = OccupancyGrid.from_vacancy(np.ones((2, 2, 2)), 1.0)
-    with pytest.raises(ValueError, match="2-D map.*npy"):
+    with pytest.raises(ValueError, match=r"2-D map.*npy"):
         save_map(cube, tmp_path / "cube.yaml")
     with pytest.raises(FileNotFoundError, match="does not exist"):
         save_map(grid, tmp_path / "missing" / "out.yaml")

@@ -263,7 +263,7 @@ def test_from_ros_matches_a_shared_world(shared_maps):
 
 
 def test_missing_yaml(tmp_path):
-    with pytest.raises(FileNotFoundError, match="nothere.yaml"):
+    with pytest.raises(FileNotFoundError, match=r"nothere\.yaml"):
         load_map(tmp_path / "nothere.yaml")
 
 
@@ -346,7 +346,7 @@ def test_floating_point_image_is_refused(tmp_path):
 
 def test_bad_values_argument(tmp_path):
     write_image(tmp_path, np.zeros((1, 1), dtype=np.uint8))
-    with pytest.raises(ValueError, match="values must be 'cell'.*'metre'"):
+    with pytest.raises(ValueError, match=r"values must be 'cell'.*'metre'"):
         load_map(write_yaml(tmp_path, "map.png"), values="meter")
 
 
