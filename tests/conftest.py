@@ -7,10 +7,13 @@ The maps live beside the repository (``../shared/maps``); set
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
+SRC = Path(__file__).parents[1] / "src"
 SHARED_MAPS = Path(
     os.environ.get("RANGEMI_SHARED_MAPS", Path(__file__).parents[1] / ".." / "shared" / "maps")
 )
@@ -25,3 +28,19 @@ def shared_maps() -> Path:
             "repository, or set RANGEMI_SHARED_MAPS)"
         )
     return SHARED_MAPS
+
+
+@pytest.fixture(scope="session")
+def run_python():
+    """Run ``python ARGS...`` in a fresh interpreter that imports rangemi from src/.
+
+    Returns the CompletedProcess (text mode, output captured, not checked).
+    """
+
+    def run(*args):
+        env = {**os.environ, "PYTHONPATH": str(SRC)}
+        return subprocess.run(
+            [sys.executable, *args], capture_output=True, text=True, env=env, check=False
+        )
+
+    return run

@@ -2,19 +2,12 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 from PIL import Image
 
 from rangemi import OccupancyGrid, load_map, mutual_information, save_map
 from rangemi.cli import COMMANDS, main
-
-SRC = Path(__file__).parents[1] / "src"
 
 
 def run(capsys, *args):
@@ -159,15 +152,8 @@ def test_internal_errors_are_one_line_too(capsys, small_map, monkeypatch):
         main(["info", str(small_map)])
 
 
-def test_console_script_exit_code_and_stderr(tmp_path):
-    env = {**os.environ, "PYTHONPATH": str(SRC)}
-    result = subprocess.run(
-        [sys.executable, "-m", "rangemi", "info", str(tmp_path / "none.yaml")],
-        capture_output=True,
-        text=True,
-        env=env,
-        check=False,
-    )
+def test_console_script_exit_code_and_stderr(tmp_path, run_python):
+    result = run_python("-m", "rangemi", "info", str(tmp_path / "none.yaml"))
     assert result.returncode == 1
     assert result.stdout == ""
     assert result.stderr.strip().splitlines() == [
@@ -187,7 +173,7 @@ def test_help_lists_every_command(capsys):
     assert status == 0 and bare == out
 
 
-def test_help_imports_neither_numpy_nor_numba():
+def test_help_imports_neither_numpy_nor_numba(run_python):
     code = (
         "import sys\n"
         "from rangemi.cli import main\n"
@@ -197,10 +183,8 @@ def test_help_imports_neither_numpy_nor_numba():
         "               if m in sys.modules)\n"
         "print('HEAVY', heavy)\n"
     )
-    env = {**os.environ, "PYTHONPATH": str(SRC)}
-    result = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
-    )
+    result = run_python("-c", code)
+    assert result.returncode == 0, result.stderr
     assert "HEAVY []" in result.stdout
 
 
@@ -259,3 +243,10 @@ def test_demo_command(capsys, tmp_path):
     assert_one_line_error(status, err, 1, "--force")
     status, _, _ = run(capsys, "demo", "-o", folder, "--beams", "8", "--force")
     assert status == 0
+
+
+def test_mi_picture_of_a_3d_map_is_refused_before_computing(capsys, tmp_path):
+    np.save(tmp_path / "cube.npy", np.zeros((2, 3, 4)))
+    status, _, err = run(capsys, "mi", tmp_path / "cube.npy", "-o", tmp_path / "mi.png")
+    assert_one_line_error(status, err, 1, "needs a 2-D map")
+    assert "mutual information" not in err

@@ -2,19 +2,12 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 from matplotlib.colors import to_rgb
 from PIL import Image
 
 from rangemi import OccupancyGrid, viz
-
-SRC = Path(__file__).parents[1] / "src"
 
 
 @pytest.fixture
@@ -113,15 +106,13 @@ def test_bad_input(tmp_path, grid):
         viz.save_figure(fig, tmp_path / "no" / "x.png")
 
 
-def test_importing_rangemi_and_viz_loads_no_matplotlib():
+def test_importing_rangemi_and_viz_loads_no_matplotlib(run_python):
     code = (
         "import sys, rangemi, rangemi.viz\n"
         "print('MPL', 'matplotlib' in sys.modules)\n"
         "rangemi.OccupancyGrid\n"
         "print('PYPLOT', 'matplotlib.pyplot' in sys.modules)\n"
     )
-    env = {**os.environ, "PYTHONPATH": str(SRC)}
-    result = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
-    )
+    result = run_python("-c", code)
+    assert result.returncode == 0, result.stderr
     assert "MPL False" in result.stdout and "PYPLOT False" in result.stdout

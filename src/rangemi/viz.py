@@ -76,12 +76,13 @@ def _label_axes(ax, grid, title) -> None:
         ax.set_title(title)
 
 
-def _mask_image(mask: np.ndarray, colour, alpha: float = 1.0) -> np.ndarray:
+def _overlay(ax, mask: np.ndarray, colour, extent, alpha: float = 1.0) -> None:
+    """Paint the cells of ``mask`` in ``colour`` (others transparent) over the axes."""
     from matplotlib.colors import to_rgba
 
     rgba = np.zeros((*mask.shape, 4))
     rgba[mask] = to_rgba(colour, alpha)
-    return rgba
+    ax.imshow(rgba, origin="lower", extent=extent, interpolation="nearest")
 
 
 def _legend(ax, occupied: bool, unknown: bool, hatched: bool) -> None:
@@ -134,12 +135,7 @@ def plot_map(grid, ax=None, *, title: str | None = None):
     )
     unknown = ~grid.known
     if unknown.any():
-        ax.imshow(
-            _mask_image(unknown, UNKNOWN_COLOUR),
-            origin="lower",
-            extent=extent,
-            interpolation="nearest",
-        )
+        _overlay(ax, unknown, UNKNOWN_COLOUR, extent)
     _legend(ax, occupied=False, unknown=bool(unknown.any()), hatched=False)
     _label_axes(ax, grid, title)
     return ax
@@ -194,19 +190,9 @@ def plot_surface(
     shown = np.ma.masked_array(surface, mask=occupied | ~np.isfinite(surface))
     image = ax.imshow(shown, cmap=cmap, origin="lower", extent=extent, interpolation="nearest")
     if occupied.any():
-        ax.imshow(
-            _mask_image(occupied, OCCUPIED_COLOUR),
-            origin="lower",
-            extent=extent,
-            interpolation="nearest",
-        )
+        _overlay(ax, occupied, OCCUPIED_COLOUR, extent)
     if unknown.any():
-        ax.imshow(
-            _mask_image(unknown, UNKNOWN_COLOUR, 0.45),
-            origin="lower",
-            extent=extent,
-            interpolation="nearest",
-        )
+        _overlay(ax, unknown, UNKNOWN_COLOUR, extent, alpha=0.45)
         x0, x1, y0, y1 = extent
         h = grid.resolution
         xs = np.linspace(x0 + h / 2, x1 - h / 2, grid.shape[1])

@@ -50,6 +50,11 @@ def command(map_path, beams, values, unknown, noise_rate, output, force):
 
     output = check_output(Path(output), force, ARRAY_SUFFIXES + PICTURE_SUFFIXES)
     grid = load_grid(map_path, values, unknown)
+    if output.suffix.lower() in PICTURE_SUFFIXES and grid.ndim != 2:
+        raise ValueError(
+            f"a heatmap needs a 2-D map, this one is {grid.ndim}-D; write the array with "
+            "-o OUT.npy instead"
+        )
 
     from rangemi import mutual_information
 

@@ -21,17 +21,11 @@ from pathlib import Path
 import numpy as np
 
 from ..grid import OccupancyGrid
+from ._files import check_file, check_folder
 
 __all__ = ["load_npy", "load_npz", "save_npy", "save_npz"]
 
 _KEYS = ("occupancy", "vacancy")
-
-
-def _check_file(path: Path) -> None:
-    if not path.is_file():
-        if path.exists():
-            raise ValueError(f"{path} is not a file")
-        raise FileNotFoundError(f"map file not found: {path}")
 
 
 def _as_map_array(values, path: Path, what: str) -> np.ndarray:
@@ -50,8 +44,7 @@ def _grid(values: np.ndarray, kind: str, resolution, origin, unknown) -> Occupan
 
 def load_npy(path, unknown, values="cell") -> OccupancyGrid:
     """A grid (1 m cells, origin 0) from a ``.npy`` array; see the module doc."""
-    path = Path(path)
-    _check_file(path)
+    path = check_file(path)
     try:
         array = np.load(path, allow_pickle=False)
     except ValueError as exc:
@@ -65,8 +58,7 @@ def load_npz(path, unknown, values="cell") -> OccupancyGrid:
 
     ``values`` is ignored: the key names the meaning of the array.
     """
-    path = Path(path)
-    _check_file(path)
+    path = check_file(path)
     try:
         archive = np.load(path, allow_pickle=False)
     except (ValueError, zipfile.BadZipFile) as exc:
@@ -96,23 +88,16 @@ def _occupancy_with_nan(grid: OccupancyGrid) -> np.ndarray:
     return p
 
 
-def _check_folder(path: Path) -> None:
-    if not path.parent.is_dir():
-        raise FileNotFoundError(f"folder {path.parent} does not exist; create it first")
-
-
 def save_npy(grid: OccupancyGrid, path) -> list[Path]:
     """Write per-cell occupancy (NaN = unknown) as ``.npy``; the geometry is not kept."""
-    path = Path(path)
-    _check_folder(path)
+    path = check_folder(path)
     np.save(path, _occupancy_with_nan(grid), allow_pickle=False)
     return [path]
 
 
 def save_npz(grid: OccupancyGrid, path) -> list[Path]:
     """Write per-cell occupancy (NaN = unknown), resolution and origin as ``.npz``."""
-    path = Path(path)
-    _check_folder(path)
+    path = check_folder(path)
     origin = grid.origin
     if grid.ndim == 2:
         origin = np.array([origin[0], origin[1], grid.yaw])

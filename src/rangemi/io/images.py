@@ -8,9 +8,10 @@ raw, vacancy per metre) is decided in :mod:`rangemi.io.ros`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
+
+from ._files import check_file
 
 __all__ = ["Pixels", "read_pixels"]
 
@@ -88,11 +89,7 @@ def read_pixels(path) -> Pixels:
     """
     from PIL import Image, UnidentifiedImageError
 
-    path = Path(path)
-    if not path.is_file():
-        if path.exists():
-            raise ValueError(f"{path} is not a file")
-        raise FileNotFoundError(f"image not found: {path}")
+    path = check_file(path, "image")
     try:
         with Image.open(path) as image:
             image.load()

@@ -29,7 +29,7 @@ whose rules agree with ROS 1's ``map_server`` for grey images):
 scale``, thresholds 1 and 0): the shade (``1 - shade`` when ``negate``) is
 the vacancy per metre, so a cell of side ``h`` is free with probability
 ``shade ** h``; every opaque pixel is known, pixels that are not fully
-opaque are unknown. Mark a grey level as unknown afterwards with
+opaque are unknown. ``mode`` and the thresholds are checked but not used. Mark a grey level as unknown afterwards with
 :meth:`rangemi.OccupancyGrid.with_unknown`.
 """
 
@@ -43,6 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from ..grid import OccupancyGrid
+from ._files import check_file, check_folder
 from .images import Pixels, read_pixels
 
 __all__ = [
@@ -125,11 +126,7 @@ def read_map_yaml(path) -> MapMetadata:
     """
     import yaml
 
-    path = Path(path)
-    if not path.is_file():
-        if path.exists():
-            raise ValueError(f"{path} is not a file")
-        raise FileNotFoundError(f"map file not found: {path}")
+    path = check_file(path)
     try:
         doc = yaml.safe_load(path.read_text(encoding="utf-8"))
     except yaml.YAMLError as exc:
@@ -288,14 +285,12 @@ def save_yaml(grid: OccupancyGrid, path) -> list[Path]:
     """
     from PIL import Image
 
-    path = Path(path)
     if grid.ndim != 2:
         raise ValueError(
             f"a map_server YAML holds a 2-D map, this grid is {grid.ndim}-D; save it as .npy "
             "or .npz instead"
         )
-    if not path.parent.is_dir():
-        raise FileNotFoundError(f"folder {path.parent} does not exist; create it first")
+    path = check_folder(path)
     p = grid.occupancy
     known = grid.known
     trinary = bool(np.all((p[known] == 0.0) | (p[known] == 1.0)))
