@@ -29,7 +29,8 @@ whose rules agree with ROS 1's ``map_server`` for grey images):
 scale``, thresholds 1 and 0): the shade (``1 - shade`` when ``negate``) is
 the vacancy per metre, so a cell of side ``h`` is free with probability
 ``shade ** h``; every opaque pixel is known, pixels that are not fully
-opaque are unknown. ``mode`` and the thresholds are checked but not used. Mark a grey level as unknown afterwards with
+opaque are unknown. ``mode`` and the thresholds are checked but not used.
+Mark a grey level as unknown afterwards with
 :meth:`rangemi.OccupancyGrid.with_unknown`.
 """
 
