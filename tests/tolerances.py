@@ -21,3 +21,10 @@ MC_CORRELATION_GAP = 0.02
 #: spacing (to avoid running through vertices); a mirror offsets them the other
 #: way, which moves the result at that order.
 MIRROR_RTOL = 1e-5
+
+#: Entropies and probabilities computed two ways in float64 (sums over a few hundred cells).
+FLOAT_RTOL = 1e-12
+#: World <-> cell round trips through a rotation: a few ulps of the coordinates.
+COORD_ATOL = 1e-9
+#: Per-cell occupancy written as an 8-bit grey level comes back within half a level.
+EIGHT_BIT_ATOL = 0.5 / 255 + 1e-12
