@@ -8,8 +8,8 @@ from hypothesis.extra.numpy import arrays
 
 from rangemi import OccupancyGrid, beam_mutual_information, mutual_information
 from rangemi.geometry.raycast import trace2d
-from rangemi.kernels.sweep import LINE_OFFSET, line_layout_2d
-from tests.reference.serial import mutual_information_2d
+from rangemi.kernels.sweep import LINE_OFFSET, line_layout_2d, y_major
+from tests.reference.serial import mutual_information_2d, mutual_information_3d
 from tests.tolerances import MIRROR_RTOL, RESOLUTION_RTOL, SYMMETRY_RTOL
 
 MODERATE = 1e4  # a moderate noise rate Λ (per metre) keeps magnitudes readable
@@ -48,15 +48,17 @@ def test_every_cell_crossed_exactly_once_per_direction(beams, shape):
     idx = np.empty(nx + ny + 4, np.int64)
     wid = np.empty(nx + ny + 4)
     for ux, uy in beam_directions(2, beams)[0]:
-        t = abs(ux) < abs(uy)
+        t = y_major(ux, uy)
         my, mx, vx, vy = (nx, ny, uy, ux) if t else (ny, nx, ux, uy)
-        off = -LINE_OFFSET if t else LINE_OFFSET
+        off = LINE_OFFSET if abs(ux) == abs(uy) else 0.0
+        off = -off if t else off
         count, s_first, spacing, cx, cy, far = line_layout_2d(my, mx, vx, vy, off)
         hits = np.zeros(ny * nx, int)
         for k in range(count):
             s = s_first + k * spacing
-            m = trace2d(my, mx, cx - s * vy + far * vx, cy + s * vx + far * vy, -vx, -vy,
-                        np.inf, idx, wid)
+            m = trace2d(
+                my, mx, cx - s * vy + far * vx, cy + s * vx + far * vy, -vx, -vy, np.inf, idx, wid
+            )
             hits[idx[:m]] += 1
         assert np.all(hits == 1), (ux, uy)
 
@@ -79,7 +81,8 @@ def test_rotation_by_90_degrees_rotates_the_surface(p, k, beams):
     np.testing.assert_allclose(
         mutual_information(rotated, beams, noise_rate=MODERATE),
         np.rot90(mutual_information(grid, beams, noise_rate=MODERATE), k),
-        rtol=SYMMETRY_RTOL, atol=1e-12,
+        rtol=SYMMETRY_RTOL,
+        atol=1e-12,
     )
 
 
@@ -95,7 +98,8 @@ def test_mirror_symmetry(p, axis, beams):
     np.testing.assert_allclose(
         mutual_information(mirrored, beams, noise_rate=MODERATE),
         np.flip(mutual_information(grid, beams, noise_rate=MODERATE), axis),
-        rtol=MIRROR_RTOL, atol=1e-12,
+        rtol=MIRROR_RTOL,
+        atol=1e-12,
     )
 
 
@@ -125,7 +129,7 @@ def test_one_dimensional_surface_equals_two_beams():
 
 def _room(n, h):
     """A 4 m x 3 m world with a wall, a door and an unknown region, rasterised at h."""
-    y, x = (np.mgrid[0:n[0], 0:n[1]] + 0.5) * h
+    y, x = (np.mgrid[0 : n[0], 0 : n[1]] + 0.5) * h
     p = np.zeros(n)
     p[(x > 2.0) & (x < 2.2) & ~((y > 1.2) & (y < 1.8))] = 1.0  # wall with a door
     p[x > 3.0] = np.nan  # unknown beyond
@@ -133,32 +137,34 @@ def _room(n, h):
 
 
 def test_resolution_invariance():
-    """Lengths are metres: the same world at half the cell size gives the same surface."""
-    coarse = _room((30, 40), 0.1)
-    fine = _room((60, 80), 0.05)
-    mi_c = mutual_information(coarse, 120)
-    mi_f = mutual_information(fine, 120)
-    down = mi_f.reshape(30, 2, 40, 2).mean(axis=(1, 3))
-    free = (coarse.occupancy == 0.0)
-    # compare away from walls, where one cell shift changes the view
-    inner = free.copy()
-    inner[:, 18:23] = False
-    rel = np.abs(down - mi_c)[inner] / mi_c[inner]
-    assert np.median(rel) < RESOLUTION_RTOL
-    assert np.corrcoef(down[inner], mi_c[inner])[0, 1] > 0.99
+    """Lengths are metres: the same world at a finer raster gives the same surface,
+    up to the O(h) shift of each beam's start to its cell boundary (Remark 3.2),
+    which shrinks as the cells do."""
+    surfaces = [mutual_information(_room((15 * f, 20 * f), 0.2 / f), 120) for f in (2, 4, 8)]
+    inner = _room((30, 40), 0.1).occupancy == 0.0
+    inner[:, 18:23] = False  # the wall's neighbourhood, where one cell changes the view
+
+    def at_coarse(mi):
+        f = mi.shape[0] // 30
+        return mi.reshape(30, f, 40, f).mean(axis=(1, 3))
+
+    coarse, mid, fine = (at_coarse(m) for m in surfaces)
+    err_coarse = np.median(np.abs(coarse - fine)[inner] / fine[inner])
+    err_mid = np.median(np.abs(mid - fine)[inner] / fine[inner])
+    assert err_mid < RESOLUTION_RTOL
+    assert err_mid < 0.75 * err_coarse  # converges with the cell size
+    assert np.corrcoef(mid[inner], fine[inner])[0, 1] > 0.99
 
 
-def test_three_dimensional_surface_sane():
-    p = np.zeros((6, 7, 8))
-    p[:, :, 5:] = np.nan
+@pytest.mark.parametrize("volume_element", [True, False])
+def test_three_dimensional_sweep_equals_serial_twin(volume_element):
+    rng = np.random.default_rng(4)
+    p = rng.choice([0.0, 1.0, 0.4, np.nan], size=(4, 5, 6), p=[0.5, 0.1, 0.2, 0.2])
     grid = OccupancyGrid.from_occupancy(p, 0.1, unknown=0.5)
-    mi = mutual_information(grid, 60)
-    assert mi.shape == (6, 7, 8)
-    assert np.all(np.isfinite(mi)) and np.all(mi >= 0)
-    # more unknown space in view -> more information: cells next to the unknown block
-    assert mi[3, 3, 4] > mi[3, 3, 0]
-    # symmetric under the map's mirror symmetry in y (within lattice sampling error)
-    assert np.allclose(mi, mi[:, ::-1, :], rtol=0.05)
+    got = mutual_information(grid, 7, noise_rate=MODERATE, volume_element=volume_element)
+    ref = mutual_information_3d(grid, 7, MODERATE, volume_element=volume_element)
+    np.testing.assert_allclose(got, ref, rtol=SYMMETRY_RTOL, atol=SYMMETRY_RTOL * ref.max())
+    assert np.all(np.isfinite(got)) and np.all(got >= 0)
 
 
 def test_progress_callback_reports_every_direction():

@@ -17,10 +17,9 @@ RESOLUTION_RTOL = 0.05
 MC_CORRELATION_MIN = 0.97
 #: How much lower the no-volume-element correlation must be ("clearly less").
 MC_CORRELATION_GAP = 0.02
-#: Mirror images: the sweep's lines are offset by LINE_OFFSET = 1e-6 of their
-#: spacing (to avoid running through vertices); a mirror offsets them the other
-#: way, which moves the result at that order.
-MIRROR_RTOL = 1e-5
+#: Mirror images (direction sets without 45° beams): the same lines, only
+#: rounding differs.
+MIRROR_RTOL = 1e-9
 
 #: Entropies and probabilities computed two ways in float64 (sums over a few hundred cells).
 FLOAT_RTOL = 1e-12

@@ -15,7 +15,15 @@ import numpy as np
 from ._validation import as_float_array, check_positive, check_unit_interval
 from .kernels.recursion import line_mi
 
-__all__ = ["DEFAULT_NOISE_RATE", "beam_mutual_information", "mutual_information"]
+__all__ = [
+    "DEFAULT_BEAMS",
+    "DEFAULT_NOISE_RATE",
+    "beam_mutual_information",
+    "mutual_information",
+]
+
+#: Beam directions of a full scan unless told otherwise (2-D and 3-D).
+DEFAULT_BEAMS = 200
 
 #: Λ of the barely distorted noise ``f_N(r) = Λ e^{-Λ r}`` (per metre), the
 #: thesis author's value. Results grow like ``ln Λ`` for beams that may stop
@@ -24,8 +32,10 @@ DEFAULT_NOISE_RATE = 9e100
 
 
 def _check_dimension(dimension) -> int:
-    if isinstance(dimension, bool) or not isinstance(dimension, numbers.Integral) or not (
-        1 <= dimension <= 3
+    if (
+        isinstance(dimension, bool)
+        or not isinstance(dimension, numbers.Integral)
+        or not (1 <= dimension <= 3)
     ):
         raise ValueError(f"dimension must be 1, 2 or 3, got {dimension!r}")
     return int(dimension)
@@ -95,6 +105,8 @@ def beam_mutual_information(
 
 
 def _check_beams(beams, ndim) -> int:
+    if beams is None:
+        return 2 if ndim == 1 else DEFAULT_BEAMS
     if ndim == 1:
         if beams not in (None, 2):
             raise ValueError("a 1-D scan has exactly 2 beams (towards -x and +x); pass beams=2")
@@ -105,7 +117,7 @@ def _check_beams(beams, ndim) -> int:
 
 
 def mutual_information(
-    grid, beams=200, *, noise_rate=DEFAULT_NOISE_RATE, volume_element=True, progress=None
+    grid, beams=None, *, noise_rate=DEFAULT_NOISE_RATE, volume_element=True, progress=None
 ) -> np.ndarray:
     """MI between the map and a full scan taken at every cell (Algorithm 1).
 
@@ -113,10 +125,11 @@ def mutual_information(
     ----------
     grid : OccupancyGrid
         The map (1-, 2- or 3-D), rates λ per metre.
-    beams : int
+    beams : int, optional
         Number of beam directions: evenly spaced angles over the circle in
         2-D, a Fibonacci lattice over the sphere in 3-D (each with its share
-        of solid angle), the two directions ±x in 1-D.
+        of solid angle), the two directions ±x in 1-D. Default
+        :data:`DEFAULT_BEAMS` (200) in 2-D and 3-D, 2 in 1-D.
     noise_rate : float
         Λ per metre of the barely distorted range noise (SPEC §2). The MI of
         beams that may end in partly free space grows like ``ln Λ``.
@@ -185,12 +198,39 @@ def mutual_information(
             room = nx + ny + 4
             idx = np.empty((chunks, room), dtype=np.int64)
             wid = np.empty((chunks, room))
-            sweep.sweep2d(lam, logr, lam_t, logr_t, ny, nx, d, wt, lam_max, scale, out,
-                          out_t, idx, wid, volume_element)
+            sweep.sweep2d(
+                lam,
+                logr,
+                lam_t,
+                logr_t,
+                ny,
+                nx,
+                d,
+                wt,
+                lam_max,
+                scale,
+                out,
+                out_t,
+                idx,
+                wid,
+                volume_element,
+            )
         else:
             nz, ny, nx = grid.shape
-            sweep.sweep3d(lam, logr, nz, ny, nx, d, wt, lam_max, scale,
-                          min(chunks, d.shape[0]), out, volume_element)
+            sweep.sweep3d(
+                lam,
+                logr,
+                nz,
+                ny,
+                nx,
+                d,
+                wt,
+                lam_max,
+                scale,
+                min(chunks, d.shape[0]),
+                out,
+                volume_element,
+            )
         if progress is not None:
             progress(min(start + batch, beams), beams)
     if ndim == 2:

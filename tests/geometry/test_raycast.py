@@ -36,10 +36,10 @@ def test_trace2d_matches_reference(ny, nx, x0, y0, angle):
     idx = np.empty(nx + ny + 4, np.int64)
     w = np.empty(nx + ny + 4)
     n = trace2d(ny, nx, x0, y0, dx, dy, np.inf, idx, w)
-    ref = [(c, l) for c, l in trace_python(ny, nx, x0, y0, dx, dy) if l > 1e-12]
-    got = [(int(c), float(l)) for c, l in zip(idx[:n], w[:n], strict=True) if l > 1e-12]
+    ref = [(c, ln) for c, ln in trace_python(ny, nx, x0, y0, dx, dy) if ln > 1e-12]
+    got = [(int(c), float(ln)) for c, ln in zip(idx[:n], w[:n], strict=True) if ln > 1e-12]
     assert [c for c, _ in got] == [c for c, _ in ref]
-    assert np.allclose([l for _, l in got], [l for _, l in ref], atol=1e-9)
+    assert np.allclose([ln for _, ln in got], [ln for _, ln in ref], atol=1e-9)
 
 
 def test_trace3d_lengths_add_up():
@@ -52,8 +52,11 @@ def test_trace3d_lengths_add_up():
         p = rng.uniform(0.1, 0.9, 3) * [5, 6, 7]
         n = trace3d(7, 6, 5, p[0], p[1], p[2], d[0], d[1], d[2], np.inf, idx, w)
         # exit distance from the slab intersection
-        t_exit = min(((5, 6, 7)[a] - p[a]) / d[a] if d[a] > 0 else -p[a] / d[a]
-                     for a in range(3) if d[a] != 0)
+        t_exit = min(
+            ((5, 6, 7)[a] - p[a]) / d[a] if d[a] > 0 else -p[a] / d[a]
+            for a in range(3)
+            if d[a] != 0
+        )
         assert w[:n].sum() == pytest.approx(t_exit, rel=1e-12)
         assert len(set(idx[:n].tolist())) == n  # no cell twice
         # consecutive cells are face neighbours

@@ -21,8 +21,10 @@ def _g_ref(k, x):
         return float(mp.gammainc(k + 1, 0, mp.mpf(x)) / mp.mpf(x) ** k)
 
 
-@pytest.mark.parametrize("x", [1e-300, 1e-12, 3e-8, 1e-4, 0.0099, 0.05, 0.0999, 0.1, 0.5, 1.0,
-                               3.0, 30.0, 745.0, 1e6, 1e100])
+@pytest.mark.parametrize(
+    "x",
+    [1e-300, 1e-12, 3e-8, 1e-4, 0.0099, 0.05, 0.0999, 0.1, 0.5, 1.0, 3.0, 30.0, 745.0, 1e6, 1e100],
+)
 def test_gamma_terms_match_mpmath(x):
     p, g0, g1, g2 = gamma_terms(x)
     assert p == pytest.approx(math.exp(-x), rel=GAMMA_RTOL, abs=0)

@@ -61,8 +61,21 @@ def _scan_gains(nx, ny, nz, dirs, occupied, cell_h, stamp, counter, gains):
         counter += 1
         g = 0.0
         for r in range(dirs.shape[0]):
-            g += _walk(nx, ny, nz, ix + 0.5, iy + 0.5, iz + 0.5, dirs[r, 0], dirs[r, 1],
-                       dirs[r, 2], occupied, cell_h, stamp, counter)
+            g += _walk(
+                nx,
+                ny,
+                nz,
+                ix + 0.5,
+                iy + 0.5,
+                iz + 0.5,
+                dirs[r, 0],
+                dirs[r, 1],
+                dirs[r, 2],
+                occupied,
+                cell_h,
+                stamp,
+                counter,
+            )
         gains[flat] += g
     return counter
 
@@ -74,7 +87,7 @@ def expected_entropy_reduction(occupancy, directions, samples, seed):
     ``directions`` unit vectors in (x, y[, z]) order.
     """
     occ = np.asarray(occupancy, dtype=np.float64)
-    nx, ny, nz = (occ.shape[::-1] + (1, 1))[:3]
+    nx, ny, nz = (*occ.shape[::-1], 1, 1)[:3]
     flat_occ = occ.ravel()  # C order: x fastest
     with np.errstate(divide="ignore", invalid="ignore"):
         hb = -(flat_occ * np.log(flat_occ) + (1 - flat_occ) * np.log1p(-flat_occ))

@@ -55,13 +55,17 @@ def _entropies(rates, widths, dimension, noise_rate, dps):
                     return -(log_t + mp.log(lam) - t)
 
                 size = mp.exp(log_t) * (s + 1 / lam) ** n1
-                h_z += _quad(lambda t: dens(t) * info(t), [0, 1, 10, 50, mp.inf],
-                             size * (abs(log_t + mp.log(lam)) + 1))
+                h_z += _quad(
+                    lambda t: dens(t) * info(t),
+                    [0, 1, 10, 50, mp.inf],
+                    size * (abs(log_t + mp.log(lam)) + 1),
+                )
                 moment += _quad(dens, [0, 1, 10, 50, mp.inf], size)
                 break
             w = mp.mpf(width)
             if lam > 0:
                 x = lam * w
+
                 # cell piece in the scaled variable τ = λu, u = r - s in [0, w]:
                 # f(u) du = T e^{-τ} dτ, ln f = ln T + ln λ - τ
                 def integrand_h(t, lam=lam, log_t=log_t, s=s):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -27,7 +28,7 @@ def trace_python(ny, nx, x0, y0, dx, dy):
                     ts.append(t)
     ts = sorted(set(ts))
     cells = []
-    for t0, t1 in zip(ts[:-1], ts[1:], strict=True):
+    for t0, t1 in itertools.pairwise(ts):
         tm = 0.5 * (t0 + t1)
         x, y = x0 + tm * dx, y0 + tm * dy
         if 0 <= x < nx and 0 <= y < ny and t1 > t0:
@@ -39,12 +40,12 @@ def layout(ny, nx, ux, uy, offset):
     """The centred parallel-line layout of the 2-D sweep (SPEC §3)."""
     spacing = abs(ux) + abs(uy)
     half = 0.5 * (nx * abs(uy) + ny * abs(ux))
-    count = int(2.0 * half / spacing) + 2
-    s_first = -0.5 * (count - 1) * spacing + offset * spacing
-    return [s_first + k * spacing for k in range(count)]
+    phi = 0.5 if ny % 2 == 0 else 0.0  # lines through row centres when axis-parallel
+    m = math.ceil(half / spacing) + 1
+    return [(k + phi + offset) * spacing for k in range(-m, m + 1)]
 
 
-def mutual_information_2d(grid, beams, noise_rate, volume_element=True, offset=1e-6):
+def mutual_information_2d(grid, beams, noise_rate, volume_element=True, tie_offset=1e-6):
     """Algorithm 1 over a 2-D grid, line by line in Python."""
     ny, nx = grid.shape
     h = grid.resolution
@@ -52,7 +53,8 @@ def mutual_information_2d(grid, beams, noise_rate, volume_element=True, offset=1
     out = np.zeros(ny * nx)
     dirs, weights = beam_directions(2, beams)
     for (ux, uy), wt in zip(dirs, weights, strict=True):
-        if abs(ux) < abs(uy):
+        offset = tie_offset if abs(ux) == abs(uy) else 0.0
+        if abs(ux) < abs(uy) or (abs(ux) == abs(uy) and ux * uy < 0):
             # the sweep lays these lines out in the transposed frame, where the
             # perpendicular coordinate changes sign (s' = -s) and so does the offset
             lines = [-s for s in layout(nx, ny, uy, ux, -offset)]
@@ -69,8 +71,61 @@ def mutual_information_2d(grid, beams, noise_rate, volume_element=True, offset=1
             idx = [c for c, _ in cells]
             widths = np.array([w for _, w in cells]) * h
             mi = beam_mutual_information(
-                vac[idx], widths, dimension=2 if volume_element else 1, dtheta=wt,
+                vac[idx],
+                widths,
+                dimension=2 if volume_element else 1,
+                dtheta=wt,
                 noise_rate=noise_rate,
             )
             out[idx] += mi
     return out.reshape(ny, nx)
+
+
+def mutual_information_3d(grid, beams, noise_rate, volume_element=True):
+    """The 3-D sweep in Python: lattice lines across each direction, every voxel
+    the width-weighted mean of its crossings (SPEC §3)."""
+    from rangemi.geometry.raycast import trace3d
+    from rangemi.kernels.sweep import LATTICE_3D, LINE_OFFSET
+
+    nz, ny, nx = grid.shape
+    h = grid.resolution
+    vac = np.exp(-grid.rate).ravel()
+    out = np.zeros(grid.size)
+    dirs, weights = beam_directions(3, beams)
+    centre = np.array([nx, ny, nz]) / 2.0
+    far = nx + ny + nz + 3
+    steps = int(0.5 * math.sqrt(nx * nx + ny * ny + nz * nz) / LATTICE_3D) + 1
+    idx = np.empty(nx + ny + nz + 4, np.int64)
+    wid = np.empty(nx + ny + nz + 4)
+    for u, wt in zip(dirs, weights, strict=True):
+        t = np.eye(3)[np.argmin(np.abs(u))]
+        e1 = np.cross(u, t)
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(u, e1)
+        num = np.zeros(grid.size)
+        den = np.zeros(grid.size)
+        for ia in range(-steps, steps + 1):
+            for ib in range(-steps, steps + 1):
+                p = (
+                    centre
+                    + (ia + LINE_OFFSET) * LATTICE_3D * e1
+                    + (ib + 2 * LINE_OFFSET) * LATTICE_3D * e2
+                    + far * u
+                )
+                m = trace3d(nz, ny, nx, p[0], p[1], p[2], -u[0], -u[1], -u[2], np.inf, idx, wid)
+                if m == 0:
+                    continue
+                cells = idx[:m][::-1]
+                widths = wid[:m][::-1].copy()
+                mi = beam_mutual_information(
+                    vac[cells],
+                    widths * h,
+                    dimension=3 if volume_element else 1,
+                    noise_rate=noise_rate,
+                )
+                mi = mi / (h * h) if volume_element else mi  # cell units, as the kernel
+                np.add.at(num, cells, widths * mi)
+                np.add.at(den, cells, widths)
+        seen = den > 0
+        out[seen] += wt * (h * h if volume_element else 1.0) * num[seen] / den[seen]
+    return out.reshape(grid.shape)

@@ -29,10 +29,18 @@ from .._numba import jit, pjit
 from ..geometry.raycast import trace2d, trace3d
 from .recursion import step1, step2, step3, wall1, wall2, wall3
 
-__all__ = ["LATTICE_3D", "LINE_OFFSET", "line_layout_2d", "sweep1d", "sweep2d", "sweep3d"]
+__all__ = [
+    "LATTICE_3D",
+    "LINE_OFFSET",
+    "line_layout_2d",
+    "sweep1d",
+    "sweep2d",
+    "sweep3d",
+    "y_major",
+]
 
-#: Lines are shifted by this fraction of their spacing from the centred
-#: layout, so that no line runs exactly through the grid's vertices.
+#: 45° lines are shifted by this fraction of their spacing so that none runs
+#: exactly through the grid's vertices (other slopes never meet them).
 LINE_OFFSET = 1e-6
 #: Lattice spacing (cells) of the 3-D lines across a direction.
 LATTICE_3D = 0.7
@@ -40,20 +48,41 @@ LATTICE_3D = 0.7
 
 @jit
 def line_layout_2d(ny, nx, ux, uy, offset):
-    """Parallel lines of direction ``(ux, uy)`` covering an ``ny x nx`` grid.
+    """Parallel lines of an x-major direction ``(ux, uy)`` covering an ``ny x nx`` grid.
 
     Returns ``(count, s_first, spacing, cx, cy, far)``: line ``k`` is the set
     of points ``c + (s_first + k spacing) n + t u`` with ``c = (cx, cy)`` the
     grid centre, ``n = (-uy, ux)``; ``far`` is a distance along ``u`` beyond
-    the grid from which the line can be traced backwards. The centred
-    layout is shifted by ``offset`` spacings.
+    the grid from which the line can be traced backwards.
+
+    The lines sit at ``(m + φ)`` spacings from the centre with ``φ = 1/2`` for
+    an even number of rows and 0 for an odd one: then an axis-parallel line
+    runs through cell centres, no line of an irrational slope meets a grid
+    vertex, and the layout is its own mirror image and maps onto the layout
+    of the rotated grid (so surfaces rotate and mirror with the map). Only
+    45° lines can meet vertices; the tiny ``offset`` (in spacings) breaks
+    those ties.
     """
     spacing = abs(ux) + abs(uy)
-    # perpendicular extent of the grid about its centre
-    half = 0.5 * (nx * abs(uy) + ny * abs(ux))
-    count = int(2.0 * half / spacing) + 2
-    s_first = -0.5 * (count - 1) * spacing + offset * spacing
+    half = 0.5 * (nx * abs(uy) + ny * abs(ux))  # perpendicular half-extent of the grid
+    phi = 0.5 if ny % 2 == 0 else 0.0
+    m = int(math.ceil(half / spacing)) + 1
+    count = 2 * m + 1
+    s_first = (-m + phi + offset) * spacing
     return count, s_first, spacing, 0.5 * nx, 0.5 * ny, float(nx + ny + 2)
+
+
+@jit
+def y_major(ux, uy):
+    """Whether direction ``(ux, uy)`` is swept in the transposed frame.
+
+    Closer to the y axis than to the x axis; at exactly 45° the diagonals
+    with ``ux * uy < 0`` count as y-major, so that a 90° rotation always
+    swaps the classes (the surfaces then rotate exactly with the map).
+    """
+    ax = abs(ux)
+    ay = abs(uy)
+    return ax < ay or (ax == ay and ux * uy < 0.0)
 
 
 @jit
@@ -92,8 +121,23 @@ def _sweep_line(lam, logr, ny, nx, ux, uy, x0, y0, lam_max, wt, out, idx, wid, v
 
 
 @pjit
-def sweep2d(lam, logr, lam_t, logr_t, ny, nx, dirs, weights, lam_max, scale, out, out_t,
-            idx_scratch, w_scratch, volume):
+def sweep2d(
+    lam,
+    logr,
+    lam_t,
+    logr_t,
+    ny,
+    nx,
+    dirs,
+    weights,
+    lam_max,
+    scale,
+    out,
+    out_t,
+    idx_scratch,
+    w_scratch,
+    volume,
+):
     """Add ``Σ_d weights[d] scale I_d(x)`` to ``out`` for every cell (2-D).
 
     Directions closer to the y axis are swept on the transposed arrays
@@ -106,11 +150,13 @@ def sweep2d(lam, logr, lam_t, logr_t, ny, nx, dirs, weights, lam_max, scale, out
     chunks = idx_scratch.shape[0]
     for d in range(dirs.shape[0]):
         wt = weights[d] * scale
-        transposed = abs(dirs[d, 0]) < abs(dirs[d, 1])
+        transposed = y_major(dirs[d, 0], dirs[d, 1])
+        # only 45° lines can run through vertices: only they get the tie-breaking offset
+        off = LINE_OFFSET if abs(dirs[d, 0]) == abs(dirs[d, 1]) else 0.0
         if transposed:
-            ux, uy, my, mx, off = dirs[d, 1], dirs[d, 0], nx, ny, -LINE_OFFSET
+            ux, uy, my, mx, off = dirs[d, 1], dirs[d, 0], nx, ny, -off
         else:
-            ux, uy, my, mx, off = dirs[d, 0], dirs[d, 1], ny, nx, LINE_OFFSET
+            ux, uy, my, mx = dirs[d, 0], dirs[d, 1], ny, nx
         count, s_first, spacing, cx, cy, far = line_layout_2d(my, mx, ux, uy, off)
         for c in prange(chunks):
             idx = idx_scratch[c]
@@ -120,11 +166,13 @@ def sweep2d(lam, logr, lam_t, logr_t, ny, nx, dirs, weights, lam_max, scale, out
                 x0 = cx - s * uy + far * ux
                 y0 = cy + s * ux + far * uy
                 if transposed:
-                    _sweep_line(lam_t, logr_t, my, mx, ux, uy, x0, y0, lam_max, wt, out_t,
-                                idx, wid, volume)
+                    _sweep_line(
+                        lam_t, logr_t, my, mx, ux, uy, x0, y0, lam_max, wt, out_t, idx, wid, volume
+                    )
                 else:
-                    _sweep_line(lam, logr, my, mx, ux, uy, x0, y0, lam_max, wt, out, idx, wid,
-                                volume)
+                    _sweep_line(
+                        lam, logr, my, mx, ux, uy, x0, y0, lam_max, wt, out, idx, wid, volume
+                    )
 
 
 @jit
@@ -170,8 +218,7 @@ def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out, v
                     a = (ia + LINE_OFFSET) * LATTICE_3D
                     b = (ib + 2.0 * LINE_OFFSET) * LATTICE_3D
                     p = centre + a * e1 + b * e2 + far * u
-                    m = trace3d(nz, ny, nx, p[0], p[1], p[2], -u[0], -u[1], -u[2], np.inf,
-                                idx, wid)
+                    m = trace3d(nz, ny, nx, p[0], p[1], p[2], -u[0], -u[1], -u[2], np.inf, idx, wid)
                     if volume:
                         a0, a1, a2, b1, b2 = wall3(lam_max)
                         for i in range(m):
@@ -196,4 +243,3 @@ def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out, v
     for c in range(chunks):
         for j in range(size):
             out[j] += acc[c, j]
-
