@@ -21,7 +21,15 @@ from rangemi.explore.world import (
 
 def _write_map(tmp_path, pixels, **meta):
     Image.fromarray(np.asarray(pixels, dtype=np.uint8)).save(tmp_path / "m.pgm")
-    fields = {"image": "m.pgm", "resolution": 0.5, "origin": [1.0, -2.0, 0.0], **meta}
+    fields = {
+        "image": "m.pgm",
+        "resolution": 0.5,
+        "origin": [1.0, -2.0, 0.0],
+        "negate": 0,
+        "occupied_thresh": 0.65,
+        "free_thresh": 0.196,
+        **meta,
+    }
     text = "\n".join(f"{k}: {v}" for k, v in fields.items())
     (tmp_path / "m.yaml").write_text(text)
     return tmp_path / "m.yaml"
@@ -59,7 +67,10 @@ def test_ros_errors(tmp_path):
     (tmp_path / "bad.yaml").write_text("image: x.pgm\n")
     with pytest.raises(ValueError, match="resolution"):
         load_world(tmp_path / "bad.yaml")
-    (tmp_path / "noimg.yaml").write_text("image: x.pgm\nresolution: 1\norigin: [0, 0, 0]\n")
+    (tmp_path / "noimg.yaml").write_text(
+        "image: x.pgm\nresolution: 1\norigin: [0, 0, 0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
     with pytest.raises(FileNotFoundError, match=r"x\.pgm"):
         load_world(tmp_path / "noimg.yaml")
 

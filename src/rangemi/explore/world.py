@@ -30,10 +30,6 @@ __all__ = [
     "world_from_image",
 ]
 
-#: The grey level ROS's map_saver writes for unknown cells.
-_ROS_UNKNOWN_LEVEL = 205
-
-
 @dataclass(frozen=True, eq=False)
 class World:
     """A binary ground-truth world.
@@ -234,54 +230,18 @@ def footprint(centres: np.ndarray, resolution: float, radius: float) -> np.ndarr
 
 
 # ---------------------------------------------------------------------- loaders
-def _read_yaml(path: Path) -> dict:
-    import yaml
-
-    try:
-        meta = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{path}: not valid YAML ({exc})") from exc
-    if not isinstance(meta, dict):
-        raise ValueError(f"{path}: expected a map_server YAML mapping, got {type(meta).__name__}")
-    for key in ("image", "resolution", "origin"):
-        if key not in meta:
-            raise ValueError(f"{path}: the map_server YAML lacks the field {key!r}")
-    return meta
-
-
-def _read_image(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
-    """Grey levels 0..255 (float) and alpha (or None), rows as in the file (top first)."""
-    from PIL import Image
-
-    if not path.is_file():
-        raise FileNotFoundError(f"image {path} does not exist")
-    try:
-        with Image.open(path) as im:
-            im.load()
-            alpha = None
-            if im.mode in ("RGBA", "LA", "PA"):
-                alpha = np.asarray(im.getchannel("A"), dtype=np.float64)
-            if im.mode in ("I;16", "I;16B", "I;16L", "I"):
-                arr = np.asarray(im, dtype=np.float64)
-                top = 65535.0 if arr.max() > 255 else 255.0
-                grey = arr * (255.0 / top)
-            else:
-                grey = np.asarray(im.convert("L"), dtype=np.float64)
-    except OSError as exc:
-        raise ValueError(f"{path}: cannot read the image ({exc})") from exc
-    return grey, alpha
-
-
 def load_world(path, name: str | None = None) -> World:
     """Read a ground-truth world from a ROS map_server YAML (or an image).
 
-    ROS thresholds decide each cell: with ``p = (255 - v) / 255`` (``v / 255``
-    when ``negate``), ``p > occupied_thresh`` is occupied, ``p <
-    free_thresh`` free, the rest unknown. Unknown cells, and the map_saver's
+    Cells are read as map_server reads them (:mod:`rangemi.io.ros`): with
+    ``p = (255 - v) / 255`` (``v / 255`` when ``negate``), ``p >
+    occupied_thresh`` is occupied, ``p < free_thresh`` free, the rest
+    unknown. A cell is free in the world only when map_server calls it
+    certainly free (``p = 0`` after thresholding); unknown cells count as
+    **occupied** (the robot may not go there), and so does the map_saver's
     unknown level 205 in ``trinary`` mode whatever the thresholds say (the
     ``nav2_depot`` map's ``free_thresh`` of 0.25 would otherwise turn its
-    outside into floor), count as **occupied**: the robot may not go there.
-    ``mode: raw`` reads values 0..100 as percent occupancy, others unknown.
+    outside into floor).
 
     Parameters
     ----------
@@ -298,38 +258,28 @@ def load_world(path, name: str | None = None) -> World:
     ValueError
         Malformed YAML, an unknown mode, a rotated origin.
     """
+    from ..io.images import read_pixels
+    from ..io.ros import UNKNOWN_LEVEL, occupancy_from_pixels, read_map_yaml
+
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"world file {path} does not exist")
     name = path.stem if name is None else name
     if path.suffix.lower() not in (".yaml", ".yml"):
         return world_from_image(path, resolution=1.0, name=name)
-    meta = _read_yaml(path)
-    resolution = check_positive(float(meta["resolution"]), "resolution")
-    origin = np.asarray(meta["origin"], dtype=np.float64).ravel()
-    if origin.size not in (2, 3):
-        raise ValueError(f"{path}: origin must be [x, y] or [x, y, yaw], got {meta['origin']}")
-    if origin.size == 3 and origin[2] != 0.0:
+    meta = read_map_yaml(path)
+    if meta.origin[2] != 0.0:
         raise ValueError(
-            f"{path}: the origin is rotated (yaw {origin[2]:g} rad); rotated worlds are not "
+            f"{path}: the origin is rotated (yaw {meta.origin[2]:g} rad); rotated worlds are not "
             "supported, rotate the image instead"
         )
-    mode = str(meta.get("mode", "trinary"))
-    if mode not in ("trinary", "scale", "raw"):
-        raise ValueError(f"{path}: unknown mode {mode!r}; expected trinary, scale or raw")
-    grey, alpha = _read_image(path.parent / str(meta["image"]))
-    if mode == "raw":  # values are percent occupancy, above 100 unknown
-        occupied = ~((grey <= 100.0) & (grey < 100.0 * float(meta.get("free_thresh", 0.196))))
-    else:
-        negate = bool(int(meta.get("negate", 0)))
-        p = grey / 255.0 if negate else (255.0 - grey) / 255.0
-        free = p < float(meta.get("free_thresh", 0.196))
-        if mode == "trinary":
-            free &= grey != _ROS_UNKNOWN_LEVEL
-        occupied = ~free
-    if alpha is not None:
-        occupied |= alpha < 128
-    return World(np.ascontiguousarray(occupied[::-1]), resolution, origin[:2], name=name)
+    if not meta.image.is_file():
+        raise FileNotFoundError(f"image {meta.image} named by {path} does not exist")
+    pixels = read_pixels(meta.image)
+    free = occupancy_from_pixels(pixels, meta) == 0.0  # NaN (unknown) compares False
+    if meta.mode == "trinary" and pixels.levels == 255:
+        free &= pixels.mean_colour()[::-1] != UNKNOWN_LEVEL
+    return World(~free, meta.resolution, meta.origin[:2], name=name)
 
 
 def world_from_image(
@@ -340,23 +290,25 @@ def world_from_image(
     Parameters
     ----------
     path : str or Path
-        Any image Pillow reads (grey, RGB, RGBA: transparent pixels are
-        occupied). The top row of the picture is the far side from the
-        origin (as ROS draws maps).
+        Any image :func:`rangemi.io.images.read_pixels` reads (grey, RGB,
+        RGBA: pixels that are not fully opaque are occupied). The top row of
+        the picture is the far side from the origin (as ROS draws maps).
     resolution : float
         Metres per pixel.
     origin : (float, float)
         World position of the bottom-left corner, metres.
     threshold : float in (0, 1)
-        Grey levels (0 black .. 1 white) below this are occupied.
+        Grey levels (0 black .. 1 white, the mean of the colour channels)
+        below this are occupied.
     """
+    from ..io.images import read_pixels
+
     path = Path(path)
     if not 0.0 < threshold < 1.0:
         raise ValueError(f"threshold must lie strictly between 0 and 1, got {threshold!r}")
-    grey, alpha = _read_image(path)
-    occupied = grey < threshold * 255.0
-    if alpha is not None:
-        occupied |= alpha < 128
+    pixels = read_pixels(path)
+    occupied = pixels.mean_colour() < threshold * pixels.levels
+    occupied |= pixels.transparent()
     return World(
         np.ascontiguousarray(occupied[::-1]),
         resolution,
