@@ -142,3 +142,30 @@ def test_config_validation():
         ExplorationConfig(coverage_target=1.5)
     with pytest.raises(ValueError, match="scan_spacing"):
         ExplorationConfig(scan_spacing=0.0)
+
+
+def test_conditional_loop_with_stand_in_bounds():
+    """The loop's wiring of the conditional planner, with cheap stand-in bounds:
+    MI given scans is the MI with a 1.5 m disc around each given position removed."""
+    world = generate_world("rooms", (40, 40), 0.25, seed=3)
+
+    def information(grid):
+        return np.asarray(rangemi.mutual_information(grid, 60))[None]
+
+    def conditional_for(grid):
+        base = information(grid)
+        centres = grid.cell_to_world(np.stack(np.indices(grid.shape), axis=-1))
+
+        def conditional(given):
+            out = base.copy()
+            for x, y, _ in given:
+                out[:, np.hypot(centres[..., 0] - x, centres[..., 1] - y) < 1.5] = 0.0
+            return out, out, np.ones_like(out)
+
+        return conditional
+
+    cfg = ExplorationConfig(planner="conditional", beams=60, seed=2)
+    result = explore(world, cfg, information=(information, np.array([0.0]), conditional_for))
+    assert result.summary["coverage"] >= 0.95
+    _check_safe(result)
+    assert max(len(g["key_states"]) for g in result.goals) > 1
