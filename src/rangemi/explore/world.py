@@ -30,6 +30,7 @@ __all__ = [
     "world_from_image",
 ]
 
+
 @dataclass(frozen=True, eq=False)
 class World:
     """A binary ground-truth world.
