@@ -89,8 +89,10 @@ class ExplorationConfig:
         See ``min_information``.
     conditional_bound, max_key_states
         Options of the conditional planner.
-    frontier_min_size : int
-        Smallest frontier region (cells) for the frontier planner.
+    frontier_min_size : int, optional
+        Smallest frontier region (cells, 8-connected) the frontier planner
+        visits; default the robot's diameter in cells, as Yamauchi (1997)
+        ignores frontier regions smaller than the robot.
     max_decisions : int
         Hard cap on planning decisions.
     seed : int
@@ -116,7 +118,7 @@ class ExplorationConfig:
     information_floor: float = 1e-3
     conditional_bound: str = "mean"
     max_key_states: int = 8
-    frontier_min_size: int = 1
+    frontier_min_size: int | None = None
     max_decisions: int = 2000
     seed: int = 0
     start: tuple[float, float] | None = None
@@ -211,6 +213,12 @@ def random_start(world: World, radius: float, rng: np.random.Generator) -> tuple
     iy, ix = cells[rng.integers(len(cells))]
     x, y = world.cell_centre(iy, ix)
     return float(x), float(y)
+
+
+def _frontier_min_size(cfg: ExplorationConfig, resolution: float) -> int:
+    if cfg.frontier_min_size is not None:
+        return int(cfg.frontier_min_size)
+    return max(1, math.ceil(2.0 * cfg.robot_radius / resolution - 1e-9))
 
 
 # ---------------------------------------------------------------------- information
@@ -312,7 +320,7 @@ def explore(
         **(
             {"bound": cfg.conditional_bound, "max_key_states": cfg.max_key_states}
             if cfg.planner == "conditional"
-            else {"min_size": cfg.frontier_min_size}
+            else {"min_size": _frontier_min_size(cfg, world.resolution)}
             if cfg.planner == "frontier"
             else {}
         ),
