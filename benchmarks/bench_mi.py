@@ -1,0 +1,73 @@
+"""Algorithm 1 speed: ns per cell·beam on building_31 (2-D) and a 3-D voxel grid.
+
+Run:  python benchmarks/bench_mi.py [--maps ../shared/maps] [--repeat 3]
+
+Prints first-call time (compile or cache load), then the best of ``--repeat``
+runs on 1 thread (CPU time of the process) and on all threads (wall time),
+and their ratio. Targets (issue 3): <= 5 ns per cell·beam on one core for
+building_31 with 200 beams, and >= 1.7x faster on 2 cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+import rangemi
+
+
+def best_time(fn, repeat, clock):
+    best = np.inf
+    for _ in range(repeat):
+        t0 = clock()
+        fn()
+        best = min(best, clock() - t0)
+    return best
+
+
+def report(name, grid, beams, repeat):
+    cells = grid.size
+    t0 = time.perf_counter()
+    rangemi.mutual_information(grid, beams)
+    first = time.perf_counter() - t0
+    threads = numba.config.NUMBA_NUM_THREADS
+    numba.set_num_threads(1)
+    one = best_time(lambda: rangemi.mutual_information(grid, beams), repeat, time.process_time)
+    numba.set_num_threads(threads)
+    many = best_time(lambda: rangemi.mutual_information(grid, beams), repeat, time.perf_counter)
+    ns1 = one / (cells * beams) * 1e9
+    nsn = many / (cells * beams) * 1e9
+    print(f"{name}: {' x '.join(map(str, grid.shape))} cells, {beams} beams")
+    print(f"  first call (compile or cache load + run): {first:.2f} s")
+    print(f"  1 thread : {one:.3f} s  = {ns1:.2f} ns per cell·beam")
+    print(f"  {threads} threads: {many:.3f} s  = {nsn:.2f} ns per cell·beam"
+          f"  (speed-up {one / many:.2f}x)")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--maps", type=Path,
+                        default=Path(__file__).resolve().parents[1] / ".." / "shared" / "maps")
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--skip-3d", action="store_true")
+    args = parser.parse_args()
+    b31 = args.maps / "building_31_incomplete.yaml"
+    if b31.exists():
+        grid = rangemi.OccupancyGrid.load(b31, values="metre")
+        report("building_31_incomplete", grid, 200, args.repeat)
+    else:
+        print(f"{b31} not found: pass --maps DIR")
+    if not args.skip_3d:
+        rng = np.random.default_rng(0)
+        p = np.where(rng.random((64, 128, 128)) < 0.6, 0.0, np.nan)
+        p[:, :, 60:62] = 1.0
+        grid = rangemi.OccupancyGrid.from_occupancy(p, 0.1, unknown=2.0)
+        report("random voxels", grid, 1000, 1)
+
+
+if __name__ == "__main__":
+    main()
