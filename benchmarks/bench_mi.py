@@ -44,14 +44,17 @@ def report(name, grid, beams, repeat):
     print(f"{name}: {' x '.join(map(str, grid.shape))} cells, {beams} beams")
     print(f"  first call (compile or cache load + run): {first:.2f} s")
     print(f"  1 thread : {one:.3f} s  = {ns1:.2f} ns per cell·beam")
-    print(f"  {threads} threads: {many:.3f} s  = {nsn:.2f} ns per cell·beam"
-          f"  (speed-up {one / many:.2f}x)")
+    print(
+        f"  {threads} threads: {many:.3f} s  = {nsn:.2f} ns per cell·beam"
+        f"  (speed-up {one / many:.2f}x)"
+    )
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--maps", type=Path,
-                        default=Path(__file__).resolve().parents[1] / ".." / "shared" / "maps")
+    parser.add_argument(
+        "--maps", type=Path, default=Path(__file__).resolve().parents[1] / ".." / "shared" / "maps"
+    )
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--skip-3d", action="store_true")
     args = parser.parse_args()

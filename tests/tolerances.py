@@ -27,3 +27,10 @@ FLOAT_RTOL = 1e-12
 COORD_ATOL = 1e-9
 #: Per-cell occupancy written as an 8-bit grey level comes back within half a level.
 EIGHT_BIT_ATOL = 0.5 / 255 + 1e-12
+#: Conditional bounds vs Monte Carlo (issue 4 §3): ratios conditional /
+#: unconditional may fall outside [lower, upper] by this much (MC sampling
+#: error of the ratio with the samples used, ~0.02-0.03, and the different
+#: weighting of near and far cells by the discrete count).
+MC_RATIO_MARGIN = 0.05
+#: Share of cells whose Monte Carlo ratio must lie within the bounds.
+MC_RATIO_INSIDE = 0.95

@@ -25,6 +25,13 @@ _EXPORTS = {
     "mutual_information": "information",
     "beam_mutual_information": "information",
     "beam_directions": "geometry",
+    "DEFAULT_BEAMS": "information",
+    "DEFAULT_NOISE_RATE": "information",
+    "best_view": "views",
+    "orientation_yaws": "views",
+    "conditional_mutual_information": "conditional",
+    "ConditionalBounds": "conditional",
+    "unmeasured_probability": "conditional",
 }
 
 __all__ = sorted([*_EXPORTS, "__version__"])

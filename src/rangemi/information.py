@@ -108,7 +108,7 @@ def _check_beams(beams, ndim) -> int:
     if beams is None:
         return 2 if ndim == 1 else DEFAULT_BEAMS
     if ndim == 1:
-        if beams not in (None, 2):
+        if beams != 2:
             raise ValueError("a 1-D scan has exactly 2 beams (towards -x and +x); pass beams=2")
         return 2
     if isinstance(beams, bool) or not isinstance(beams, numbers.Integral) or beams < 1:
@@ -116,27 +116,223 @@ def _check_beams(beams, ndim) -> int:
     return int(beams)
 
 
+def _check_grid(grid):
+    from .grid import OccupancyGrid
+
+    if not isinstance(grid, OccupancyGrid):
+        raise ValueError(
+            f"grid must be an OccupancyGrid, got {type(grid).__name__}; build one with "
+            "OccupancyGrid.from_occupancy / from_vacancy / load"
+        )
+    return grid
+
+
+class _Sweeper:
+    """Runs the direction sweeps of one map, accumulating one or two surfaces.
+
+    ``weights`` (``q_lo``, ``q_hi``, flat) switch to the conditional kernel,
+    which yields two surfaces. Surfaces are accumulated in the layouts the
+    kernels use (2-D: direct and transposed) and read with :meth:`total`.
+    """
+
+    def __init__(self, grid, noise_rate, volume_element, q=None):
+        import numba
+
+        self.shape = grid.shape
+        self.ndim = grid.ndim
+        h = grid.resolution
+        self.lam_max = noise_rate * h
+        self.lam, self.logr = _cell_terms(grid.rate.ravel() * h, self.lam_max)
+        self.scale = h ** (self.ndim - 1) if volume_element else 1.0
+        self.volume = volume_element
+        self.q = q
+        self.count = 1 if q is None else 2
+        self.chunks = numba.get_num_threads()
+        self.out = [np.zeros(grid.size) for _ in range(self.count)]
+        if self.ndim == 2:
+            ny, nx = self.shape
+            self.out_t = [np.zeros(grid.size) for _ in range(self.count)]
+            self.lam_t = self._transpose(self.lam)
+            self.logr_t = self._transpose(self.logr)
+            if q is not None:
+                self.q_t = [self._transpose(a) for a in q]
+            room = nx + ny + 4
+            self.idx = np.empty((self.chunks, room), dtype=np.int64)
+            self.wid = np.empty((self.chunks, room))
+
+    def _transpose(self, flat):
+        ny, nx = self.shape
+        return np.ascontiguousarray(flat.reshape(ny, nx).T).ravel()
+
+    def run(self, dirs, weights):
+        """Add the directions ``dirs`` (weights ``dθ``) to the surfaces."""
+        from .kernels import sweep
+
+        dirs = np.ascontiguousarray(dirs, dtype=np.float64)
+        weights = np.ascontiguousarray(weights, dtype=np.float64)
+        if dirs.shape[0] == 0:
+            return
+        if self.ndim == 2:
+            ny, nx = self.shape
+            if self.q is None:
+                sweep.sweep2d(
+                    self.lam,
+                    self.logr,
+                    self.lam_t,
+                    self.logr_t,
+                    ny,
+                    nx,
+                    dirs,
+                    weights,
+                    self.lam_max,
+                    self.scale,
+                    self.out[0],
+                    self.out_t[0],
+                    self.idx,
+                    self.wid,
+                    self.volume,
+                )
+            else:
+                sweep.sweep2d_weighted(
+                    self.lam,
+                    self.logr,
+                    self.q[0],
+                    self.q[1],
+                    self.lam_t,
+                    self.logr_t,
+                    self.q_t[0],
+                    self.q_t[1],
+                    ny,
+                    nx,
+                    dirs,
+                    weights,
+                    self.lam_max,
+                    self.scale,
+                    self.out[0],
+                    self.out[1],
+                    self.out_t[0],
+                    self.out_t[1],
+                    self.idx,
+                    self.wid,
+                )
+        else:
+            if self.q is not None:
+                raise ValueError("conditional bounds are implemented for 2-D maps only")
+            nz, ny, nx = self.shape
+            sweep.sweep3d(
+                self.lam,
+                self.logr,
+                nz,
+                ny,
+                nx,
+                dirs,
+                weights,
+                self.lam_max,
+                self.scale,
+                min(self.chunks, dirs.shape[0]),
+                self.out[0],
+                self.volume,
+            )
+
+    def total(self, i=0):
+        """Surface ``i`` so far, flat, in the grid's layout."""
+        if self.ndim == 2:
+            ny, nx = self.shape
+            return self.out[i] + self.out_t[i].reshape(nx, ny).T.ravel()
+        return self.out[i].copy()
+
+
+def _sweep_all(sweeper, dirs, weights, windows=None, progress=None):
+    """Sweep every direction; with ``windows``, return the per-orientation sums.
+
+    Returns a list (one per surface of the sweeper) of arrays shaped like the
+    grid, or ``(K, *shape)`` with windows.
+    """
+    shape = sweeper.shape
+    n = dirs.shape[0]
+    if windows is None:
+        order = np.arange(n)
+        events = {}
+    else:
+        order = windows.order
+        events = windows.events()
+        results = [np.zeros((windows.start.size, sweeper.lam.size)) for _ in range(sweeper.count)]
+    # stop at every event and every ~5 % of the directions (progress)
+    stops = set(events)
+    stops.add(order.size)
+    if progress is not None:
+        stops.update(range(0, order.size, max(1, order.size // 20)))
+    done = 0
+    for stop in sorted(s for s in stops if s > 0):
+        sel = order[done:stop]
+        sweeper.run(dirs[sel], weights[sel])
+        done = stop
+        if stop in events:
+            totals = [sweeper.total(i) for i in range(sweeper.count)]
+            for k, sign in events[stop]:
+                for i in range(sweeper.count):
+                    results[i][k] += sign * totals[i]
+        if progress is not None:
+            progress(done, order.size)
+    if windows is None:
+        return [sweeper.total(i).reshape(shape) for i in range(sweeper.count)]
+    return [np.maximum(r, 0.0).reshape((-1, *shape)) for r in results]
+
+
+def _directions_and_windows(ndim, beams, fov, orientations):
+    from .geometry import beam_directions
+    from .views import view_windows
+
+    dirs, weights = beam_directions(ndim, beams)
+    if fov is None and orientations is None:
+        return dirs, weights, None
+    if ndim == 1:
+        raise ValueError("fov/orientations need a 2-D or 3-D map")
+    if fov is None:
+        fov = 2.0 * math.pi if ndim == 2 else (2.0 * math.pi, math.pi)
+    windows = view_windows(ndim, dirs, fov, 1 if orientations is None else orientations)
+    return dirs, weights, windows
+
+
 def mutual_information(
-    grid, beams=None, *, noise_rate=DEFAULT_NOISE_RATE, volume_element=True, progress=None
+    grid,
+    beams=None,
+    *,
+    fov=None,
+    orientations=None,
+    noise_rate=DEFAULT_NOISE_RATE,
+    volume_element=True,
+    progress=None,
 ) -> np.ndarray:
-    """MI between the map and a full scan taken at every cell (Algorithm 1).
+    """MI between the map and a scan taken at every cell (Algorithm 1).
 
     Parameters
     ----------
     grid : OccupancyGrid
         The map (1-, 2- or 3-D), rates λ per metre.
     beams : int, optional
-        Number of beam directions: evenly spaced angles over the circle in
-        2-D, a Fibonacci lattice over the sphere in 3-D (each with its share
-        of solid angle), the two directions ±x in 1-D. Default
-        :data:`DEFAULT_BEAMS` (200) in 2-D and 3-D, 2 in 1-D.
+        Number of beam directions of a *full* scan: evenly spaced angles over
+        the circle in 2-D, a Fibonacci lattice over the sphere in 3-D (each
+        with its share of solid angle), the two directions ±x in 1-D.
+        Default :data:`DEFAULT_BEAMS` (200) in 2-D and 3-D, 2 in 1-D.
+    fov : float or (float, float), optional
+        Field of view of the sensor, radians: 2-D a sector (e.g. ``pi/2``),
+        3-D ``(horizontal, vertical)`` of a depth camera (azimuth within ±h/2
+        of the yaw, elevation within ±v/2). The sector is covered by the
+        ``round(fov beams / 2π)`` beams of the full scan nearest the yaw.
+        Default: the full circle / sphere.
+    orientations : int, optional
+        Compute the MI for this many sensor yaws, evenly spaced from 0 and
+        quantised to beam directions (:func:`rangemi.orientation_yaws`); the
+        result then has shape ``(orientations, *grid.shape)``. All yaws cost
+        about one full scan (sliding window over the directions, SPEC §4).
     noise_rate : float
         Λ per metre of the barely distorted range noise (SPEC §2). The MI of
         beams that may end in partly free space grows like ``ln Λ``.
     volume_element : bool
-        ``False`` sums the beams of a 2-D scan as 1-D measurements, without
-        the radial volume element (how earlier works sum a scan, Remark 3.1);
-        for comparisons only (2-D and 3-D). Values are then in nats.
+        ``False`` sums the beams as 1-D measurements, without the radial
+        volume element (how earlier works sum a scan, Remark 3.1); for
+        comparisons only (2-D and 3-D). Values are then in nats.
     progress : callable, optional
         Called as ``progress(done, total)`` (directions) while computing.
 
@@ -144,95 +340,48 @@ def mutual_information(
     -------
     numpy.ndarray
         ``I(M; Z_x)`` at every cell, shaped like the grid (``[y, x]`` /
-        ``[z, y, x]``, row 0 at the origin), in nats·m^(n-1) (the thesis's
-        volume element ``r^(n-1) dr dθ`` makes 2-D values nats·metres and
-        3-D values nats·m²). The scan of cell ``x`` starts where each beam
-        enters the cell (Remark 3.2).
+        ``[z, y, x]``, row 0 at the origin), or ``(orientations, *shape)``;
+        in nats·m^(n-1) (the thesis's volume element ``r^(n-1) dr dθ`` makes
+        2-D values nats·metres and 3-D values nats·m²). The scan of cell
+        ``x`` starts where each beam enters the cell (Remark 3.2).
 
     Notes
     -----
     Cost ``O(n² |Θ| |M|)``: one sweep of parallel lines per direction, each
     line walked backwards once (SPEC §3). Lines of one direction run in
     parallel (numba threads, see ``numba.set_num_threads``).
-    """
-    from .grid import OccupancyGrid
-    from .kernels import sweep
 
-    if not isinstance(grid, OccupancyGrid):
-        raise ValueError(
-            f"grid must be an OccupancyGrid, got {type(grid).__name__}; build one with "
-            "OccupancyGrid.from_occupancy / from_vacancy / load"
-        )
+    Examples
+    --------
+    >>> import numpy as np, rangemi
+    >>> p = np.full((20, 30), np.nan); p[5:15, 5:15] = 0.0
+    >>> grid = rangemi.OccupancyGrid.from_occupancy(p, 0.1, unknown=2.0)
+    >>> rangemi.mutual_information(grid, 64).shape
+    (20, 30)
+    >>> rangemi.mutual_information(grid, 64, fov=np.pi / 2, orientations=8).shape
+    (8, 20, 30)
+    """
+    grid = _check_grid(grid)
     ndim = grid.ndim
     beams = _check_beams(beams, ndim)
     noise_rate = check_positive(noise_rate, "noise_rate")
-    h = grid.resolution
-    lam_max = noise_rate * h
-    lam, logr = _cell_terms(grid.rate.ravel() * h, lam_max)
-    out = np.zeros(grid.size)
     if not isinstance(volume_element, bool):
         raise ValueError(f"volume_element must be True or False, got {volume_element!r}")
     if not volume_element and ndim == 1:
         raise ValueError("volume_element=False needs a 2-D or 3-D map (1-D has none)")
-    scale = h ** (ndim - 1) if volume_element else 1.0
     if ndim == 1:
-        sweep.sweep1d(lam, logr, grid.shape[0], lam_max, scale, out)
+        if fov is not None or orientations is not None:
+            raise ValueError("fov/orientations need a 2-D or 3-D map")
+        from .kernels import sweep
+
+        h = grid.resolution
+        lam, logr = _cell_terms(grid.rate.ravel() * h, noise_rate * h)
+        out = np.zeros(grid.size)
+        sweep.sweep1d(lam, logr, grid.shape[0], noise_rate * h, 1.0, out)
         return out.reshape(grid.shape)
-    from .geometry import beam_directions
-
-    dirs, weights = beam_directions(ndim, beams)
-    import numba
-
-    chunks = numba.get_num_threads()
-    batch = max(1, beams // 20) if progress is not None else beams
-    if ndim == 2:
-        ny, nx = grid.shape
-        lam_t = np.ascontiguousarray(lam.reshape(ny, nx).T).ravel()
-        logr_t = np.ascontiguousarray(logr.reshape(ny, nx).T).ravel()
-        out_t = np.zeros(grid.size)
-    for start in range(0, beams, batch):
-        d = np.ascontiguousarray(dirs[start : start + batch])
-        wt = np.ascontiguousarray(weights[start : start + batch])
-        if ndim == 2:
-            ny, nx = grid.shape
-            room = nx + ny + 4
-            idx = np.empty((chunks, room), dtype=np.int64)
-            wid = np.empty((chunks, room))
-            sweep.sweep2d(
-                lam,
-                logr,
-                lam_t,
-                logr_t,
-                ny,
-                nx,
-                d,
-                wt,
-                lam_max,
-                scale,
-                out,
-                out_t,
-                idx,
-                wid,
-                volume_element,
-            )
-        else:
-            nz, ny, nx = grid.shape
-            sweep.sweep3d(
-                lam,
-                logr,
-                nz,
-                ny,
-                nx,
-                d,
-                wt,
-                lam_max,
-                scale,
-                min(chunks, d.shape[0]),
-                out,
-                volume_element,
-            )
-        if progress is not None:
-            progress(min(start + batch, beams), beams)
-    if ndim == 2:
-        out += out_t.reshape(nx, ny).T.ravel()
-    return out.reshape(grid.shape)
+    dirs, weights, windows = _directions_and_windows(ndim, beams, fov, orientations)
+    sweeper = _Sweeper(grid, noise_rate, volume_element)
+    result = _sweep_all(sweeper, dirs, weights, windows, progress)[0]
+    if windows is not None and orientations is None:
+        return result[0]
+    return result

@@ -16,7 +16,7 @@ import numpy as np
 
 
 @numba.njit(cache=True)
-def _walk(nx, ny, nz, x, y, z, dx, dy, dz, occupied, cell_h, stamp, mark):
+def _walk(nx, ny, nz, x, y, z, dx, dy, dz, occupied, cell_h, stamp, mark, known):
     """Entropy of the not-yet-counted cells revealed by one ray (3-D walk; nz = 1 in 2-D)."""
     ix, iy, iz = int(math.floor(x)), int(math.floor(y)), int(math.floor(z))
     sx, sy, sz = (1 if dx > 0 else -1), (1 if dy > 0 else -1), (1 if dz > 0 else -1)
@@ -32,7 +32,8 @@ def _walk(nx, ny, nz, x, y, z, dx, dy, dz, occupied, cell_h, stamp, mark):
         flat = (iz * ny + iy) * nx + ix
         if stamp[flat] != mark:
             stamp[flat] = mark
-            gain += cell_h[flat]
+            if not known[flat]:
+                gain += cell_h[flat]
         if occupied[flat]:
             return gain
         if tx <= ty and tx <= tz:
@@ -53,7 +54,7 @@ def _walk(nx, ny, nz, x, y, z, dx, dy, dz, occupied, cell_h, stamp, mark):
 
 
 @numba.njit(cache=True)
-def _scan_gains(nx, ny, nz, dirs, occupied, cell_h, stamp, counter, gains):
+def _scan_gains(nx, ny, nz, dirs, occupied, cell_h, stamp, counter, gains, known):
     for flat in range(occupied.size):
         ix = flat % nx
         iy = (flat // nx) % ny
@@ -75,16 +76,75 @@ def _scan_gains(nx, ny, nz, dirs, occupied, cell_h, stamp, counter, gains):
                 cell_h,
                 stamp,
                 counter,
+                known,
             )
         gains[flat] += g
     return counter
 
 
-def expected_entropy_reduction(occupancy, directions, samples, seed):
+@numba.njit(cache=True)
+def _walk_mark(nx, ny, nz, x, y, z, dx, dy, dz, occupied, known):
+    """Mark the cells one ray reveals (up to and including the first occupied one)."""
+    ix, iy, iz = int(math.floor(x)), int(math.floor(y)), int(math.floor(z))
+    sx, sy, sz = (1 if dx > 0 else -1), (1 if dy > 0 else -1), (1 if dz > 0 else -1)
+    inf = np.inf
+    tdx = abs(1.0 / dx) if dx != 0 else inf
+    tdy = abs(1.0 / dy) if dy != 0 else inf
+    tdz = abs(1.0 / dz) if dz != 0 else inf
+    tx = ((ix + (dx > 0)) - x) / dx if dx != 0 else inf
+    ty = ((iy + (dy > 0)) - y) / dy if dy != 0 else inf
+    tz = ((iz + (dz > 0)) - z) / dz if dz != 0 else inf
+    while True:
+        flat = (iz * ny + iy) * nx + ix
+        known[flat] = True
+        if occupied[flat]:
+            return
+        if tx <= ty and tx <= tz:
+            ix += sx
+            tx += tdx
+            if ix < 0 or ix >= nx:
+                return
+        elif ty <= tz:
+            iy += sy
+            ty += tdy
+            if iy < 0 or iy >= ny:
+                return
+        else:
+            iz += sz
+            tz += tdz
+            if iz < 0 or iz >= nz:
+                return
+
+
+@numba.njit(cache=True)
+def _reveal(nx, ny, nz, points, dirs, occupied, known):
+    """Mark in ``known`` every cell the scans at ``points`` reveal in this sample."""
+    for s in range(points.shape[0]):
+        for r in range(dirs.shape[0]):
+            _walk_mark(
+                nx,
+                ny,
+                nz,
+                points[s, 0],
+                points[s, 1],
+                points[s, 2],
+                dirs[r, 0],
+                dirs[r, 1],
+                dirs[r, 2],
+                occupied,
+                known,
+            )
+
+
+def expected_entropy_reduction(
+    occupancy, directions, samples, seed, given=(), given_directions=None
+):
     """Monte Carlo gain (nats) of a scan along ``directions`` from every cell centre.
 
     ``occupancy`` is the per-cell probability array ([y, x] or [z, y, x]);
-    ``directions`` unit vectors in (x, y[, z]) order.
+    ``directions`` unit vectors in (x, y[, z]) order. With ``given`` (scan
+    positions in continuous cell coordinates, (x, y[, z])), what those scans
+    reveal in each sample counts as known: the conditional gain.
     """
     occ = np.asarray(occupancy, dtype=np.float64)
     nx, ny, nz = (*occ.shape[::-1], 1, 1)[:3]
@@ -98,7 +158,15 @@ def expected_entropy_reduction(occupancy, directions, samples, seed):
     counter = 0
     dirs = np.zeros((len(directions), 3))
     dirs[:, : occ.ndim] = directions
+    pts = np.zeros((len(given), 3))
+    if len(given):
+        pts[:, : occ.ndim] = given
+    gdirs = np.zeros((len(dirs) if given_directions is None else len(given_directions), 3))
+    gdirs[:, : occ.ndim] = directions if given_directions is None else given_directions
     for _ in range(samples):
         sample = rng.random(occ.size) < flat_occ
-        counter = _scan_gains(nx, ny, nz, dirs, sample, hb, stamp, counter, gains)
+        known = np.zeros(occ.size, np.bool_)
+        if len(given):
+            _reveal(nx, ny, nz, pts, gdirs, sample, known)
+        counter = _scan_gains(nx, ny, nz, dirs, sample, hb, stamp, counter, gains, known)
     return (gains / samples).reshape(occ.shape)

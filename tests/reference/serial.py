@@ -45,13 +45,15 @@ def layout(ny, nx, ux, uy, offset):
     return [(k + phi + offset) * spacing for k in range(-m, m + 1)]
 
 
-def mutual_information_2d(grid, beams, noise_rate, volume_element=True, tie_offset=1e-6):
-    """Algorithm 1 over a 2-D grid, line by line in Python."""
+def mutual_information_2d(grid, beams, noise_rate, volume_element=True, tie_offset=1e-6, only=None):
+    """Algorithm 1 over a 2-D grid, line by line in Python (``only``: beam indices)."""
     ny, nx = grid.shape
     h = grid.resolution
     vac = np.exp(-grid.rate).ravel()
     out = np.zeros(ny * nx)
     dirs, weights = beam_directions(2, beams)
+    if only is not None:
+        dirs, weights = dirs[list(only)], weights[list(only)]
     for (ux, uy), wt in zip(dirs, weights, strict=True):
         offset = tie_offset if abs(ux) == abs(uy) else 0.0
         if abs(ux) < abs(uy) or (abs(ux) == abs(uy) and ux * uy < 0):

@@ -55,8 +55,10 @@ __all__ = [
     "line_mi_1d",
     "line_mi_2d",
     "line_mi_3d",
+    "cell_terms2",
     "step1",
     "step2",
+    "step2_weighted",
     "step3",
     "wall1",
     "wall2",
@@ -155,28 +157,54 @@ def q_poly(x):
 
 
 @jit
+def cell_terms2(x):
+    """``(e, p, g_1)`` of one crossing at ``x = λw > 0``: ``e = e^{-x} − 1``, ``p = e^{-x}``.
+
+    Small ``x`` use one polynomial ``Q`` for both ``e = −x + x² Q`` and
+    ``g_1 = x (1 − Q (1 + x))`` (no cancellation, no libm call).
+    """
+    if x < SMALL_X:
+        q = q_poly(x)
+        e = x * (x * q - 1.0)
+        return e, 1.0 + e, x * (1.0 - q * (1.0 + x))
+    e, p = exp_pair(x)
+    return e, p, (-e - x * p) / x
+
+
+@jit
 def step2(a0, a1, b1, lam, w, logr):
     """One cell of the recursion with the 2-D volume element.
 
     Written so that each state variable depends on its own previous value
-    through a single multiply-add (short dependency chains). Small ``x`` use
-    one polynomial ``Q`` for both ``e^{-x} − 1 = −x + x² Q`` and
-    ``g_1 = x (1 − Q (1 + x))`` (no cancellation, no libm call).
+    through a single multiply-add (short dependency chains).
     """
     x = lam * w
     if x == 0.0:
         return a0, a1 + w * a0, b1 + w
-    if x < SMALL_X:
-        q = q_poly(x)
-        e = x * (x * q - 1.0)
-        p = 1.0 + e
-        g1 = x * (1.0 - q * (1.0 + x))
-    else:
-        e, p = exp_pair(x)
-        g1 = (-e - x * p) / x
+    e, p, g1 = cell_terms2(x)
     wg = w * g1
     n0 = p * a0 + e * logr
     n1 = p * a1 + (p * (w * a0 + x * b1) + wg * (1.0 - logr))
+    m1 = p * b1 + (p * w + wg)
+    return n0, n1, m1
+
+
+@jit
+def step2_weighted(a0, a1, b1, lam, w, logr, q):
+    """:func:`step2` with the cell's information-bearing terms weighted by ``q``.
+
+    ``q`` is the probability that the cell is still unmeasured (conditional
+    MI, :mod:`rangemi.conditional`): with probability ``1 − q`` the cell is
+    known and a beam stopping in or passing through it carries no
+    information beyond the noise; the moments ``b`` are unchanged.
+    """
+    x = lam * w
+    if x == 0.0:
+        return a0, a1 + w * a0, b1 + w
+    e, p, g1 = cell_terms2(x)
+    wg = w * g1
+    n0 = p * a0 + q * (e * logr)
+    n1 = p * a1 + (p * w * a0 + q * (p * x * b1 + wg * (1.0 - logr)))
     m1 = p * b1 + (p * w + wg)
     return n0, n1, m1
 

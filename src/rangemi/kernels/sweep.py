@@ -27,7 +27,7 @@ from numba import prange
 
 from .._numba import jit, pjit
 from ..geometry.raycast import trace2d, trace3d
-from .recursion import step1, step2, step3, wall1, wall2, wall3
+from .recursion import step1, step2, step2_weighted, step3, wall1, wall2, wall3
 
 __all__ = [
     "LATTICE_3D",
@@ -35,6 +35,7 @@ __all__ = [
     "line_layout_2d",
     "sweep1d",
     "sweep2d",
+    "sweep2d_weighted",
     "sweep3d",
     "y_major",
 ]
@@ -172,6 +173,105 @@ def sweep2d(
                 else:
                     _sweep_line(
                         lam, logr, my, mx, ux, uy, x0, y0, lam_max, wt, out, idx, wid, volume
+                    )
+
+
+@jit
+def _sweep_line_weighted(
+    lam, logr, q_lo, q_hi, ny, nx, ux, uy, x0, y0, lam_max, wt, out_lo, out_hi, idx, wid
+):
+    """:func:`_sweep_line` carrying two states, weighted by ``q_lo`` and ``q_hi``."""
+    m = trace2d(ny, nx, x0, y0, -ux, -uy, np.inf, idx, wid)
+    lo0, lo1, b1 = wall2(lam_max)
+    hi0, hi1 = lo0, lo1
+    for i in range(m):
+        j = idx[i]
+        w = wid[i]
+        lo0, lo1, _ = step2_weighted(lo0, lo1, b1, lam[j], w, logr[j], q_lo[j])
+        hi0, hi1, b1 = step2_weighted(hi0, hi1, b1, lam[j], w, logr[j], q_hi[j])
+        out_lo[j] += lo1 * wt
+        out_hi[j] += hi1 * wt
+
+
+@pjit
+def sweep2d_weighted(
+    lam,
+    logr,
+    q_lo,
+    q_hi,
+    lam_t,
+    logr_t,
+    q_lo_t,
+    q_hi_t,
+    ny,
+    nx,
+    dirs,
+    weights,
+    lam_max,
+    scale,
+    out_lo,
+    out_hi,
+    out_lo_t,
+    out_hi_t,
+    idx_scratch,
+    w_scratch,
+):
+    """:func:`sweep2d` for conditional bounds: two surfaces in one pass, the cells'
+    information terms weighted by ``q_lo`` (lower bound) and ``q_hi`` (upper)."""
+    chunks = idx_scratch.shape[0]
+    for d in range(dirs.shape[0]):
+        wt = weights[d] * scale
+        transposed = y_major(dirs[d, 0], dirs[d, 1])
+        off = LINE_OFFSET if abs(dirs[d, 0]) == abs(dirs[d, 1]) else 0.0
+        if transposed:
+            ux, uy, my, mx, off = dirs[d, 1], dirs[d, 0], nx, ny, -off
+        else:
+            ux, uy, my, mx = dirs[d, 0], dirs[d, 1], ny, nx
+        count, s_first, spacing, cx, cy, far = line_layout_2d(my, mx, ux, uy, off)
+        for c in prange(chunks):
+            idx = idx_scratch[c]
+            wid = w_scratch[c]
+            for k in range(c, count, chunks):
+                s = s_first + k * spacing
+                x0 = cx - s * uy + far * ux
+                y0 = cy + s * ux + far * uy
+                if transposed:
+                    _sweep_line_weighted(
+                        lam_t,
+                        logr_t,
+                        q_lo_t,
+                        q_hi_t,
+                        my,
+                        mx,
+                        ux,
+                        uy,
+                        x0,
+                        y0,
+                        lam_max,
+                        wt,
+                        out_lo_t,
+                        out_hi_t,
+                        idx,
+                        wid,
+                    )
+                else:
+                    _sweep_line_weighted(
+                        lam,
+                        logr,
+                        q_lo,
+                        q_hi,
+                        my,
+                        mx,
+                        ux,
+                        uy,
+                        x0,
+                        y0,
+                        lam_max,
+                        wt,
+                        out_lo,
+                        out_hi,
+                        idx,
+                        wid,
                     )
 
 

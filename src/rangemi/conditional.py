@@ -1,0 +1,245 @@
+r"""Bounds on the conditional MI of a scan given scans already planned (SPEC §6).
+
+The thesis text we have stops before its §4.4, so this derivation is ours.
+
+Setting
+-------
+Scans ``Z_1 .. Z_k`` are planned at positions ``x_1 .. x_k``. We want, at every
+cell ``x``, ``I(M; Z_x | Z_1 .. Z_k)``: what a scan at ``x`` still reveals.
+
+Assumptions
+-----------
+1. *Independent cells* (the occupancy-grid assumption) and independent beams
+   (Theorem 3.1), as in Algorithm 1.
+2. *Measured means known.* Once a beam of an earlier scan has entered a piece
+   of space, that piece's state is known: it was free (the beam went on) or
+   it stopped the beam. A later beam that stops in, or passes through, known
+   space carries no information beyond its own range noise.
+3. *Coverage is spread evenly over a cell.* A beam of angular width ``dθ``
+   that reaches a cell at distance ``r`` and crosses it over a length ``w``
+   sweeps an area ``r dθ w`` (2-D); the share of the cell measured by scan
+   ``j`` is ``m_j(c) = min(1, Σ_beams T_b(c) r dθ w / h²)``, with
+   ``T_b(c) = Π_{cells before c} e^{-λ w}`` the probability the beam gets
+   there. ``q_j(c) = 1 − m_j(c)`` is the probability that a point of ``c``
+   is still unmeasured after scan ``j`` (computed by
+   :func:`rangemi.kernels.coverage.coverage2d`, ``O(|Θ| l)`` per scan).
+
+Combining scans
+---------------
+The events "measured by scan j" are dependent (they share the map), so the
+probability ``q(c)`` that ``c`` is measured by none of them is bracketed by
+
+* the union bound, ``P(∪ measured) ≤ Σ_j m_j`` ⇒ ``q ≥ q_lo = max(0, 1 − Σ_j m_j)``;
+* monotonicity, ``P(∪ measured) ≥ max_j m_j`` ⇒ ``q ≤ q_hi = min_j q_j``.
+
+With no given scan ``q_lo = q_hi = 1``.
+
+The weighted recursion
+----------------------
+Algorithm 1's state update for a cell is the transport of the state behind it
+(factor ``e^{-λw}`` and the shift by ``w``) plus the cell's own
+*information-bearing* terms: the self-information of a beam stopping inside
+the cell, ``λ^{-k}(γ_{k+1} − γ_k(1 + ln(λ/Λ)))``, and the surprise ``λw`` of a
+beam passing through it, ``e^{-λw} λw E[Z^k]``. With probability ``1 − q(c)``
+the cell is known and both vanish (assumption 2) — the transport stays, since
+on average the beam is stopped with the same probability. So each cell's
+information terms are multiplied by ``q(c)``
+(:func:`rangemi.kernels.recursion.step2_weighted`). Every such term is ``>= 0``
+and the result is increasing in every ``q(c)``: running the recursion with
+``q_lo`` gives a lower bound, with ``q_hi`` an upper bound, of the conditional
+MI under the assumptions above. Both run in one pass over the lines; the cost
+stays ``O(n² |Θ| |M|)`` plus ``O(|Θ| l)`` per given scan.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from ._validation import as_float_array, check_positive
+from .information import (
+    DEFAULT_NOISE_RATE,
+    _check_beams,
+    _check_grid,
+    _directions_and_windows,
+    _Sweeper,
+    _sweep_all,
+)
+
+__all__ = ["ConditionalBounds", "conditional_mutual_information", "unmeasured_probability"]
+
+
+class ConditionalBounds(NamedTuple):
+    """Bounds on ``I(M; Z_x | given scans)`` at every cell.
+
+    Attributes
+    ----------
+    lower, upper : ndarray
+        Lower and upper bounds, shaped like :func:`rangemi.mutual_information`'s
+        result for the same arguments (nats·m in 2-D).
+    q : ndarray, shape ``(2, *grid.shape)``
+        Probability that each cell is still unmeasured after the given scans:
+        ``q[0]`` the union-bound estimate (used for ``lower``), ``q[1]`` the
+        minimum over scans (used for ``upper``).
+    """
+
+    lower: np.ndarray
+    upper: np.ndarray
+    q: np.ndarray
+
+
+def _given_scans(grid, given, given_yaws):
+    pts = as_float_array(given, "given") if np.size(given) else np.zeros((0, grid.ndim))
+    if pts.ndim == 1 and pts.size == grid.ndim:
+        pts = pts[None]
+    if pts.ndim != 2 or pts.shape[1] != grid.ndim:
+        raise ValueError(
+            f"given must be a list of {grid.ndim}-D world positions (metres), got shape "
+            f"{np.shape(given)}"
+        )
+    if pts.shape[0]:
+        grid.world_to_cell(pts)  # raises for positions outside the map
+    if given_yaws is None:
+        yaws = np.zeros(pts.shape[0])
+    else:
+        yaws = as_float_array(given_yaws, "given_yaws").ravel()
+        if yaws.size != pts.shape[0]:
+            raise ValueError(
+                f"given_yaws needs one yaw per given scan ({pts.shape[0]}), got {yaws.size}"
+            )
+    return pts, yaws
+
+
+def unmeasured_probability(
+    grid, given, beams=None, *, given_yaws=None, given_fov=None, visible=False
+):
+    """``q_j(c)`` for every given scan: the probability cell ``c`` is not measured.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        A 2-D map.
+    given : array_like, shape (k, 2)
+        World positions ``(x, y)`` of the scans, metres.
+    beams : int, optional
+        Beams of a full scan (default 200).
+    given_yaws : array_like, optional
+        Yaw of each scan (radians, default 0); used with ``given_fov``.
+    given_fov : float, optional
+        Field of view of the given scans (radians; default the full circle).
+
+    Returns
+    -------
+    ndarray, shape ``(k, *grid.shape)``
+    """
+    from .geometry import beam_directions
+    from .kernels.coverage import coverage2d
+
+    grid = _check_grid(grid)
+    if grid.ndim != 2:
+        raise ValueError("conditional bounds are implemented for 2-D maps only")
+    beams = _check_beams(beams, 2)
+    pts, yaws = _given_scans(grid, given, given_yaws)
+    dirs, weights = beam_directions(2, beams)
+    if given_fov is not None:
+        from .views import _check_angle
+
+        given_fov = _check_angle(given_fov, "given_fov", 2.0 * math.pi)
+    ny, nx = grid.shape
+    lam = np.ascontiguousarray(grid.rate.ravel() * grid.resolution)
+    cells = grid._axes_world(pts) if pts.shape[0] else pts
+    idx = np.empty(nx + ny + 4, np.int64)
+    wid = np.empty(nx + ny + 4)
+    q = np.empty((pts.shape[0], ny * nx))
+    q_seen = np.empty((pts.shape[0], ny * nx))
+    for j in range(pts.shape[0]):
+        if given_fov is None or given_fov >= 2.0 * math.pi:
+            sel = np.arange(beams)
+        else:
+            rel = (np.arctan2(dirs[:, 1], dirs[:, 0]) - yaws[j] + math.pi) % (2 * math.pi)
+            sel = np.flatnonzero(np.abs(rel - math.pi) <= 0.5 * given_fov + 1e-12)
+        covered = np.zeros(ny * nx)
+        seen = np.zeros(ny * nx)
+        coverage2d(
+            lam,
+            ny,
+            nx,
+            cells[j, 0],
+            cells[j, 1],
+            np.ascontiguousarray(dirs[sel]),
+            float(weights[0]),
+            covered,
+            seen,
+            idx,
+            wid,
+        )
+        q[j] = 1.0 - np.minimum(covered, 1.0)
+        q_seen[j] = seen == 0.0
+    if visible:
+        return q.reshape((-1, ny, nx)), q_seen.reshape((-1, ny, nx))
+    return q.reshape((pts.shape[0], ny, nx))
+
+
+def conditional_mutual_information(
+    grid,
+    given,
+    beams=None,
+    *,
+    fov=None,
+    orientations=None,
+    given_yaws=None,
+    given_fov=None,
+    noise_rate=DEFAULT_NOISE_RATE,
+    progress=None,
+) -> ConditionalBounds:
+    """Bounds on the MI of a scan at every cell given scans at ``given`` (SPEC §6).
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        A 2-D map, rates λ per metre, indexed ``[y, x]``.
+    given : array_like, shape (k, 2)
+        World positions ``(x, y)`` (metres) of the scans already planned;
+        ``[]`` for none.
+    beams, fov, orientations, noise_rate, progress
+        As in :func:`rangemi.mutual_information`, for the scan at every cell.
+    given_yaws : array_like, optional
+        Yaw (radians) of each given scan, for sensors with a field of view.
+    given_fov : float, optional
+        Field of view of the given scans (radians); default ``fov`` (the
+        same sensor), else the full circle.
+
+    Returns
+    -------
+    ConditionalBounds
+        ``(lower, upper, q)``; ``lower <= upper`` everywhere, both equal to
+        :func:`rangemi.mutual_information` when ``given`` is empty. See the
+        module documentation for the derivation and its assumptions.
+    """
+    grid = _check_grid(grid)
+    if grid.ndim != 2:
+        raise ValueError("conditional bounds are implemented for 2-D maps only")
+    beams = _check_beams(beams, 2)
+    noise_rate = check_positive(noise_rate, "noise_rate")
+    if given_fov is None and fov is not None:
+        given_fov = fov
+    qs, unseen = unmeasured_probability(
+        grid, given, beams, given_yaws=given_yaws, given_fov=given_fov, visible=True
+    )
+    if qs.shape[0] == 0:
+        q_lo = np.ones(grid.shape)
+        q_hi = np.ones(grid.shape)
+    else:
+        q_lo = np.clip(1.0 - (1.0 - unseen).sum(axis=0), 0.0, 1.0)
+        q_hi = qs.min(axis=0)
+    dirs, weights, windows = _directions_and_windows(2, beams, fov, orientations)
+    sweeper = _Sweeper(grid, noise_rate, True, q=(q_lo.ravel().copy(), q_hi.ravel().copy()))
+    lower, upper = _sweep_all(sweeper, dirs, weights, windows, progress)
+    if windows is not None and orientations is None:
+        lower, upper = lower[0], upper[0]
+    # the two passes share every operation but the weights: rounding cannot
+    # invert them, but guard the documented order exactly
+    upper = np.maximum(upper, lower)
+    return ConditionalBounds(lower, upper, np.stack([q_lo, q_hi]))

@@ -1,0 +1,122 @@
+"""Conditional MI bounds (issue 4 §2-3)."""
+
+import numpy as np
+import pytest
+
+from rangemi import (
+    OccupancyGrid,
+    conditional_mutual_information,
+    mutual_information,
+    unmeasured_probability,
+)
+from rangemi.geometry import beam_directions
+from tests.reference.monte_carlo import expected_entropy_reduction
+from tests.tolerances import MC_RATIO_INSIDE, MC_RATIO_MARGIN
+
+
+def open_room():
+    """A free room open to unknown space above and below, an inner wall."""
+    p = np.full((24, 30), np.nan)
+    p[3:20, 3:26] = 0.0
+    p[12, 3:18] = 1.0
+    p[3:20, 3] = p[3:20, 25] = 1.0
+    return OccupancyGrid.from_occupancy(p, 0.1, unknown=1.0)
+
+
+def two_rooms():
+    """Two rooms, each with unknown corners, separated by a certain wall."""
+    p = np.zeros((12, 25))
+    p[:, 12] = 1.0
+    p[:3, :4] = p[:3, 21:] = np.nan
+    return OccupancyGrid.from_occupancy(p, 0.1, unknown=1.0)
+
+
+def test_no_given_scan_gives_the_unconditional_mi():
+    grid = open_room()
+    bounds = conditional_mutual_information(grid, [], 60)
+    full = mutual_information(grid, 60)
+    np.testing.assert_allclose(bounds.lower, full, rtol=1e-12)
+    np.testing.assert_allclose(bounds.upper, full, rtol=1e-12)
+    assert np.all(bounds.q == 1.0)
+
+
+def test_given_scan_lowers_mi_nearby_and_not_where_it_cannot_see():
+    grid = two_rooms()
+    full = mutual_information(grid, 60)
+    lower, upper, q = conditional_mutual_information(grid, [(0.6, 0.6)], 60)
+    assert np.all(lower <= upper)
+    assert np.all(upper <= full * (1 + 1e-12))
+    # near the scan (left room) the MI drops
+    assert upper[2, 5] < 0.5 * full[2, 5]
+    # behind the certain wall nothing was measured: the right room is unchanged
+    np.testing.assert_allclose(lower[:, 13:], full[:, 13:], rtol=1e-12)
+    np.testing.assert_allclose(upper[:, 13:], full[:, 13:], rtol=1e-12)
+    assert np.all(q[:, :, 13:] == 1.0)
+    assert np.all((0.0 <= q) & (q <= 1.0))
+
+
+def test_more_scans_tighten_the_bounds():
+    grid = open_room()
+    one = conditional_mutual_information(grid, [(1.0, 0.8)], 60)
+    three = conditional_mutual_information(grid, [(1.0, 0.8), (2.0, 1.6), (0.6, 1.9)], 60)
+    assert np.all(three.upper <= one.upper + 1e-9)
+    assert np.all(three.lower <= one.lower + 1e-9)
+
+
+def test_unmeasured_probability_of_the_scanner_cell_is_zero():
+    grid = two_rooms()
+    q = unmeasured_probability(grid, [(0.65, 0.65), (2.05, 0.95)], 120)
+    assert q.shape == (2, *grid.shape)
+    assert q[0, 6, 6] == pytest.approx(0.0, abs=0.05)
+    assert q[1, 9, 20] == pytest.approx(0.0, abs=0.05)
+    assert np.all(q[0, :, 13:] == 1.0)  # behind the wall
+
+
+@pytest.mark.parametrize("given", [[(1.0, 0.8)], [(1.0, 0.8), (2.0, 1.6), (0.6, 1.9)]])
+def test_monte_carlo_ratio_lies_between_the_bounds(given):
+    grid = open_room()
+    h = grid.resolution
+    bounds = conditional_mutual_information(grid, given, 120)
+    full = mutual_information(grid, 120)
+    dirs = beam_directions(2, 180)[0]
+    mc = expected_entropy_reduction(grid.occupancy, dirs, 80, seed=0)
+    mc_given = expected_entropy_reduction(
+        grid.occupancy, dirs, 80, seed=0, given=[(x / h, y / h) for x, y in given]
+    )
+    sel = mc > 1e-3 * mc.max()
+    ratio = mc_given[sel] / mc[sel]
+    low = bounds.lower[sel] / full[sel]
+    high = bounds.upper[sel] / full[sel]
+    inside = (ratio >= low - MC_RATIO_MARGIN) & (ratio <= high + MC_RATIO_MARGIN)
+    assert inside.mean() >= MC_RATIO_INSIDE
+
+
+def test_limited_field_of_view_given_and_candidate():
+    grid = open_room()
+    b = conditional_mutual_information(
+        grid, [(1.0, 0.8)], 48, fov=np.pi / 2, orientations=4, given_yaws=[0.0]
+    )
+    assert b.lower.shape == b.upper.shape == (4, *grid.shape)
+    assert np.all(b.lower <= b.upper)
+    full = mutual_information(grid, 48, fov=np.pi / 2, orientations=4)
+    assert np.all(b.upper <= full * (1 + 1e-12) + 1e-12)
+
+
+@pytest.mark.parametrize(
+    ("given", "kwargs", "message"),
+    [
+        ([(100.0, 0.0)], {}, "outside"),
+        ([(1.0, 2.0, 3.0)], {}, "2-D world positions"),
+        ([(1.0, 1.0)], {"given_yaws": [0.0, 1.0]}, "one yaw per given scan"),
+        ([(1.0, 1.0)], {"given_fov": -1.0}, "given_fov"),
+    ],
+)
+def test_bad_given_scans(given, kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        conditional_mutual_information(open_room(), given, 24, **kwargs)
+
+
+def test_three_dimensional_maps_are_refused_clearly():
+    grid = OccupancyGrid.from_occupancy(np.zeros((3, 3, 3)), 0.1)
+    with pytest.raises(ValueError, match="2-D maps only"):
+        conditional_mutual_information(grid, [(0.1, 0.1, 0.1)])
