@@ -52,7 +52,7 @@ def test_given_scan_lowers_mi_nearby_and_not_where_it_cannot_see():
     np.testing.assert_allclose(lower[:, 13:], full[:, 13:], rtol=1e-12)
     np.testing.assert_allclose(upper[:, 13:], full[:, 13:], rtol=1e-12)
     assert np.all(q[:, :, 13:] == 1.0)
-    assert np.all((0.0 <= q) & (q <= 1.0))
+    assert np.all((q >= 0.0) & (q <= 1.0))
 
 
 def test_more_scans_tighten_the_bounds():

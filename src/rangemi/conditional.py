@@ -24,31 +24,44 @@ Assumptions
    is still unmeasured after scan ``j`` (computed by
    :func:`rangemi.kernels.coverage.coverage2d`, ``O(|Θ| l)`` per scan).
 
-Combining scans
----------------
-The events "measured by scan j" are dependent (they share the map), so the
-probability ``q(c)`` that ``c`` is measured by none of them is bracketed by
-
-* the union bound, ``P(∪ measured) ≤ Σ_j m_j`` ⇒ ``q ≥ q_lo = max(0, 1 − Σ_j m_j)``;
-* monotonicity, ``P(∪ measured) ≥ max_j m_j`` ⇒ ``q ≤ q_hi = min_j q_j``.
-
-With no given scan ``q_lo = q_hi = 1``.
-
 The weighted recursion
 ----------------------
 Algorithm 1's state update for a cell is the transport of the state behind it
 (factor ``e^{-λw}`` and the shift by ``w``) plus the cell's own
 *information-bearing* terms: the self-information of a beam stopping inside
 the cell, ``λ^{-k}(γ_{k+1} − γ_k(1 + ln(λ/Λ)))``, and the surprise ``λw`` of a
-beam passing through it, ``e^{-λw} λw E[Z^k]``. With probability ``1 − q(c)``
-the cell is known and both vanish (assumption 2) — the transport stays, since
-on average the beam is stopped with the same probability. So each cell's
-information terms are multiplied by ``q(c)``
-(:func:`rangemi.kernels.recursion.step2_weighted`). Every such term is ``>= 0``
-and the result is increasing in every ``q(c)``: running the recursion with
-``q_lo`` gives a lower bound, with ``q_hi`` an upper bound, of the conditional
-MI under the assumptions above. Both run in one pass over the lines; the cost
-stays ``O(n² |Θ| |M|)`` plus ``O(|Θ| l)`` per given scan.
+beam passing through it, ``e^{-λw} λw E[Z^k]``. Where the cell is known both
+vanish (assumption 2); the transport stays. Weighting each cell's
+information terms by a factor ``ω(c) ∈ [0, 1]``
+(:func:`rangemi.kernels.recursion.step2_weighted`) replaces, in the MI of a
+beam from ``x``, the probability ``P(A)`` that the beam reaches ``c`` by
+``P(A) ω(c)``, where the exact conditional needs ``P(A ∧ B)``, ``B`` = "``c``
+is unmeasured by every given scan". Every information term is ``>= 0``, so
+the MI is increasing in every ``ω(c)``.
+
+Upper bound
+-----------
+``A`` (a free path from ``x`` to ``c``) and "scan ``j`` measured ``c``" (a free
+path from ``x_j`` to ``c``) are both decreasing events of the independent
+cell occupancies, hence positively correlated (Harris–FKG inequality):
+``P(A ∧ B_j) <= P(A) P(B_j) = P(A) q_j(c)``, and ``B ⊂ B_j`` for every ``j``.
+So ``ω = q_hi = min_j q_j`` gives an **upper bound**.
+
+Lower bound
+-----------
+In the worst case the given scans measured ``c`` exactly when the candidate
+beam reaches it (their paths coincide, as for a candidate next to a given
+scan). Only the cells that no given scan can see at all — every one of its
+beams stopped by a certain wall (``λ = ∞``) or outside its field of view
+before reaching them — are then guaranteed to be unmeasured. So
+``ω = q_lo = 1`` on those cells and ``0`` elsewhere gives a **lower bound**;
+with several scans, a cell counts when none of them sees it (the union).
+
+With no given scan ``q_lo = q_hi = 1`` and both bounds equal the
+unconditional MI. Both surfaces come from one pass over the lines; the cost
+stays ``O(n² |Θ| |M|)`` plus ``O(|Θ| l)`` per given scan. On small maps the
+Monte Carlo conditional gain (what a scan adds after sampling maps and
+revealing what the given scans see) lies between the two (tests).
 """
 
 from __future__ import annotations
@@ -64,8 +77,8 @@ from .information import (
     _check_beams,
     _check_grid,
     _directions_and_windows,
-    _Sweeper,
     _sweep_all,
+    _Sweeper,
 )
 
 __all__ = ["ConditionalBounds", "conditional_mutual_information", "unmeasured_probability"]
@@ -80,9 +93,9 @@ class ConditionalBounds(NamedTuple):
         Lower and upper bounds, shaped like :func:`rangemi.mutual_information`'s
         result for the same arguments (nats·m in 2-D).
     q : ndarray, shape ``(2, *grid.shape)``
-        Probability that each cell is still unmeasured after the given scans:
-        ``q[0]`` the union-bound estimate (used for ``lower``), ``q[1]`` the
-        minimum over scans (used for ``upper``).
+        The weights of the two bounds: ``q[0]`` is 1 where no given scan can
+        see the cell and 0 elsewhere (``lower``), ``q[1]`` the probability
+        that the cell is still unmeasured, ``min_j q_j`` (``upper``).
     """
 
     lower: np.ndarray
