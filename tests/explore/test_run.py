@@ -13,21 +13,7 @@ from rangemi.explore.generate import generate_world
 from rangemi.explore.run import LOG_COLUMNS, ExplorationConfig, explore
 from rangemi.explore.world import World
 
-HAS_CONDITIONAL = hasattr(rangemi, "conditional_mutual_information") or (
-    "conditional_mutual_information" in getattr(rangemi, "_EXPORTS", {})
-)
-PLANNERS = [
-    "nbv",
-    "gbl",
-    pytest.param(
-        "conditional",
-        marks=pytest.mark.skipif(
-            not HAS_CONDITIONAL, reason="rangemi.conditional_mutual_information not available"
-        ),
-    ),
-    "frontier",
-    "random",
-]
+PLANNERS = ["nbv", "gbl", "conditional", "frontier", "random"]
 
 
 def _segment_is_free(world, a, b):
@@ -125,14 +111,22 @@ def test_runs_are_reproducible():
         assert np.array_equal(a.log[c], b.log[c])
 
 
-def test_limited_fov_needs_orientations_or_says_so():
+@pytest.mark.parametrize("planner", ["frontier", "gbl", "conditional"])
+def test_limited_fov_chooses_a_yaw_too(planner):
     world = generate_world("rooms", (30, 30), 0.25, seed=0)
-    cfg = ExplorationConfig(planner="frontier", fov=math.radians(120), beams=40, seed=0)
-    result = explore(world, cfg)  # frontier needs no MI
+    cfg = ExplorationConfig(
+        planner=planner, fov=math.radians(120), beams=30, orientations=12, seed=0
+    )
+    result = explore(world, cfg)
     assert result.summary["coverage"] >= 0.95
     _check_safe(result)
     # the initial spin covers the circle: three scans before moving
     assert np.count_nonzero(result.log["distance"] == 0.0) >= 3
+    yaws = {round(g["yaw"], 9) for g in result.goals}
+    if planner != "frontier":  # MI planners pick one of the 12 orientations
+        allowed = {round(v, 9) for v in rangemi.orientation_yaws(96, 12)}
+        assert yaws <= allowed
+    assert len(yaws) > 1
 
 
 def test_config_validation():

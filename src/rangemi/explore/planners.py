@@ -197,9 +197,12 @@ class ConditionalPlanner:
     ----------
     eta : float
         The threshold ``e^-η`` on the conditional MI, ``>= 0``.
-    bound : {"lower", "upper", "mean"}
-        Which conditional MI bound ranks the states (they coincide with one
-        given scan).
+    bound : {"upper", "lower", "mean"}
+        Which conditional MI bound ranks the states. The default, the upper
+        bound of :func:`rangemi.conditional_mutual_information`, weights each
+        cell by the chance that no given scan measured it as if the scans
+        were independent; its lower bound only keeps the cells no given scan
+        can see at all, which is too pessimistic to rank states by.
     max_key_states : int
         Cap on the key states per decision (each costs one MI surface).
     """
@@ -207,7 +210,7 @@ class ConditionalPlanner:
     name = "conditional"
     needs_information = True
 
-    def __init__(self, eta: float = 0.5, bound: str = "mean", max_key_states: int = 8):
+    def __init__(self, eta: float = 0.5, bound: str = "upper", max_key_states: int = 8):
         if not (math.isfinite(eta) and eta >= 0):
             raise ValueError(f"eta must be a finite number >= 0, got {eta!r}")
         if bound not in ("lower", "upper", "mean"):

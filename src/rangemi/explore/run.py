@@ -25,7 +25,6 @@ Rules the loop keeps:
 
 from __future__ import annotations
 
-import inspect
 import math
 import time
 from dataclasses import asdict, dataclass, field
@@ -116,7 +115,7 @@ class ExplorationConfig:
     mi_beams: int | None = None
     min_information: float | None = None
     information_floor: float = 1e-3
-    conditional_bound: str = "mean"
+    conditional_bound: str = "upper"
     max_key_states: int = 8
     frontier_min_size: int | None = None
     max_decisions: int = 2000
@@ -234,40 +233,33 @@ def information_sources(cfg: ExplorationConfig):
     """``(information(grid) -> (K, H, W), yaws, conditional(grid) -> ConditionalFn)``.
 
     Full-circle sensors use one orientation (yaw 0); limited fields of view
-    ``cfg.orientations`` yaws ``2π k / K``, each a sensor centred on its yaw.
+    ``cfg.orientations`` yaws (:func:`rangemi.orientation_yaws`: ``2π k / K``
+    quantised to the MI's beam directions), each a sensor centred on its yaw.
+    The conditional bounds take the given scans' yaws for a limited field of
+    view.
     """
     import rangemi
 
     sensor = cfg.sensor
     k = 1 if sensor.full_circle else int(cfg.orientations)
     beams = _mi_beams(cfg, k)
-    yaws = 2.0 * math.pi * np.arange(k) / k
     extra = {}
+    yaws = np.array([0.0])
     if not sensor.full_circle:
-        params = inspect.signature(rangemi.mutual_information).parameters
-        if "fov" not in params:
-            raise NotImplementedError(
-                "this rangemi has no limited field of view in mutual_information yet; use --fov 360"
-            )
         extra = {"fov": sensor.fov, "orientations": k}
+        yaws = np.asarray(rangemi.orientation_yaws(beams, k), dtype=np.float64)
 
     def information(grid):
         mi = np.asarray(rangemi.mutual_information(grid, beams, **extra), dtype=np.float64)
         return mi.reshape(k, *grid.shape)
 
     def conditional_for(grid):
-        fn = getattr(rangemi, "conditional_mutual_information", None)
-        if fn is None:
-            raise NotImplementedError(
-                "this rangemi has no conditional_mutual_information yet; the conditional "
-                "planner needs it"
-            )
-
         def conditional(given):
-            pts = np.asarray(given, dtype=np.float64)
-            if sensor.full_circle:
-                pts = pts[:, :2]
-            lower, upper, q = fn(grid, pts, beams=beams, **extra)
+            pts = np.asarray(given, dtype=np.float64).reshape(-1, 3)
+            yaws_given = None if sensor.full_circle else pts[:, 2]
+            lower, upper, q = rangemi.conditional_mutual_information(
+                grid, pts[:, :2], beams, given_yaws=yaws_given, **extra
+            )
             return (
                 np.asarray(lower).reshape(k, *grid.shape),
                 np.asarray(upper).reshape(k, *grid.shape),
