@@ -38,9 +38,9 @@ def explored_map(seed: int = 0):
     grid = world.unknown_grid()
     sensor = RangeSensor(beams=200, max_range=6.0)
     iy, ix = ok[rng.integers(len(ok))]
-    for _ in range(30):  # a random walk of scans
+    for _ in range(150):  # a random walk of scans
         grid = integrate_scan(grid, sensor.scan(world, (*world.cell_centre(iy, ix), 0.0)))
-        near = ok[np.hypot(ok[:, 0] - iy, ok[:, 1] - ix) < 20]
+        near = ok[np.hypot(ok[:, 0] - iy, ok[:, 1] - ix) < 40]
         iy, ix = near[rng.integers(len(near))]
     return world, grid, (int(iy), int(ix))
 
@@ -108,6 +108,8 @@ def main():
         return planner.choose(ctx)
 
     t_choose, goal = best_of(choose, args.repeat)
+    everywhere = np.ones(grid.shape, dtype=bool)
+    t_worst, _ = best_of(lambda: geodesic(everywhere, (200, 200), h), args.repeat)
     total = t_trav + t_dist + t_mi + t_choose
     cells = grid.size
     print(f"traversable (inflation)  {1e3 * t_trav:8.1f} ms")
@@ -119,6 +121,7 @@ def main():
         f"({1e9 * t_mi / (cells * args.mi_beams):.1f} ns per cell-beam)"
     )
     print(f"choice (gbl)             {1e3 * t_choose:8.1f} ms")
+    print(f"(geodesic distances over an all-free 400 x 400 map: {1e3 * t_worst:.1f} ms)")
     print(f"one decision             {1e3 * total:8.1f} ms  (target <= 1000 ms)")
     print(f"goal: cell {goal.cell}, yaw {goal.yaw:.2f} rad, MI {goal.information:.1f} nats·m")
 

@@ -225,3 +225,15 @@ def test_context_and_factory_validation():
         GonzalezBanosLatombe(-1.0)
     with pytest.raises(ValueError, match="bound"):
         ConditionalPlanner(bound="median")
+
+
+def test_best_view_matches_numpy():
+    from rangemi.explore.planners import _best_view
+
+    rng = np.random.default_rng(5)
+    info = rng.random((7, 5, 6))
+    info[3, 2, 2] = info[5, 2, 2] = 2.0  # a tie: the first orientation wins
+    best, k = _best_view(info)
+    assert np.array_equal(best, info.max(axis=0))
+    assert np.array_equal(k, info.argmax(axis=0))
+    assert k[2, 2] == 3

@@ -8,8 +8,11 @@ reachable. Planners never compute MI themselves (the loop does, or a test
 passes any array), so each is testable on its own.
 
 Candidates are cells the robot can reach over known free space (finite
-distance) that the loop has not dropped (``ctx.excluded``). A state is
-*informative* when its MI is at least ``ctx.min_information``.
+distance) that the loop has not dropped (``ctx.excluded``). A cell is
+*informative* when the MI of its best view (the largest over the
+orientations) is at least ``ctx.min_information``; planners that weigh
+distance take each cell's best view, since the distance does not depend on
+the yaw.
 
 * :class:`GonzalezBanosLatombe`: ``argmax exp(-η d) I`` (η per metre).
 * :class:`NextBestView`: the same with η = 0, ``argmax I``.
@@ -34,6 +37,7 @@ from scipy import ndimage
 
 from ..grid import OccupancyGrid
 from .paths import DistanceField, free_space
+from .planner_kernels import best_over_orientations
 
 __all__ = [
     "PLANNERS",
@@ -93,6 +97,8 @@ class PlanningContext:
     radius: float = 0.0
     conditional: ConditionalFn | None = None
 
+    _best: tuple | None = field(default=None, init=False, repr=False)
+
     def __post_init__(self):
         if self.information is not None:
             info = np.asarray(self.information, dtype=np.float64)
@@ -112,13 +118,16 @@ class PlanningContext:
         """Cells the robot may go to: reachable and not dropped, shape (H, W)."""
         return self.distances.reachable & ~self.excluded
 
+    def best_view(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per cell: the largest MI over the orientations and its orientation index."""
+        if self._best is None:
+            self._best = _best_view(self.information)
+        return self._best
+
     def informative(self) -> np.ndarray:
-        """Candidate states with MI >= ``min_information``, shape (K, H, W)."""
-        return (
-            (self.information >= self.min_information)
-            & (self.information > 0.0)
-            & self.candidates[None]
-        )
+        """Candidate cells whose best view has MI >= ``min_information`` (and > 0), (H, W)."""
+        best, _ = self.best_view()
+        return (best >= self.min_information) & (best > 0.0) & self.candidates
 
 
 @dataclass(frozen=True)
@@ -136,13 +145,22 @@ class Goal:
     key_states: tuple = field(default=())
 
 
-def _argmax_state(score: np.ndarray, valid: np.ndarray) -> tuple[int, int, int] | None:
-    """Orientation and cell of the largest score among valid states (ties: first)."""
+def _best_view(info: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(max_k info[k], argmax_k info[k])`` per cell (first orientation on ties)."""
+    if info.shape[0] == 1:
+        return info[0], np.zeros(info.shape[1:], dtype=np.int64)
+    best = np.empty(info.shape[1:])
+    k = np.empty(info.shape[1:], dtype=np.int64)
+    best_over_orientations(np.ascontiguousarray(info, dtype=np.float64), best, k)
+    return best, k
+
+
+def _argmax_cell(score: np.ndarray, valid: np.ndarray) -> tuple[int, int] | None:
+    """The valid cell of largest score (ties: first in row-major order)."""
     if not valid.any():
         return None
-    masked = np.where(valid, score, -np.inf)
-    k, iy, ix = np.unravel_index(int(np.argmax(masked)), masked.shape)
-    return int(k), int(iy), int(ix)
+    iy, ix = np.unravel_index(int(np.argmax(np.where(valid, score, -np.inf))), score.shape)
+    return int(iy), int(ix)
 
 
 class GonzalezBanosLatombe:
@@ -163,17 +181,20 @@ class GonzalezBanosLatombe:
         self.eta = float(eta)
 
     def choose(self, ctx: PlanningContext) -> Goal | None:
+        # exp(-η d) is the same for every yaw of a cell: take each cell's best view
         valid = ctx.informative()
+        best, kbest = ctx.best_view()
         d = np.where(ctx.candidates, ctx.distances.distance, 0.0)  # others are not valid
         # log-score avoids exp underflow at large η d
         with np.errstate(divide="ignore"):
-            score = np.log(np.maximum(ctx.information, 0.0)) - self.eta * d[None]
-        best = _argmax_state(score, valid)
-        if best is None:
+            score = np.log(np.maximum(best, 0.0)) - self.eta * d
+        cell = _argmax_cell(score, valid)
+        if cell is None:
             return None
-        k, iy, ix = best
-        info = float(ctx.information[k, iy, ix])
-        return Goal((iy, ix), float(ctx.yaws[k]), info, float(np.exp(score[k, iy, ix])))
+        iy, ix = cell
+        k = int(kbest[iy, ix])
+        info = float(best[iy, ix])
+        return Goal((iy, ix), float(ctx.yaws[k]), info, float(np.exp(score[iy, ix])))
 
 
 class NextBestView(GonzalezBanosLatombe):
@@ -233,26 +254,27 @@ class ConditionalPlanner:
         if ctx.conditional is None:
             raise ValueError("the conditional planner needs ctx.conditional (MI bounds)")
         valid = ctx.informative()
-        first = _argmax_state(ctx.information, valid)
-        if first is None:
+        best, kbest = ctx.best_view()
+        cell = _argmax_cell(best, valid)
+        if cell is None:
             return []
-        keys = [first]
-        threshold = math.exp(-self.eta) * float(ctx.information[first])
+        keys = [(int(kbest[cell]), *cell)]
+        threshold = math.exp(-self.eta) * float(best[cell])
         while len(keys) < self.max_key_states:
             given = np.array(
                 [(*ctx.grid.cell_to_world([iy, ix]), float(ctx.yaws[k])) for k, iy, ix in keys]
             )
             lower, upper, _ = ctx.conditional(given)
-            cond = self._pick(np.asarray(lower), np.asarray(upper))
+            cond = np.array(self._pick(np.asarray(lower), np.asarray(upper)), dtype=np.float64)
             if cond.ndim == 2:
                 cond = cond[None]
-            taken = np.zeros(cond.shape, dtype=bool)
-            for k, iy, ix in keys:
-                taken[k, iy, ix] = True
-            best = _argmax_state(cond, valid & ~taken)
-            if best is None or not cond[best] >= threshold:
+            for k, iy, ix in keys:  # a key state is never chosen twice
+                cond[k, iy, ix] = -np.inf
+            cbest, ck = _best_view(cond)
+            cell = _argmax_cell(cbest, valid)
+            if cell is None or not cbest[cell] >= threshold:
                 break
-            keys.append(best)
+            keys.append((int(ck[cell]), *cell))
         return keys
 
     def choose(self, ctx: PlanningContext) -> Goal | None:
@@ -327,18 +349,19 @@ class NearestFrontier:
 
 
 class RandomGoal:
-    """A uniformly random informative reachable state (a baseline)."""
+    """A uniformly random informative reachable cell, at its best yaw (a baseline)."""
 
     name = "random"
     needs_information = True
 
     def choose(self, ctx: PlanningContext) -> Goal | None:
-        states = np.argwhere(ctx.informative())
-        if states.size == 0:
+        cells = np.argwhere(ctx.informative())
+        if cells.size == 0:
             return None
-        k, iy, ix = (int(v) for v in states[ctx.rng.integers(len(states))])
-        info = float(ctx.information[k, iy, ix])
-        return Goal((iy, ix), float(ctx.yaws[k]), info, info)
+        iy, ix = (int(v) for v in cells[ctx.rng.integers(len(cells))])
+        best, kbest = ctx.best_view()
+        info = float(best[iy, ix])
+        return Goal((iy, ix), float(ctx.yaws[kbest[iy, ix]]), info, info)
 
 
 PLANNERS = ("nbv", "gbl", "conditional", "frontier", "random")
