@@ -41,6 +41,8 @@ def main():
     ap.add_argument("--cell", type=float, default=0.2, help="target cell size (m)")
     ap.add_argument("--beams", type=int, default=100)
     ap.add_argument("--worlds", default="", help="comma-separated stems (default: all)")
+    ap.add_argument("--eta", type=float, default=0.5, help="η of gbl and conditional")
+    ap.add_argument("--tag", default="", help="appended to planner names in the table")
     args = ap.parse_args()
 
     args.out.mkdir(parents=True, exist_ok=True)
@@ -54,22 +56,24 @@ def main():
     paths = sorted(WORLDS.glob("*.yaml"))
     if args.worlds:
         paths = [p for p in paths if p.stem in args.worlds.split(",")]
-    base = ExplorationConfig(beams=args.beams, max_range=args.max_range)
+    base = ExplorationConfig(beams=args.beams, max_range=args.max_range, eta=args.eta)
     for path in paths:
         fine = load_world(path)
         factor = max(1, round(args.cell / fine.resolution))
         world = fine.coarsened(factor)
         for seed in range(args.seeds):
             for planner in planners:
-                if (world.name, planner, seed) in done:
+                label = planner + args.tag
+                if (world.name, label, seed) in done:
                     continue
                 t = time.perf_counter()
                 result = explore(world, replace(base, planner=planner, seed=seed))
                 s = result.summary
                 row = {
                     "world": world.name,
-                    "planner": planner,
+                    "planner": label,
                     "seed": seed,
+                    "eta": args.eta,
                     "resolution": world.resolution,
                     "shape": list(world.shape),
                     "max_range": args.max_range,
@@ -79,7 +83,7 @@ def main():
                     f.write(json.dumps(row) + "\n")
                 d95 = s["distance_to_95"]
                 print(
-                    f"{world.name:22s} {planner:12s} seed {seed}: "
+                    f"{world.name:22s} {label:12s} seed {seed}: "
                     f"90 % at {s['distance_to_90'] or math.nan:7.1f} m, "
                     f"95 % at {d95 or math.nan:7.1f} m, {s['decisions']:4d} decisions, "
                     f"{s['stop_reason']}, {time.perf_counter() - t:6.1f} s",
