@@ -16,6 +16,14 @@ from here, so the compilation options are chosen once and deliberately:
 
 A function is compiled either serial or parallel, never both with caching:
 a parallel kernel's serial twin lives in the tests as plain Python.
+
+Small per-cell helpers are declared ``jit(inline="always")``: numba pastes
+them into their callers at the IR level. Without it every call would cross
+a compiled-library boundary (cached code is not re-inlined by LLVM), with
+its arguments and results spilled through memory — several times the cost
+of the arithmetic itself. Note that numba's cache of a caller is keyed on
+the caller's source file only: after editing an inlined helper, clear the
+cache (``__pycache__/*.nbi``, ``*.nbc``) when developing.
 """
 
 from __future__ import annotations

@@ -86,7 +86,7 @@ for _k in (1, 2):
         _COEF[_k, _m] = (-1.0) ** _m / (math.factorial(_m) * (_m + _k + 1))
 
 
-@jit
+@jit(inline="always")
 def g_series(k, x, terms):
     """``g_k(x) = γ(k+1, x)/x^k`` from its power series (``terms`` terms, small ``x``)."""
     s = 0.0
@@ -95,7 +95,7 @@ def g_series(k, x, terms):
     return s * x
 
 
-@jit
+@jit(inline="always")
 def exp_pair(x):
     """``(e^{-x} − 1, e^{-x})`` for ``x >= 0``, both to full relative precision."""
     if x < SMALL_X:
@@ -110,7 +110,7 @@ def exp_pair(x):
     return p - 1.0, p
 
 
-@jit
+@jit(inline="always")
 def gamma_terms(x):
     """``(p, g_0, g_1, g_2)`` at ``x = λw >= 0``, each to full double precision.
 
@@ -127,27 +127,27 @@ def gamma_terms(x):
     return p, g0, g1, g2
 
 
-@jit
+@jit(inline="always")
 def wall1(lam_max):
     """State ``a_0`` of a 1-D beam aimed into the wall."""
     return 0.0
 
 
-@jit
+@jit(inline="always")
 def step1(a0, lam, w, logr):
     """One cell (rate ``lam``, width ``w``, ``logr = ln(λ/Λ)``) of the 1-D recursion."""
     e, p = exp_pair(lam * w)
     return p * a0 + e * logr
 
 
-@jit
+@jit(inline="always")
 def wall2(lam_max):
     """State ``(a_0, a_1, b_1)`` of a 2-D beam aimed into the wall."""
     inv = 1.0 / lam_max
     return 0.0, inv, inv
 
 
-@jit
+@jit(inline="always")
 def q_poly(x):
     """``Q(x) = (e^{-x} − 1 + x) / x²`` for ``0 <= x < SMALL_X`` (Taylor, 1 ulp)."""
     s = 0.0
@@ -156,7 +156,7 @@ def q_poly(x):
     return s
 
 
-@jit
+@jit(inline="always")
 def cell_terms2(x):
     """``(e, p, g_1)`` of one crossing at ``x = λw > 0``: ``e = e^{-x} − 1``, ``p = e^{-x}``.
 
@@ -171,7 +171,7 @@ def cell_terms2(x):
     return e, p, (-e - x * p) / x
 
 
-@jit
+@jit(inline="always")
 def step2(a0, a1, b1, lam, w, logr):
     """One cell of the recursion with the 2-D volume element.
 
@@ -189,7 +189,7 @@ def step2(a0, a1, b1, lam, w, logr):
     return n0, n1, m1
 
 
-@jit
+@jit(inline="always")
 def step2_weighted(a0, a1, b1, lam, w, logr, q):
     """:func:`step2` with the cell's information-bearing terms weighted by ``q``.
 
@@ -209,14 +209,14 @@ def step2_weighted(a0, a1, b1, lam, w, logr, q):
     return n0, n1, m1
 
 
-@jit
+@jit(inline="always")
 def wall3(lam_max):
     """State ``(a_0, a_1, a_2, b_1, b_2)`` of a 3-D beam aimed into the wall."""
     inv = 1.0 / lam_max
     return 0.0, inv, 4.0 * inv * inv, inv, 2.0 * inv * inv
 
 
-@jit
+@jit(inline="always")
 def step3(a0, a1, a2, b1, b2, lam, w, logr):
     """One cell of the recursion with the 3-D volume element."""
     x = lam * w
