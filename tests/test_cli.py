@@ -250,3 +250,61 @@ def test_mi_picture_of_a_3d_map_is_refused_before_computing(capsys, tmp_path):
     status, _, err = run(capsys, "mi", tmp_path / "cube.npy", "-o", tmp_path / "mi.png")
     assert_one_line_error(status, err, 1, "needs a 2-D map")
     assert "mutual information" not in err
+
+
+def test_mi_field_of_view_and_orientations(capsys, small_map, tmp_path):
+    out = tmp_path / "views.npy"
+    status, _, _ = run(
+        capsys, "mi", small_map, "-o", out, "--beams", "8", "--fov", "90", "--orientations", "4"
+    )
+    assert status == 0
+    expected = mutual_information(load_map(small_map), beams=8, fov=np.pi / 2, orientations=4)
+    np.testing.assert_array_equal(np.load(out), expected)
+    status, _, _ = run(
+        capsys,
+        "mi",
+        small_map,
+        "-o",
+        tmp_path / "best.png",
+        "--beams",
+        "8",
+        "--fov",
+        "90",
+        "--orientations",
+        "4",
+    )
+    assert status == 0 and (tmp_path / "best.png").exists()
+
+
+def test_mi_given_scans_write_both_bounds(capsys, small_map, tmp_path):
+    from rangemi import conditional_mutual_information
+
+    out = tmp_path / "bounds.npy"
+    status, _, _ = run(capsys, "mi", small_map, "-o", out, "--beams", "8", "--given", "0.0,3.0")
+    assert status == 0
+    lower, upper, _ = conditional_mutual_information(load_map(small_map), [(0.0, 3.0)], 8)
+    np.testing.assert_array_equal(np.load(out), np.stack([lower, upper]))
+    status, _, _ = run(
+        capsys,
+        "mi",
+        small_map,
+        "-o",
+        tmp_path / "b.png",
+        "--beams",
+        "8",
+        "--given",
+        "0.0,3.0",
+        "--given",
+        "0.4,2.4",
+    )
+    assert status == 0
+    with Image.open(tmp_path / "b.png") as image:
+        assert image.size[0] > image.size[1]  # side by side
+
+
+@pytest.mark.parametrize(
+    ("given", "contains"), [("1.0", "X,Y"), ("a,b", "X,Y"), ("50,50", "outside")]
+)
+def test_mi_bad_given_is_one_line(capsys, small_map, tmp_path, given, contains):
+    status, _, err = run(capsys, "mi", small_map, "-o", tmp_path / "x.npy", "--given", given)
+    assert_one_line_error(status, err, contains=contains)

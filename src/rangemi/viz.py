@@ -18,6 +18,7 @@ import numpy as np
 __all__ = [
     "OCCUPIED_COLOUR",
     "UNKNOWN_COLOUR",
+    "bounds_side_by_side",
     "map_and_surface",
     "new_figure",
     "plot_map",
@@ -235,6 +236,40 @@ def map_and_surface(
     fig, (left, right) = new_figure(2, width=width, height=height)
     plot_map(grid, left, title=map_title)
     plot_surface(values, grid, right, title=surface_title, label=label)
+    return fig
+
+
+def bounds_side_by_side(
+    lower,
+    upper,
+    grid,
+    given=(),
+    *,
+    title: str | None = None,
+    label: str = "mutual information (nats·m)",
+):
+    """Lower and upper bounds of the conditional MI side by side, on one colour scale,
+    with the given scan positions (world metres) marked.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    _check_2d(grid)
+    ny, nx = grid.shape
+    height = 4.0
+    width = height * min(max(nx / ny, 0.6), 2.5) + 0.8
+    fig, (left, right) = new_figure(2, width=width, height=height)
+    for ax, values, name in ((left, lower, "lower bound"), (right, upper, "upper bound")):
+        plot_surface(values, grid, ax, title=name, label=label)
+        for image in ax.get_images()[:1]:
+            finite = np.asarray(upper)[np.isfinite(upper)]
+            image.set_clim(0.0, float(finite.max()) if finite.size else 1.0)
+        if len(given):
+            pts = np.asarray(given, dtype=float).reshape(-1, 2)
+            ax.plot(pts[:, 0], pts[:, 1], "r*", markersize=10, label="given scans")
+    if title:
+        fig.suptitle(title)
     return fig
 
 

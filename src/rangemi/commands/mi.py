@@ -36,6 +36,28 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
     help="Rate Λ (per metre) of the barely distorted range noise (default: the library's, 9e100).",
 )
 @click.option(
+    "--fov",
+    type=click.FloatRange(min=0.0, max=360.0, min_open=True),
+    default=None,
+    help="Field of view of the sensor in degrees (2-D maps) [default: 360].",
+)
+@click.option(
+    "--orientations",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Compute the MI for this many evenly spaced yaws: .npy gets (K, rows, cols); "
+    "a picture shows the best yaw's MI.",
+)
+@click.option(
+    "--given",
+    "given",
+    multiple=True,
+    metavar="X,Y",
+    help="World position (metres) of a scan already planned; repeat for several. "
+    "Writes bounds on the conditional MI: .npy gets [lower, upper] stacked, a "
+    "picture shows both side by side.",
+)
+@click.option(
     "-o",
     "--output",
     required=True,
@@ -44,9 +66,11 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
     "nats·m^(n-1), i.e. nats·m for 2-D maps) or .png/.pdf/.svg (a heatmap).",
 )
 @force_option
-def command(map_path, beams, values, unknown, noise_rate, output, force):
+def command(map_path, beams, values, unknown, noise_rate, fov, orientations, given, output, force):
     """Compute the mutual information of a range scan at every cell of MAP."""
     from pathlib import Path
+
+    positions = [_parse_position(text) for text in given]
 
     output = check_output(Path(output), force, ARRAY_SUFFIXES + PICTURE_SUFFIXES)
     grid = load_grid(map_path, values, unknown)
@@ -56,30 +80,74 @@ def command(map_path, beams, values, unknown, noise_rate, output, force):
             "-o OUT.npy instead"
         )
 
-    from rangemi import mutual_information
+    import math
+
+    import numpy as np
+
+    from rangemi import best_view, conditional_mutual_information, mutual_information
 
     from ._progress import run_with_progress
 
     if beams is None:
         beams = 2 if grid.ndim == 1 else 200
     options = {} if noise_rate is None else {"noise_rate": noise_rate}
+    if fov is not None:
+        if grid.ndim != 2:
+            raise ValueError("--fov is in degrees for 2-D maps; use the Python API for 3-D")
+        options["fov"] = math.radians(fov)
+    if orientations is not None:
+        options["orientations"] = orientations
     shape = " x ".join(str(n) for n in grid.shape)
-    surface = run_with_progress(
-        mutual_information,
-        grid,
-        beams=beams,
-        label=f"mutual information on {shape} cells, {beams} beams",
-        **options,
-    )
+    label = f"mutual information on {shape} cells, {beams} beams"
+    if positions:
+        grid.world_to_cell(np.array(positions))  # outside the map: fail before computing
+        bounds = run_with_progress(
+            conditional_mutual_information,
+            grid,
+            positions,
+            beams=beams,
+            label=f"conditional {label}, {len(positions)} given scan(s)",
+            **options,
+        )
+        surfaces = [bounds.lower, bounds.upper]
+    else:
+        surfaces = [
+            run_with_progress(mutual_information, grid, beams=beams, label=label, **options)
+        ]
     if output.suffix.lower() in ARRAY_SUFFIXES:
-        import numpy as np
-
-        np.save(output, surface, allow_pickle=False)
+        np.save(
+            output, surfaces[0] if len(surfaces) == 1 else np.stack(surfaces), allow_pickle=False
+        )
     else:
         from rangemi import viz
 
-        axes = viz.plot_surface(
-            surface, grid, title=f"mutual information, {beams} beams ({Path(map_path).name})"
+        if orientations is not None:
+            surfaces = [best_view(s)[0] for s in surfaces]
+        what = f"{beams} beams" + (f", {fov:g}° field of view" if fov is not None else "")
+        what += (
+            f", best of {orientations} yaws"
+            if (orientations is not None)
+            else ""
         )
-        viz.save_figure(axes.figure, output)
+        name = Path(map_path).name
+        if len(surfaces) == 1:
+            axes = viz.plot_surface(surfaces[0], grid, title=f"mutual information, {what} ({name})")
+            figure = axes.figure
+        else:
+            figure = viz.bounds_side_by_side(
+                surfaces[0],
+                surfaces[1],
+                grid,
+                positions,
+                title=f"conditional MI bounds, {what} ({name})",
+            )
+        viz.save_figure(figure, output)
     click.echo(f"wrote {output}")
+
+
+def _parse_position(text):
+    try:
+        x, y = (float(v) for v in text.split(","))
+    except ValueError:
+        raise ValueError(f"--given takes X,Y in metres (e.g. 1.5,2.0), got {text!r}") from None
+    return x, y
