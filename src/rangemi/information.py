@@ -156,9 +156,6 @@ class _Sweeper:
             self.logr_t = self._transpose(self.logr)
             if q is not None:
                 self.q_t = [self._transpose(a) for a in q]
-            room = nx + ny + 4
-            self.idx = np.empty((self.chunks, room), dtype=np.int64)
-            self.wid = np.empty((self.chunks, room))
 
     def _transpose(self, flat):
         ny, nx = self.shape
@@ -188,8 +185,7 @@ class _Sweeper:
                     self.scale,
                     self.out[0],
                     self.out_t[0],
-                    self.idx,
-                    self.wid,
+                    self.chunks,
                     self.volume,
                 )
             else:
@@ -212,8 +208,7 @@ class _Sweeper:
                     self.out[1],
                     self.out_t[0],
                     self.out_t[1],
-                    self.idx,
-                    self.wid,
+                    self.chunks,
                 )
         else:
             if self.q is not None:

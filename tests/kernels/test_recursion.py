@@ -109,3 +109,17 @@ def test_empty_beam():
 def test_bad_input(kwargs, message):
     with pytest.raises(ValueError, match=message):
         beam_mutual_information(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "x", [1e-300, 1e-9, 0.01, 0.0499, 0.05, 0.12, 0.2499, 0.25, 0.6, 0.7, 2.0, 50.0, 800.0]
+)
+def test_cell_terms2_match_mpmath(x):
+    """The 2-D fast path: e^{-x} - 1, e^{-x} and g_1 in every tier of x."""
+    from rangemi.kernels.recursion import cell_terms2
+
+    e, p, g1 = cell_terms2(x)
+    with mp.workdps(50):
+        assert e == pytest.approx(float(mp.expm1(-mp.mpf(x))), rel=GAMMA_RTOL)
+        assert p == pytest.approx(float(mp.exp(-mp.mpf(x))), rel=GAMMA_RTOL, abs=1e-320)
+    assert g1 == pytest.approx(_g_ref(1, x), rel=GAMMA_RTOL)

@@ -124,11 +124,7 @@ def command(map_path, beams, values, unknown, noise_rate, fov, orientations, giv
         if orientations is not None:
             surfaces = [best_view(s)[0] for s in surfaces]
         what = f"{beams} beams" + (f", {fov:g}° field of view" if fov is not None else "")
-        what += (
-            f", best of {orientations} yaws"
-            if (orientations is not None)
-            else ""
-        )
+        what += f", best of {orientations} yaws" if (orientations is not None) else ""
         name = Path(map_path).name
         if len(surfaces) == 1:
             axes = viz.plot_surface(surfaces[0], grid, title=f"mutual information, {what} ({name})")

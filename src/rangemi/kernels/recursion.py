@@ -71,9 +71,12 @@ SERIES_2D = 0.01
 SERIES_3D = 0.5
 
 #: Below this x, e^{-x} and g_1 (2-D) come from one short polynomial, no libm.
-SMALL_X = 0.1
-_Q_TERMS = 11
+SMALL_X = 0.25
+_Q_TERMS = 12
 _Q_COEF = np.array([(-1.0) ** m / math.factorial(m + 2) for m in range(_Q_TERMS)])
+#: Below this x, eight terms of Q reach full precision.
+TINY_X = 0.05
+_Q0, _Q1, _Q2, _Q3, _Q4, _Q5, _Q6, _Q7 = (float(c) for c in _Q_COEF[:8])
 #: Above this x, e^{-x} underflows to 0: the cell is opaque.
 WALL_X = 746.0
 _LN2 = math.log(2.0)
@@ -149,7 +152,16 @@ def wall2(lam_max):
 
 @jit(inline="always")
 def q_poly(x):
-    """``Q(x) = (e^{-x} − 1 + x) / x²`` for ``0 <= x < SMALL_X`` (Taylor, 1 ulp)."""
+    """``Q(x) = (e^{-x} − 1 + x) / x²`` for ``0 <= x < SMALL_X`` (Taylor, 1 ulp).
+
+    Below :data:`TINY_X` (free and lightly occupied cells: the common case)
+    eight terms in Estrin's scheme suffice; above, the full series.
+    """
+    if x < TINY_X:
+        x2 = x * x
+        low = (_Q0 + _Q1 * x) + x2 * (_Q2 + _Q3 * x)
+        high = (_Q4 + _Q5 * x) + x2 * (_Q6 + _Q7 * x)
+        return low + (x2 * x2) * high
     s = 0.0
     for m in range(_Q_TERMS - 1, -1, -1):
         s = s * x + _Q_COEF[m]

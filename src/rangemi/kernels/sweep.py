@@ -26,7 +26,7 @@ import numpy as np
 from numba import prange
 
 from .._numba import jit, pjit
-from ..geometry.raycast import trace2d, trace3d
+from ..geometry.raycast import trace3d
 from .recursion import step1, step2, step2_weighted, step3, wall1, wall2, wall3
 
 __all__ = [
@@ -99,98 +99,177 @@ def sweep1d(lam, logr, nx, lam_max, scale, out):
         out[i] += a0 * scale
 
 
-@jit
-def _sweep_line(lam, logr, ny, nx, ux, uy, x0, y0, lam_max, wt, out, idx, wid, volume):
-    """Trace one line backwards from ``(x0, y0)`` and add its MI to its cells.
+@jit(inline="always")
+def _enter_x_major(ny, nx, x0, y0, dx, dy):
+    """Set up an exact grid walk from ``(x0, y0)`` along ``(dx, dy)``, ``|dx| >= |dy|``.
 
+    Returns ``(t, t_end, j, sx, sy, tdx, tdy, tmx, tmy, cols, rows)``: the
+    entry and exit parameters, the flat index of the entry cell, the index
+    steps along x and y, the parameter spacing of vertical / horizontal grid
+    lines and the next crossing of each, and how many columns / rows remain.
+    ``t > t_end`` when the line misses the grid.
+    """
+    t = 0.0
+    t_end = np.inf
+    ta = (0.0 - x0) / dx
+    tb = (nx - x0) / dx
+    if ta > tb:
+        ta, tb = tb, ta
+    t = max(t, ta)
+    t_end = min(t_end, tb)
+    if dy != 0.0:
+        ta = (0.0 - y0) / dy
+        tb = (ny - y0) / dy
+        if ta > tb:
+            ta, tb = tb, ta
+        t = max(t, ta)
+        t_end = min(t_end, tb)
+    elif y0 < 0.0 or y0 >= ny:
+        t = 1.0
+        t_end = 0.0
+    tm = t + 1e-9 * min(1.0, max(t_end - t, 0.0))
+    ix = min(max(int(math.floor(x0 + tm * dx)), 0), nx - 1)
+    iy = min(max(int(math.floor(y0 + tm * dy)), 0), ny - 1)
+    if dx > 0.0:
+        sx = 1
+        tdx = 1.0 / dx
+        tmx = (ix + 1 - x0) / dx
+        cols = nx - 1 - ix
+    else:
+        sx = -1
+        tdx = -1.0 / dx
+        tmx = (ix - x0) / dx
+        cols = ix
+    if dy > 0.0:
+        sy = nx
+        tdy = 1.0 / dy
+        tmy = (iy + 1 - y0) / dy
+        rows = ny - 1 - iy
+    elif dy < 0.0:
+        sy = -nx
+        tdy = -1.0 / dy
+        tmy = (iy - y0) / dy
+        rows = iy
+    else:
+        sy = 0
+        tdy = np.inf
+        tmy = np.inf
+        rows = 0
+    return t, t_end, iy * nx + ix, sx, sy, tdx, tdy, tmx, tmy, cols, rows
+
+
+@jit
+def _sweep_line(lam, logr, ny, nx, ux, uy, x0, y0, lam_max, wt, out, volume):
+    """Walk one x-major line backwards from ``(x0, y0)``, adding its MI to its cells.
+
+    The exact grid walk is fused with the recursion (no per-cell scratch).
     ``volume=False`` drops the volume element (each beam summed as a 1-D
     measurement, Remark 3.1) for comparisons with earlier work.
     """
-    m = trace2d(ny, nx, x0, y0, -ux, -uy, np.inf, idx, wid)
-    if volume:
-        a0, a1, b1 = wall2(lam_max)
-        for i in range(m):
-            j = idx[i]
-            a0, a1, b1 = step2(a0, a1, b1, lam[j], wid[i], logr[j])
-            out[j] += a1 * wt
-    else:
+    t, t_end, j, sx, sy, tdx, tdy, tmx, tmy, cols, rows = _enter_x_major(ny, nx, x0, y0, -ux, -uy)
+    if t >= t_end:
+        return
+    a0, a1, b1 = wall2(lam_max)
+    if not volume:
         a0 = wall1(lam_max)
-        for i in range(m):
-            j = idx[i]
-            a0 = step1(a0, lam[j], wid[i], logr[j])
-            out[j] += a0 * wt
+    while True:
+        ystep = tmy < tmx
+        tn = min(tmy if ystep else tmx, t_end)
+        w = tn - t
+        t = tn
+        c = np.uint64(j)  # unsigned: no negative-index wrap-around code
+        if volume:
+            a0, a1, b1 = step2(a0, a1, b1, lam[c], w, logr[c])
+            out[c] += a1 * wt
+        else:
+            a0 = step1(a0, lam[c], w, logr[c])
+            out[c] += a0 * wt
+        if ystep:
+            if rows == 0:
+                return
+            rows -= 1
+            j += sy
+            tmy += tdy
+        else:
+            if cols == 0:
+                return
+            cols -= 1
+            j += sx
+            tmx += tdx
+
+
+@jit(inline="always")
+def _direction_frame(ny, nx, ux, uy):
+    """The frame a direction is swept in: ``(transposed, ux, uy, rows, cols, offset)``.
+
+    Directions closer to the y axis are swept on the transposed arrays so
+    that every line walks memory mostly contiguously; under the
+    transposition the perpendicular coordinate changes sign, and so does the
+    45° tie-breaking offset: the geometric lines stay the same.
+    """
+    off = LINE_OFFSET if abs(ux) == abs(uy) else 0.0
+    if y_major(ux, uy):
+        return True, uy, ux, nx, ny, -off
+    return False, ux, uy, ny, nx, off
 
 
 @pjit
 def sweep2d(
-    lam,
-    logr,
-    lam_t,
-    logr_t,
-    ny,
-    nx,
-    dirs,
-    weights,
-    lam_max,
-    scale,
-    out,
-    out_t,
-    idx_scratch,
-    w_scratch,
-    volume,
+    lam, logr, lam_t, logr_t, ny, nx, dirs, weights, lam_max, scale, out, out_t, chunks, volume
 ):
     """Add ``Σ_d weights[d] scale I_d(x)`` to ``out`` for every cell (2-D).
 
-    Directions closer to the y axis are swept on the transposed arrays
-    (``lam_t``, ``logr_t``, ``out_t``, flat ``[x, y]``) so that every line
-    walks memory mostly contiguously; the same geometric lines are used
-    (the offset changes sign under the transposition). ``idx_scratch`` and
-    ``w_scratch`` are ``(chunks, nx + ny + 4)`` work arrays; lines of a
-    direction are shared among ``chunks`` parallel workers.
+    ``lam_t``, ``logr_t``, ``out_t`` are the transposed (flat ``[x, y]``)
+    arrays used for y-major directions; the caller adds ``out_t`` back.
+    Lines of a direction are shared among ``chunks`` parallel workers.
     """
-    chunks = idx_scratch.shape[0]
     for d in range(dirs.shape[0]):
         wt = weights[d] * scale
-        transposed = y_major(dirs[d, 0], dirs[d, 1])
-        # only 45° lines can run through vertices: only they get the tie-breaking offset
-        off = LINE_OFFSET if abs(dirs[d, 0]) == abs(dirs[d, 1]) else 0.0
-        if transposed:
-            ux, uy, my, mx, off = dirs[d, 1], dirs[d, 0], nx, ny, -off
-        else:
-            ux, uy, my, mx = dirs[d, 0], dirs[d, 1], ny, nx
+        transposed, ux, uy, my, mx, off = _direction_frame(ny, nx, dirs[d, 0], dirs[d, 1])
         count, s_first, spacing, cx, cy, far = line_layout_2d(my, mx, ux, uy, off)
         for c in prange(chunks):
-            idx = idx_scratch[c]
-            wid = w_scratch[c]
             for k in range(c, count, chunks):
                 s = s_first + k * spacing
                 x0 = cx - s * uy + far * ux
                 y0 = cy + s * ux + far * uy
                 if transposed:
-                    _sweep_line(
-                        lam_t, logr_t, my, mx, ux, uy, x0, y0, lam_max, wt, out_t, idx, wid, volume
-                    )
+                    _sweep_line(lam_t, logr_t, my, mx, ux, uy, x0, y0, lam_max, wt, out_t, volume)
                 else:
-                    _sweep_line(
-                        lam, logr, my, mx, ux, uy, x0, y0, lam_max, wt, out, idx, wid, volume
-                    )
+                    _sweep_line(lam, logr, my, mx, ux, uy, x0, y0, lam_max, wt, out, volume)
 
 
 @jit
 def _sweep_line_weighted(
-    lam, logr, q_lo, q_hi, ny, nx, ux, uy, x0, y0, lam_max, wt, out_lo, out_hi, idx, wid
+    lam, logr, q_lo, q_hi, ny, nx, ux, uy, x0, y0, lam_max, wt, out_lo, out_hi
 ):
     """:func:`_sweep_line` carrying two states, weighted by ``q_lo`` and ``q_hi``."""
-    m = trace2d(ny, nx, x0, y0, -ux, -uy, np.inf, idx, wid)
+    t, t_end, j, sx, sy, tdx, tdy, tmx, tmy, cols, rows = _enter_x_major(ny, nx, x0, y0, -ux, -uy)
+    if t >= t_end:
+        return
     lo0, lo1, b1 = wall2(lam_max)
     hi0, hi1 = lo0, lo1
-    for i in range(m):
-        j = idx[i]
-        w = wid[i]
-        lo0, lo1, _ = step2_weighted(lo0, lo1, b1, lam[j], w, logr[j], q_lo[j])
-        hi0, hi1, b1 = step2_weighted(hi0, hi1, b1, lam[j], w, logr[j], q_hi[j])
-        out_lo[j] += lo1 * wt
-        out_hi[j] += hi1 * wt
+    while True:
+        ystep = tmy < tmx
+        tn = min(tmy if ystep else tmx, t_end)
+        w = tn - t
+        t = tn
+        c = np.uint64(j)
+        lo0, lo1, _ = step2_weighted(lo0, lo1, b1, lam[c], w, logr[c], q_lo[c])
+        hi0, hi1, b1 = step2_weighted(hi0, hi1, b1, lam[c], w, logr[c], q_hi[c])
+        out_lo[c] += lo1 * wt
+        out_hi[c] += hi1 * wt
+        if ystep:
+            if rows == 0:
+                return
+            rows -= 1
+            j += sy
+            tmy += tdy
+        else:
+            if cols == 0:
+                return
+            cols -= 1
+            j += sx
+            tmx += tdx
 
 
 @pjit
@@ -213,24 +292,15 @@ def sweep2d_weighted(
     out_hi,
     out_lo_t,
     out_hi_t,
-    idx_scratch,
-    w_scratch,
+    chunks,
 ):
     """:func:`sweep2d` for conditional bounds: two surfaces in one pass, the cells'
     information terms weighted by ``q_lo`` (lower bound) and ``q_hi`` (upper)."""
-    chunks = idx_scratch.shape[0]
     for d in range(dirs.shape[0]):
         wt = weights[d] * scale
-        transposed = y_major(dirs[d, 0], dirs[d, 1])
-        off = LINE_OFFSET if abs(dirs[d, 0]) == abs(dirs[d, 1]) else 0.0
-        if transposed:
-            ux, uy, my, mx, off = dirs[d, 1], dirs[d, 0], nx, ny, -off
-        else:
-            ux, uy, my, mx = dirs[d, 0], dirs[d, 1], ny, nx
+        transposed, ux, uy, my, mx, off = _direction_frame(ny, nx, dirs[d, 0], dirs[d, 1])
         count, s_first, spacing, cx, cy, far = line_layout_2d(my, mx, ux, uy, off)
         for c in prange(chunks):
-            idx = idx_scratch[c]
-            wid = w_scratch[c]
             for k in range(c, count, chunks):
                 s = s_first + k * spacing
                 x0 = cx - s * uy + far * ux
@@ -251,27 +321,10 @@ def sweep2d_weighted(
                         wt,
                         out_lo_t,
                         out_hi_t,
-                        idx,
-                        wid,
                     )
                 else:
                     _sweep_line_weighted(
-                        lam,
-                        logr,
-                        q_lo,
-                        q_hi,
-                        my,
-                        mx,
-                        ux,
-                        uy,
-                        x0,
-                        y0,
-                        lam_max,
-                        wt,
-                        out_lo,
-                        out_hi,
-                        idx,
-                        wid,
+                        lam, logr, q_lo, q_hi, my, mx, ux, uy, x0, y0, lam_max, wt, out_lo, out_hi
                     )
 
 
