@@ -150,7 +150,6 @@ class _Sweeper:
         self.chunks = numba.get_num_threads()
         self.out = [np.zeros(grid.size) for _ in range(self.count)]
         if self.ndim == 2:
-            ny, nx = self.shape
             self.out_t = [np.zeros(grid.size) for _ in range(self.count)]
             self.lam_t = self._transpose(self.lam)
             self.logr_t = self._transpose(self.logr)
