@@ -1,0 +1,81 @@
+"""Glue between the whole-map baseline APIs and the casting kernels."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from ..geometry import beam_directions
+from ._cast_kernels import cast_cells_2d, cast_cells_3d
+
+__all__ = ["beam_capacity", "beam_spacing", "cast_map", "parallel_chunks", "scan_directions"]
+
+
+def scan_directions(ndim: int, beams: int) -> tuple[np.ndarray, np.ndarray]:
+    """Directions ``(B, max(ndim, 2))`` in ``(x, y[, z])`` order and their dθ.
+
+    A 1-D map is cast as a one-row 2-D map with the two directions ±x.
+    """
+    dirs, dtheta = beam_directions(ndim, beams)
+    if ndim == 1:
+        dirs = np.concatenate([dirs, np.zeros_like(dirs)], axis=1)
+    return np.ascontiguousarray(dirs, dtype=np.float64), np.ascontiguousarray(dtheta)
+
+
+def beam_spacing(dirs: np.ndarray, resolution: float) -> np.ndarray:
+    """Mean length (metres) of a cell crossing along each direction.
+
+    A unit cell's area (volume) divided by its width (projected area) across
+    the direction: ``h / Σ|d_a|``. The 1-D beam models of FSMI and CSQMI
+    place the crossed cells at this spacing along the beam.
+    """
+    return resolution / np.abs(dirs).sum(axis=1)
+
+
+def beam_capacity(shape: tuple[int, ...]) -> int:
+    """Room for the cells of the longest beam (what the traversals write) plus one."""
+    return int(sum(shape)) + 4
+
+
+def parallel_chunks(count: int) -> int:
+    """Chunks of cells for the parallel kernels: 8 per numba thread, at most ``count``."""
+    return max(1, min(count, 8 * numba.get_num_threads()))
+
+
+def cast_map(grid, dirs, weights, method, terms, tables, truncs) -> np.ndarray:
+    """Run the casting kernel over every cell of ``grid``; result shaped like it."""
+    shape = grid.shape
+    out = np.empty(grid.size)
+    truncs = np.ascontiguousarray(truncs, dtype=np.int64)
+    if grid.ndim == 3:
+        nz, ny, nx = shape
+        cast_cells_3d(
+            nz,
+            ny,
+            nx,
+            dirs,
+            weights,
+            method,
+            terms,
+            tables,
+            truncs,
+            grid.resolution,
+            parallel_chunks(grid.size),
+            out,
+        )
+    else:
+        ny, nx = (1, shape[0]) if grid.ndim == 1 else shape
+        cast_cells_2d(
+            ny,
+            nx,
+            dirs,
+            weights,
+            method,
+            terms,
+            tables,
+            truncs,
+            grid.resolution,
+            parallel_chunks(grid.size),
+            out,
+        )
+    return out.reshape(shape)

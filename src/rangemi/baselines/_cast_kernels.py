@@ -1,0 +1,115 @@
+"""Per-cell beam casting for the baselines (numba; plain arrays and scalars).
+
+FSMI, CSQMI and the per-beam 1-D sum evaluate every cell independently: from
+the centre of each cell, every beam is traced to the map edge with the same
+exact traversal as Algorithm 1 (:mod:`rangemi.geometry.raycast`), and a
+per-beam value is computed from the cells it crosses. That is the O(l) per
+beam per cell that Algorithm 1 avoids.
+
+Parallel over cells in chunks (``prange``); each chunk allocates its scratch
+once and writes only its own cells of ``out``. The per-beam method is chosen
+by ``method`` (one of the constants below), so all baselines share one
+driver, one traversal and the same threads.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import prange
+
+from .._numba import jit, pjit
+from ..geometry.raycast import trace2d, trace3d
+from ._csqmi_kernels import csqmi_line
+from ._fsmi_kernels import fsmi_line_gauss, fsmi_line_noiseless
+from ._volume_kernels import line_recursion_1d
+
+__all__ = [
+    "CSQMI",
+    "FSMI_GAUSS",
+    "FSMI_NOISELESS",
+    "RECURSION_1D",
+    "cast_cells_2d",
+    "cast_cells_3d",
+    "line_value",
+]
+
+FSMI_NOISELESS = 0
+FSMI_GAUSS = 1
+CSQMI = 2
+RECURSION_1D = 3
+
+
+@jit(inline="always")
+def line_value(method, idx, w, n, terms, table, trunc, resolution, buf):
+    """The per-beam value of ``method`` for the cells ``idx[:n]``."""
+    if method == FSMI_NOISELESS:
+        return fsmi_line_noiseless(idx, w, n, terms)
+    if method == FSMI_GAUSS:
+        return fsmi_line_gauss(idx, w, n, terms, table[0], trunc, buf[0], buf[1])
+    if method == CSQMI:
+        return csqmi_line(idx, w, n, terms, table[0], table[1], trunc, buf[0], buf[1])
+    return line_recursion_1d(idx, w, n, terms, resolution)
+
+
+@pjit
+def cast_cells_2d(ny, nx, dirs, weights, method, terms, tables, truncs, resolution, chunks, out):
+    """``out[c] = Σ_b weights[b] · value(beam b from the centre of cell c)``.
+
+    ``dirs`` (B, 2) unit vectors ``(x, y)``; ``tables[b]`` (2, cap) and
+    ``truncs[b]`` the per-direction kernel tables and truncation of the
+    method (see :func:`line_value`); ``resolution`` the cell side in metres;
+    ``out`` flat ``ny * nx``, cell ``(y, x)`` at ``y * nx + x``.
+    """
+    cells = ny * nx
+    cap = nx + ny + 2
+    for ch in prange(chunks):
+        idx = np.empty(cap, dtype=np.int64)
+        w = np.empty(cap)
+        buf = np.empty((2, cap))
+        for c in range(ch * cells // chunks, (ch + 1) * cells // chunks):
+            y = c // nx
+            x = c - y * nx
+            total = 0.0
+            for b in range(dirs.shape[0]):
+                n = trace2d(ny, nx, x + 0.5, y + 0.5, dirs[b, 0], dirs[b, 1], np.inf, idx, w)
+                total += weights[b] * line_value(
+                    method, idx, w, n, terms, tables[b], truncs[b], resolution, buf
+                )
+            out[c] = total
+
+
+@pjit
+def cast_cells_3d(
+    nz, ny, nx, dirs, weights, method, terms, tables, truncs, resolution, chunks, out
+):
+    """3-D twin of :func:`cast_cells_2d`; ``dirs`` (B, 3), ``out`` flat ``nz*ny*nx``."""
+    cells = nz * ny * nx
+    cap = nx + ny + nz + 3
+    for ch in prange(chunks):
+        idx = np.empty(cap, dtype=np.int64)
+        w = np.empty(cap)
+        buf = np.empty((2, cap))
+        for c in range(ch * cells // chunks, (ch + 1) * cells // chunks):
+            z = c // (ny * nx)
+            y = (c // nx) % ny
+            x = c % nx
+            total = 0.0
+            for b in range(dirs.shape[0]):
+                n = trace3d(
+                    nz,
+                    ny,
+                    nx,
+                    x + 0.5,
+                    y + 0.5,
+                    z + 0.5,
+                    dirs[b, 0],
+                    dirs[b, 1],
+                    dirs[b, 2],
+                    np.inf,
+                    idx,
+                    w,
+                )
+                total += weights[b] * line_value(
+                    method, idx, w, n, terms, tables[b], truncs[b], resolution, buf
+                )
+            out[c] = total
