@@ -47,35 +47,10 @@ def cast_map(grid, dirs, weights, method, terms, tables, truncs) -> np.ndarray:
     shape = grid.shape
     out = np.empty(grid.size)
     truncs = np.ascontiguousarray(truncs, dtype=np.int64)
+    args = (dirs, weights, method, terms, tables, truncs, parallel_chunks(grid.size), out)
     if grid.ndim == 3:
-        nz, ny, nx = shape
-        cast_cells_3d(
-            nz,
-            ny,
-            nx,
-            dirs,
-            weights,
-            method,
-            terms,
-            tables,
-            truncs,
-            grid.resolution,
-            parallel_chunks(grid.size),
-            out,
-        )
+        cast_cells_3d(*shape, *args)
     else:
         ny, nx = (1, shape[0]) if grid.ndim == 1 else shape
-        cast_cells_2d(
-            ny,
-            nx,
-            dirs,
-            weights,
-            method,
-            terms,
-            tables,
-            truncs,
-            grid.resolution,
-            parallel_chunks(grid.size),
-            out,
-        )
+        cast_cells_2d(ny, nx, *args)
     return out.reshape(shape)

@@ -40,7 +40,7 @@ RECURSION_1D = 3
 
 
 @jit(inline="always")
-def line_value(method, idx, w, n, terms, table, trunc, resolution, buf):
+def line_value(method, idx, w, n, terms, table, trunc, buf):
     """The per-beam value of ``method`` for the cells ``idx[:n]``."""
     if method == FSMI_NOISELESS:
         return fsmi_line_noiseless(idx, w, n, terms)
@@ -48,17 +48,16 @@ def line_value(method, idx, w, n, terms, table, trunc, resolution, buf):
         return fsmi_line_gauss(idx, w, n, terms, table[0], trunc, buf[0], buf[1])
     if method == CSQMI:
         return csqmi_line(idx, w, n, terms, table[0], table[1], trunc, buf[0], buf[1])
-    return line_recursion_1d(idx, w, n, terms, resolution)
+    return line_recursion_1d(idx, w, n, terms)
 
 
 @pjit
-def cast_cells_2d(ny, nx, dirs, weights, method, terms, tables, truncs, resolution, chunks, out):
+def cast_cells_2d(ny, nx, dirs, weights, method, terms, tables, truncs, chunks, out):
     """``out[c] = Σ_b weights[b] · value(beam b from the centre of cell c)``.
 
     ``dirs`` (B, 2) unit vectors ``(x, y)``; ``tables[b]`` (2, cap) and
     ``truncs[b]`` the per-direction kernel tables and truncation of the
-    method (see :func:`line_value`); ``resolution`` the cell side in metres;
-    ``out`` flat ``ny * nx``, cell ``(y, x)`` at ``y * nx + x``.
+    method (see :func:`line_value`); ``out`` flat ``ny * nx``, cell ``(y, x)`` at ``y * nx + x``.
     """
     cells = ny * nx
     cap = nx + ny + 2
@@ -73,15 +72,13 @@ def cast_cells_2d(ny, nx, dirs, weights, method, terms, tables, truncs, resoluti
             for b in range(dirs.shape[0]):
                 n = trace2d(ny, nx, x + 0.5, y + 0.5, dirs[b, 0], dirs[b, 1], np.inf, idx, w)
                 total += weights[b] * line_value(
-                    method, idx, w, n, terms, tables[b], truncs[b], resolution, buf
+                    method, idx, w, n, terms, tables[b], truncs[b], buf
                 )
             out[c] = total
 
 
 @pjit
-def cast_cells_3d(
-    nz, ny, nx, dirs, weights, method, terms, tables, truncs, resolution, chunks, out
-):
+def cast_cells_3d(nz, ny, nx, dirs, weights, method, terms, tables, truncs, chunks, out):
     """3-D twin of :func:`cast_cells_2d`; ``dirs`` (B, 3), ``out`` flat ``nz*ny*nx``."""
     cells = nz * ny * nx
     cap = nx + ny + nz + 3
@@ -110,6 +107,6 @@ def cast_cells_3d(
                     w,
                 )
                 total += weights[b] * line_value(
-                    method, idx, w, n, terms, tables[b], truncs[b], resolution, buf
+                    method, idx, w, n, terms, tables[b], truncs[b], buf
                 )
             out[c] = total

@@ -1,74 +1,63 @@
-"""Numba kernel of the per-beam 1-D recursion (Algorithm 1 with n = 1).
+"""Numba kernels of the per-beam 1-D sum (Algorithm 1 with n = 1, thesis Remark 3.1).
 
-For one beam the recursion carries ``α_0 ≈ E[I(Z)]`` (``β_0 = 1`` is the total
-probability) backwards from the occupied wall beyond the map towards the
-sensor. We carry ``m = α_0 - (1 - ln Λ)``, the beam's MI, directly:
-
-    m ← p (m + λw) + γ_1(λw) - γ_0(λw) (1 + ln(λ/Λ)),   p = e^{-λw},
-
-with ``γ_0 = 1 - p`` and ``γ_1 = 1 - p (1 + λw)`` the lower incomplete gammas.
-This is the SPEC §2 update for k = 0 with ``(1 - ln Λ) β_0`` subtracted on
-both sides, which avoids cancelling two numbers of size ``ln Λ`` at the end.
-The wall starts at ``m = 0``. Per-cell terms ``[λ, 1 + ln(λ/Λ)]`` (λ clipped
-to Λ, per metre) are computed once per map.
+Built on the 1-D step of Algorithm 1 (:func:`rangemi.kernels.recursion.step1`,
+cell units: rates λh clipped to Λh, widths in cells, ``ln(λ/Λ)``), so the
+only difference from Algorithm 1 in 2-D is the missing volume element.
 """
 
 from __future__ import annotations
 
-import math
+import numpy as np
+from numba import prange
 
-from .._numba import jit
+from .._numba import jit, pjit
+from ..geometry.raycast import trace2d
+from ..kernels.recursion import step1, wall1
+from ..kernels.sweep import line_layout_2d
 from ._fsmi_kernels import MIN_WIDTH
 
-__all__ = ["gamma1", "line_recursion_1d", "volume_terms"]
+__all__ = ["line_recursion_1d", "sweep2d_no_volume"]
 
 
 @jit
-def gamma1(x):
-    """``γ(2, x) = 1 - e^{-x} (1 + x)`` without cancellation for small ``x``."""
-    if x < 1e-2:
-        # Σ_{k>=2} (-1)^k (k-1) x^k / k!, to x^8 (relative error < 1e-16 here)
-        return (
-            x
-            * x
-            * (
-                0.5
-                - x
-                * (
-                    1.0 / 3.0
-                    - x
-                    * (
-                        1.0 / 8.0
-                        - x
-                        * (1.0 / 30.0 - x * (1.0 / 144.0 - x * (1.0 / 840.0 - x * (1.0 / 5760.0))))
-                    )
-                )
-            )
-        )
-    return -math.expm1(-x) - x * math.exp(-x)
+def line_recursion_1d(idx, w, n, terms):
+    """1-D MI (nats) of the beam through ``idx[:n]``, walked back from the wall.
 
-
-@jit
-def volume_terms(rate, noise_rate, out):
-    """``out[c] = [min(λ, Λ), 1 + ln(min(λ, Λ)/Λ)]``; the log is 0 where λ = 0 (unused)."""
-    log_noise = math.log(noise_rate)
-    for c in range(rate.shape[0]):
-        lam = min(rate[c], noise_rate)
-        out[c, 0] = lam
-        out[c, 1] = 1.0 + math.log(lam) - log_noise if lam > 0.0 else 0.0
-
-
-@jit
-def line_recursion_1d(idx, w, n, terms, resolution):
-    """MI (nats) of the 1-D beam through ``idx[:n]`` (widths ``w`` in cells)."""
-    m = 0.0
+    ``terms[c] = [λh, ln(λ/Λ)]`` (cell units, λ clipped to Λ); ``w`` in cells.
+    """
+    a0 = wall1(1.0)
     for t in range(n - 1, -1, -1):
-        if w[t] <= MIN_WIDTH:
-            continue
-        lam = terms[idx[t], 0]
-        if lam == 0.0:
-            continue  # a free cell shifts the beam and adds nothing
-        x = lam * w[t] * resolution
-        p = math.exp(-x)
-        m = p * (m + x) + gamma1(x) + math.expm1(-x) * terms[idx[t], 1]
-    return m
+        if w[t] > MIN_WIDTH:
+            c = idx[t]
+            a0 = step1(a0, terms[c, 0], w[t], terms[c, 1])
+    return a0
+
+
+@pjit
+def sweep2d_no_volume(lam, logr, ny, nx, dirs, weights, out, idx_scratch, w_scratch):
+    """Add ``Σ_d weights[d] I_d(x)`` (1-D MI of every beam) to ``out`` (2-D).
+
+    The same parallel-line sweep as Algorithm 1 (:func:`rangemi.kernels.sweep.sweep2d`:
+    one line per cell and direction, the beam of a cell starting where the
+    line enters it), with the n = 1 step. ``idx_scratch``/``w_scratch`` are
+    ``(chunks, nx + ny + 4)`` work arrays.
+    """
+    chunks = idx_scratch.shape[0]
+    for d in range(dirs.shape[0]):
+        ux = dirs[d, 0]
+        uy = dirs[d, 1]
+        wt = weights[d]
+        count, s_first, spacing, cx, cy, far = line_layout_2d(ny, nx, ux, uy)
+        for c in prange(chunks):
+            idx = idx_scratch[c]
+            wid = w_scratch[c]
+            for k in range(c, count, chunks):
+                s = s_first + k * spacing
+                x0 = cx - s * uy + far * ux
+                y0 = cy + s * ux + far * uy
+                m = trace2d(ny, nx, x0, y0, -ux, -uy, np.inf, idx, wid)
+                a0 = wall1(1.0)
+                for i in range(m):
+                    j = idx[i]
+                    a0 = step1(a0, lam[j], wid[i], logr[j])
+                    out[j] += a0 * wt

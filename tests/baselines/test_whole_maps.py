@@ -1,0 +1,156 @@
+"""Whole-map FSMI, CSQMI and the no-volume-element sum against serial Python twins."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from tests.reference.baselines import beam_cells, per_cell_twin
+from tests.tolerances import TWIN_RTOL
+
+from rangemi.baselines import csqmi, csqmi_beam, fsmi, fsmi_beam, no_volume_element
+from rangemi.geometry import beam_directions
+from rangemi.grid import OccupancyGrid
+from rangemi.information import beam_mutual_information, mutual_information
+from rangemi.kernels.sweep import line_layout_2d
+
+
+def _grid(shape, seed, resolution=0.1):
+    rng = np.random.default_rng(seed)
+    p = rng.uniform(0, 1, shape)
+    p[rng.random(shape) < 0.1] = 1.0
+    p[rng.random(shape) < 0.1] = 0.0
+    return OccupancyGrid.from_occupancy(p, resolution)
+
+
+@pytest.mark.parametrize("shape", [(6, 9), (11,), (3, 4, 5)])
+def test_fsmi_map_equals_per_beam_twin(shape):
+    grid = _grid(shape, 1)
+    beams = 2 if len(shape) == 1 else 12
+    occ = grid.occupancy.ravel()
+
+    def noiseless(idx, w, spacing, dt):
+        return fsmi_beam(occ[idx]) if idx.size else 0.0
+
+    np.testing.assert_allclose(
+        fsmi(grid, beams), per_cell_twin(grid, beams, noiseless), rtol=TWIN_RTOL, atol=1e-14
+    )
+
+    def noisy(idx, w, spacing, dt):
+        if not idx.size:
+            return 0.0
+        return fsmi_beam(
+            occ[idx], sigma=0.07, cell_size=spacing, delta_occ=2.0, delta_emp=0.3, truncate="auto"
+        )
+
+    got = fsmi(grid, beams, sigma=0.07, delta_occ=2.0, delta_emp=0.3, truncate="auto")
+    np.testing.assert_allclose(got, per_cell_twin(grid, beams, noisy), rtol=TWIN_RTOL, atol=1e-14)
+
+
+@pytest.mark.parametrize("shape", [(7, 5), (9,), (4, 3, 5)])
+@pytest.mark.parametrize("truncate", ["auto", None, 2])
+def test_csqmi_map_equals_per_beam_twin(shape, truncate):
+    grid = _grid(shape, 2)
+    beams = 2 if len(shape) == 1 else 8
+    occ = grid.occupancy.ravel()
+
+    def value(idx, w, spacing, dt):
+        return csqmi_beam(occ[idx], sigma=0.12, cell_size=spacing, truncate=truncate)
+
+    got = csqmi(grid, beams, sigma=0.12, truncate=truncate)
+    np.testing.assert_allclose(got, per_cell_twin(grid, beams, value), rtol=TWIN_RTOL, atol=1e-13)
+
+
+def test_maps_rotate_with_the_map():
+    # 2-D direction sets with B % 4 == 0 are exactly symmetric under 90° turns
+    grid = _grid((8, 8), 3)
+    turned = grid.with_rate(np.rot90(grid.rate).copy())
+    for f in (lambda g: fsmi(g, 16), lambda g: csqmi(g, 16, sigma=0.1)):
+        np.testing.assert_allclose(f(turned), np.rot90(f(grid)), rtol=1e-9, atol=1e-12)
+
+
+def test_no_volume_element_2d_equals_a_line_by_line_twin():
+    # the same parallel lines as Algorithm 1; every line through the lead's per-beam
+    # function with the 1-D volume element
+    grid = _grid((6, 7), 4)
+    beams = 8
+    ny, nx = grid.shape
+    dirs, dtheta = beam_directions(2, beams)
+    vac = grid.vacancy.ravel()
+    expected = np.zeros(grid.size)
+    for (ux, uy), dt in zip(dirs, dtheta, strict=True):
+        count, s_first, spacing, cx, cy, far = line_layout_2d(ny, nx, ux, uy)
+        for k in range(count):
+            s = s_first + k * spacing
+            start = (cx - s * uy + far * ux, cy + s * ux + far * uy)
+            idx, w = beam_cells(grid.shape, start, (-ux, -uy))
+            if idx.size:
+                order = slice(None, None, -1)  # sensor side first
+                mi = beam_mutual_information(
+                    vac[idx[order]], w[order] * grid.resolution, dimension=1, dtheta=dt
+                )
+                expected[idx[order]] += mi
+    np.testing.assert_allclose(
+        no_volume_element(grid, beams).ravel(), expected, rtol=TWIN_RTOL, atol=1e-12
+    )
+
+
+def test_no_volume_element_3d_equals_per_beam_twin():
+    grid = _grid((3, 4, 3), 5)
+    vac = grid.vacancy.ravel()
+
+    def value(idx, w, spacing, dt):
+        if not idx.size:
+            return 0.0
+        return beam_mutual_information(vac[idx], w * grid.resolution, dimension=1, dtheta=dt)[0]
+
+    np.testing.assert_allclose(
+        no_volume_element(grid, 10), per_cell_twin(grid, 10, value), rtol=TWIN_RTOL, atol=1e-12
+    )
+
+
+def test_no_volume_element_in_1d_is_algorithm_1():
+    grid = _grid((12,), 6)
+    np.testing.assert_array_equal(no_volume_element(grid, 2), mutual_information(grid, 2))
+
+
+def test_no_volume_element_lacks_exactly_the_volume_element():
+    # one open direction in a map free up to a far wall: with n = 1 a beam's MI does
+    # not depend on where it starts; Algorithm 1 (n = 2) weights far readings by r
+    rate = np.zeros((1, 40))
+    rate[0, -1] = 0.5 / 0.1
+    grid = OccupancyGrid.from_rate(rate, 0.1)
+    nve = no_volume_element(grid, 4)[0]
+    assert np.ptp(nve[:-1]) < 1e-9 * abs(nve[0])
+    alg1 = mutual_information(grid, 4)[0]
+    assert alg1[0] > 2 * alg1[-5] > 0
+
+
+@pytest.mark.parametrize(
+    ("call", "match"),
+    [
+        (lambda: fsmi(np.zeros((3, 3))), "OccupancyGrid"),
+        (lambda: fsmi(_grid((3, 3), 0), 0), "beams"),
+        (lambda: fsmi(_grid((3, 3), 0), 4, sigma=-0.1), "sigma"),
+        (lambda: csqmi(_grid((3, 3), 0), 4, sigma=0.0), "sigma"),
+        (lambda: csqmi(_grid((3, 3), 0), 4, sigma=0.1, truncate="x"), "truncate"),
+        (lambda: no_volume_element(_grid((3, 3), 0), 4, noise_rate=0.0), "noise_rate"),
+        (lambda: fsmi(_grid((5,), 0), 3), "2 beams"),
+    ],
+)
+def test_bad_input_is_named(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
+
+
+def test_fsmi_map_is_finite_on_extreme_maps():
+    p = np.zeros((5, 5))
+    p[2, :] = 1.0
+    grid = OccupancyGrid.from_occupancy(p, 0.05)
+    for values in (fsmi(grid, 8), csqmi(grid, 8, sigma=0.05), no_volume_element(grid, 8)):
+        assert np.isfinite(values).all()
+    # a certain map: nothing to learn
+    assert np.abs(fsmi(grid, 8)).max() == 0.0
+    assert np.abs(csqmi(grid, 8, sigma=0.05)).max() < 1e-12
+    assert math.isfinite(float(no_volume_element(grid, 8).sum()))
