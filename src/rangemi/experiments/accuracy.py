@@ -1,0 +1,225 @@
+"""Accuracy of Algorithm 1 and the volume element (thesis §5.2 and §5.3).
+
+1. Algorithm 1 along single beams against direct numerical integration of
+   ``h(Z) − h(Z|M)`` (Theorem 3.1/3.2) with the volume element ``r^{n−1}``,
+   for n = 1, 2, 3: a table of relative errors. The quadrature
+   (``scipy.integrate.quad`` per cell of the piecewise exponential range
+   density, substituted to ``τ = λu`` so that opaque cells are smooth) does
+   not share code with the recursion.
+2. The volume element (Fig. 5-3): on one small map, the Monte Carlo expected
+   information gain (sampled maps, simulated scans) against Algorithm 1
+   (n = 2) and against the same per-beam sum without the volume element,
+   with their correlations over the cells a robot could stand in.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "beam_quadrature",
+    "demo_room",
+    "quadrature_table",
+    "volume_element",
+    "write_accuracy",
+]
+
+
+def beam_quadrature(rates, widths, dimension: int, noise_rate: float) -> float:
+    """MI (nats·m^(n−1), per unit dθ) of one beam by numerical integration.
+
+    ``rates`` λ per metre (``inf`` = occupied, clipped to Λ), ``widths`` in
+    metres, from the sensor outward; an occupied wall (rate Λ) lies beyond.
+    ``MI = −∫ f ln f r^{n−1} dr − (1 − ln Λ) ∫ f r^{n−1} dr``, the second term
+    being ``h(Z|M)`` for the barely distorted noise ``Λ e^{−Λr}``.
+    """
+    from scipy.integrate import quad
+
+    n1 = dimension - 1
+    log_t = 0.0  # log probability of reaching the current cell
+    start = 0.0
+    h_z = 0.0
+    moment = 0.0
+    pieces = [*zip(rates, widths, strict=True), (math.inf, math.inf)]
+    for rate, width in pieces:
+        lam = min(float(rate), noise_rate)
+        if lam == 0.0:
+            start += width
+            continue
+        x = lam * width
+        if log_t < -745.0:
+            break
+        t = math.exp(log_t)
+        log_l = math.log(lam)
+
+        def radius(tau, s=start, lam=lam):
+            return (s + tau / lam) ** n1
+
+        def ent(tau, t=t, log_t=log_t, log_l=log_l):
+            return -t * math.exp(-tau) * (log_t + log_l - tau) * radius(tau)
+
+        def mass(tau, t=t):
+            return t * math.exp(-tau) * radius(tau)
+
+        cuts = [0.0] + [c for c in (1.0, 10.0, 50.0) if c < x] + [min(x, 800.0)]
+        for a, b in itertools.pairwise(cuts):
+            h_z += quad(ent, a, b, epsabs=0.0, epsrel=1e-13, limit=200)[0]
+            moment += quad(mass, a, b, epsabs=0.0, epsrel=1e-13, limit=200)[0]
+        log_t -= x
+        start += width
+    return h_z - (1.0 - math.log(noise_rate)) * moment
+
+
+def _random_beam(rng, cells: int):
+    kind = rng.integers(0, 4, cells)
+    rate = np.where(kind == 0, 0.0, rng.uniform(0.05, 20.0, cells))
+    rate = np.where(kind == 1, 1.0 / 3.0, rate)  # unknown space, mean free path 3 m
+    rate[rng.random(cells) < 0.05] = np.inf
+    rate[0] = min(rate[0], 1.0)  # the sensor does not stand inside a wall
+    widths = rng.uniform(0.01, 0.14, cells)
+    return rate, widths
+
+
+def quadrature_table(
+    *, beams: int = 12, cells: int = 25, seed: int = 0, noise_rates=(1e3, 9e100)
+) -> list[dict]:
+    """Relative error of Algorithm 1 against quadrature, per dimension and Λ.
+
+    Returns one dict per (dimension, Λ): ``dimension``, ``noise_rate``,
+    ``beams``, ``max_rel_error``, ``median_rel_error``, ``mean_mi``.
+    """
+    from ..information import beam_mutual_information
+
+    rng = np.random.default_rng(seed)
+    samples = [_random_beam(rng, cells) for _ in range(beams)]
+    rows = []
+    for noise_rate in noise_rates:
+        for dimension in (1, 2, 3):
+            errors, values = [], []
+            for rate, widths in samples:
+                exact = beam_quadrature(rate, widths, dimension, noise_rate)
+                ours = beam_mutual_information(
+                    np.exp(-rate), widths, dimension=dimension, noise_rate=noise_rate
+                )[0]
+                errors.append(abs(ours - exact) / max(abs(exact), 1e-300))
+                values.append(exact)
+            rows.append(
+                {
+                    "dimension": dimension,
+                    "noise_rate": noise_rate,
+                    "beams": beams,
+                    "max_rel_error": float(np.max(errors)),
+                    "median_rel_error": float(np.median(errors)),
+                    "mean_mi": float(np.mean(values)),
+                }
+            )
+    return rows
+
+
+def demo_room(side: int = 40, resolution: float = 0.1, seed: int = 0):
+    """A small generated map: walls, a door, a few boxes, the far part unknown.
+
+    Occupied walls around and across the middle (with a door), a few random
+    boxes, the left part known free, the right third unknown (prior: the
+    default mean free path).
+    """
+    from ..grid import OccupancyGrid
+
+    rng = np.random.default_rng(seed)
+    p = np.zeros((side, side))
+    p[0, :] = p[-1, :] = p[:, 0] = p[:, -1] = 1.0
+    mid = side // 2
+    p[:, mid] = 1.0
+    door = slice(side // 3, side // 3 + max(2, side // 8))
+    p[door, mid] = 0.0
+    for _ in range(max(1, side // 10)):
+        y, x = rng.integers(2, side - 5, 2)
+        p[y : y + 3, x : x + 3] = 1.0
+    p[1:-1, 2 * side // 3 : -1] = np.nan
+    return OccupancyGrid.from_occupancy(p, resolution)
+
+
+def _pearson(a, b) -> float:
+    return float(np.corrcoef(a, b)[0, 1])
+
+
+def _spearman(a, b) -> float:
+    from scipy.stats import spearmanr
+
+    return float(spearmanr(a, b).statistic)
+
+
+def volume_element(grid=None, *, beams: int = 200, samples: int = 200, seed: int = 0) -> dict:
+    """Monte Carlo vs Algorithm 1 vs no volume element on one map (Fig. 5-3).
+
+    Returns a dict with the three surfaces (``monte_carlo``, ``algorithm1``,
+    ``no_volume_element``; shaped like the grid, NaN at occupied cells), the
+    Monte Carlo standard errors, the grid, and the Pearson and Spearman
+    correlations of each method with Monte Carlo over the cells that are not
+    certainly occupied.
+    """
+    from ..baselines import monte_carlo, no_volume_element
+    from ..information import mutual_information
+
+    grid = demo_room(seed=seed) if grid is None else grid
+    mc, mc_err = monte_carlo(grid, beams, samples, seed, return_error=True)
+    alg1 = mutual_information(grid, beams)
+    nve = no_volume_element(grid, beams)
+    free = grid.occupancy < 1.0
+    out = {"grid": grid, "monte_carlo_error": mc_err, "correlation": {}}
+    for name, values in (("monte_carlo", mc), ("algorithm1", alg1), ("no_volume_element", nve)):
+        shown = values.astype(float).copy()
+        shown[~free] = np.nan
+        out[name] = shown
+    for name, values in (("algorithm1", alg1), ("no_volume_element", nve)):
+        out["correlation"][name] = {
+            "pearson": _pearson(mc[free], values[free]),
+            "spearman": _spearman(mc[free], values[free]),
+        }
+    out["settings"] = {
+        "beams": beams,
+        "samples": samples,
+        "seed": seed,
+        "shape": list(grid.shape),
+        "resolution": grid.resolution,
+    }
+    return out
+
+
+def write_accuracy(table: list[dict], volume: dict, out_dir) -> list[Path]:
+    """Write ``accuracy_quadrature.csv``, ``volume_element.npz`` and ``accuracy.json``."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    csv = out_dir / "accuracy_quadrature.csv"
+    keys = ["dimension", "noise_rate", "beams", "max_rel_error", "median_rel_error", "mean_mi"]
+    lines = [",".join(keys)] + [",".join(f"{row[k]:.6g}" for k in keys) for row in table]
+    csv.write_text("\n".join(lines) + "\n")
+    npz = out_dir / "volume_element.npz"
+    np.savez_compressed(
+        npz,
+        monte_carlo=volume["monte_carlo"],
+        monte_carlo_error=volume["monte_carlo_error"],
+        algorithm1=volume["algorithm1"],
+        no_volume_element=volume["no_volume_element"],
+        occupancy=volume["grid"].occupancy,
+    )
+    js = out_dir / "accuracy.json"
+    js.write_text(
+        json.dumps(
+            {
+                "quadrature": table,
+                "volume_element": {
+                    "correlation": volume["correlation"],
+                    "settings": volume["settings"],
+                },
+            },
+            indent=2,
+        )
+        + "\n"
+    )
+    return [csv, npz, js]
