@@ -30,6 +30,10 @@ __all__ = [
 ]
 
 
+#: Beams whose MI is below this (nats; e.g. free space then a wall) count by absolute error.
+MEANINGFUL_MI = 1e-9
+
+
 def beam_quadrature(rates, widths, dimension: int, noise_rate: float) -> float:
     """MI (nats·m^(n−1), per unit dθ) of one beam by numerical integration.
 
@@ -68,8 +72,8 @@ def beam_quadrature(rates, widths, dimension: int, noise_rate: float) -> float:
 
         cuts = [0.0] + [c for c in (1.0, 10.0, 50.0) if c < x] + [min(x, 800.0)]
         for a, b in itertools.pairwise(cuts):
-            h_z += quad(ent, a, b, epsabs=0.0, epsrel=1e-13, limit=200)[0]
-            moment += quad(mass, a, b, epsabs=0.0, epsrel=1e-13, limit=200)[0]
+            h_z += quad(ent, a, b, epsabs=1e-15, epsrel=1e-12, limit=200)[0]
+            moment += quad(mass, a, b, epsabs=1e-15, epsrel=1e-12, limit=200)[0]
         log_t -= x
         start += width
     return h_z - (1.0 - math.log(noise_rate)) * moment
@@ -91,7 +95,9 @@ def quadrature_table(
     """Relative error of Algorithm 1 against quadrature, per dimension and Λ.
 
     Returns one dict per (dimension, Λ): ``dimension``, ``noise_rate``,
-    ``beams``, ``max_rel_error``, ``median_rel_error``, ``mean_mi``.
+    ``beams``, ``max_abs_error`` (nats·m^(n−1)), ``max_rel_error`` and
+    ``median_rel_error`` (over beams with MI above :data:`MEANINGFUL_MI`),
+    ``mean_mi``.
     """
     from ..information import beam_mutual_information
 
@@ -106,16 +112,20 @@ def quadrature_table(
                 ours = beam_mutual_information(
                     np.exp(-rate), widths, dimension=dimension, noise_rate=noise_rate
                 )[0]
-                errors.append(abs(ours - exact) / max(abs(exact), 1e-300))
+                errors.append(abs(ours - exact))
                 values.append(exact)
+            errors, values = np.array(errors), np.abs(values)
+            informative = values > MEANINGFUL_MI
+            rel = errors[informative] / values[informative]
             rows.append(
                 {
                     "dimension": dimension,
                     "noise_rate": noise_rate,
                     "beams": beams,
-                    "max_rel_error": float(np.max(errors)),
-                    "median_rel_error": float(np.median(errors)),
-                    "mean_mi": float(np.mean(values)),
+                    "max_abs_error": float(errors.max()),
+                    "max_rel_error": float(rel.max()) if rel.size else 0.0,
+                    "median_rel_error": float(np.median(rel)) if rel.size else 0.0,
+                    "mean_mi": float(values.mean()),
                 }
             )
     return rows
@@ -196,7 +206,15 @@ def write_accuracy(table: list[dict], volume: dict, out_dir) -> list[Path]:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     csv = out_dir / "accuracy_quadrature.csv"
-    keys = ["dimension", "noise_rate", "beams", "max_rel_error", "median_rel_error", "mean_mi"]
+    keys = [
+        "dimension",
+        "noise_rate",
+        "beams",
+        "max_abs_error",
+        "max_rel_error",
+        "median_rel_error",
+        "mean_mi",
+    ]
     lines = [",".join(keys)] + [",".join(f"{row[k]:.6g}" for k in keys) for row in table]
     csv.write_text("\n".join(lines) + "\n")
     npz = out_dir / "volume_element.npz"

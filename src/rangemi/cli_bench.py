@@ -1,0 +1,186 @@
+"""``rangemi bench``: the speed and accuracy experiments of the thesis (chapter 5).
+
+A click group called ``command``: register it in :data:`rangemi.cli.COMMANDS`
+(``"bench": ...``, e.g. via ``rangemi/commands/bench.py`` doing
+``from ..cli_bench import command``). Only click is imported at the top, so
+``rangemi --help`` stays instant.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+__all__ = ["command"]
+
+
+def _check_outputs(out_dir: Path, names, force: bool) -> None:
+    existing = [out_dir / n for n in names if (out_dir / n).exists()]
+    if existing and not force:
+        raise click.ClickException(
+            f"{existing[0]} exists; pass --force to overwrite or choose another -o DIR"
+        )
+
+
+def _sides(ctx, param, value):
+    if value is None:
+        return None
+    try:
+        sides = tuple(int(v) for v in value.split(","))
+    except ValueError:
+        raise click.BadParameter(f"give comma-separated integers, got {value!r}") from None
+    if any(s < 2 for s in sides):
+        raise click.BadParameter("map sides must be >= 2 cells")
+    return sides
+
+
+def _say(message: str) -> None:
+    click.echo(f"  {message}", err=True)
+
+
+@click.group("bench")
+def command():
+    """Measure rangemi against the baselines (thesis chapter 5)."""
+
+
+@command.command("speed")
+@click.option(
+    "--full",
+    is_flag=True,
+    help="Time the baselines on every map size too "
+    "(tens of minutes) instead of extrapolating beyond 256 x 256.",
+)
+@click.option(
+    "-o",
+    "--output",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=Path("bench-speed"),
+    show_default=True,
+    help="Folder for CSV/JSON/PNG.",
+)
+@click.option("--beams", type=click.IntRange(min=1), default=200, show_default=True)
+@click.option(
+    "--sigma-cells",
+    type=click.FloatRange(min=0.0, min_open=True),
+    default=0.5,
+    show_default=True,
+    help="CSQMI range noise σ in cells.",
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random maps.")
+@click.option(
+    "--sides",
+    callback=_sides,
+    default=None,
+    help="Comma-separated map sides to time Algorithm 1 on (overrides the default).",
+)
+@click.option(
+    "--baseline-sides",
+    callback=_sides,
+    default=None,
+    help="Comma-separated map sides to time the baselines on.",
+)
+@click.option("--force", is_flag=True, help="Overwrite existing result files.")
+def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, force):
+    """Time of a full-map MI vs map size: Algorithm 1, noiseless FSMI, truncated CSQMI."""
+    names = ("speed.csv", "speed.json", "speed.png")
+    _check_outputs(out_dir, names, force)
+    from .experiments.speed import (
+        THESIS_CPP_RATIOS,
+        crossing_side,
+        ratios,
+        run_speed,
+        write_speed,
+    )
+    from .viz_bench import plot_speed
+
+    rows = run_speed(
+        full=full,
+        beams=beams,
+        sigma_cells=sigma_cells,
+        seed=seed,
+        sides=sides,
+        baseline_sides=baseline_sides,
+        progress=_say,
+    )
+    settings = {"full": full, "beams": beams, "sigma_cells": sigma_cells, "seed": seed}
+    paths = write_speed(rows, out_dir, settings=settings)
+    extrapolated = any(not r.measured for r in rows)
+    note = (
+        "open markers: baselines extrapolated ∝ side³ from the largest timed map"
+        if extrapolated
+        else ""
+    )
+    paths.append(
+        plot_speed(rows, out_dir / "speed.png", thesis_ratios=THESIS_CPP_RATIOS, note=note)
+    )
+    click.echo(f"{'side':>6} {'method':>11} {'seconds':>10} {'ns/cell·beam':>13}  ratio")
+    by = ratios(rows)
+    for r in sorted(rows, key=lambda r: (r.side, r.method)):
+        ratio = "" if r.method == "algorithm1" else f"{by[r.method].get(r.side, float('nan')):.0f}x"
+        mark = "" if r.measured else " (extrapolated)"
+        click.echo(
+            f"{r.side:>6} {r.method:>11} {r.seconds:>10.4g} "
+            f"{r.ns_per_cell_beam:>13.4g}  {ratio}{mark}"
+        )
+    for name, d in by.items():
+        reach = {t: crossing_side(d, t) for t in (200, 1500)}
+        text = ", ".join(
+            f"{t}x at side ≈ {s:.0f}" if s else f"{t}x: not reached" for t, s in reach.items()
+        )
+        click.echo(f"{name}: {text}")
+    click.echo("wrote " + ", ".join(str(p) for p in paths))
+
+
+@command.command("accuracy")
+@click.option(
+    "-o",
+    "--output",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=Path("bench-accuracy"),
+    show_default=True,
+    help="Folder for results.",
+)
+@click.option(
+    "--samples",
+    type=click.IntRange(min=1),
+    default=200,
+    show_default=True,
+    help="Monte Carlo samples for the volume-element figure.",
+)
+@click.option("--beams", type=click.IntRange(min=1), default=200, show_default=True)
+@click.option(
+    "--side",
+    type=click.IntRange(min=8),
+    default=40,
+    show_default=True,
+    help="Side (cells) of the generated room of the volume-element figure.",
+)
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--force", is_flag=True, help="Overwrite existing result files.")
+def accuracy(out_dir, samples, beams, side, seed, force):
+    """Algorithm 1 vs quadrature (n = 1..3) and the volume element vs Monte Carlo."""
+    names = ("accuracy_quadrature.csv", "volume_element.npz", "accuracy.json", "volume_element.png")
+    _check_outputs(out_dir, names, force)
+    from .experiments.accuracy import demo_room, quadrature_table, volume_element, write_accuracy
+    from .viz_bench import plot_volume_element
+
+    _say("quadrature")
+    table = quadrature_table(seed=seed)
+    _say(f"volume element: Monte Carlo with {samples} samples")
+    volume = volume_element(demo_room(side, seed=seed), beams=beams, samples=samples, seed=seed)
+    paths = write_accuracy(table, volume, out_dir)
+    paths.append(plot_volume_element(volume, out_dir / "volume_element.png"))
+    click.echo(f"{'n':>2} {'Λ':>8} {'max abs err':>12} {'max rel err':>12} {'median rel':>11}")
+    for row in table:
+        click.echo(
+            f"{row['dimension']:>2} {row['noise_rate']:>8.2g} {row['max_abs_error']:>12.2e} "
+            f"{row['max_rel_error']:>12.2e} {row['median_rel_error']:>11.2e}"
+        )
+    for name, corr in volume["correlation"].items():
+        click.echo(
+            f"Monte Carlo vs {name}: Pearson {corr['pearson']:.4f}, Spearman {corr['spearman']:.4f}"
+        )
+    click.echo("wrote " + ", ".join(str(p) for p in paths))

@@ -1,0 +1,46 @@
+"""``rangemi bench speed|accuracy`` on tiny settings."""
+
+from __future__ import annotations
+
+from click.testing import CliRunner
+
+from rangemi.cli_bench import command
+
+
+def test_bench_speed_writes_results_and_refuses_to_overwrite(tmp_path):
+    runner = CliRunner()
+    args = [
+        "speed",
+        "-o",
+        str(tmp_path),
+        "--beams",
+        "8",
+        "--sides",
+        "8,16",
+        "--baseline-sides",
+        "8",
+    ]
+    result = runner.invoke(command, args)
+    assert result.exit_code == 0, result.output
+    for name in ("speed.csv", "speed.json", "speed.png"):
+        assert (tmp_path / name).stat().st_size > 0
+    assert "(extrapolated)" in result.output
+    again = runner.invoke(command, args)
+    assert again.exit_code != 0 and "--force" in again.output
+    assert runner.invoke(command, [*args, "--force"]).exit_code == 0
+
+
+def test_bench_speed_rejects_bad_sides(tmp_path):
+    result = CliRunner().invoke(command, ["speed", "-o", str(tmp_path), "--sides", "8,x"])
+    assert result.exit_code == 2 and "comma-separated integers" in result.output
+
+
+def test_bench_accuracy_tiny(tmp_path):
+    result = CliRunner().invoke(
+        command,
+        ["accuracy", "-o", str(tmp_path), "--samples", "2", "--beams", "12", "--side", "10"],
+    )
+    assert result.exit_code == 0, result.output
+    assert "Monte Carlo vs algorithm1" in result.output
+    assert (tmp_path / "volume_element.png").stat().st_size > 0
+    assert (tmp_path / "accuracy_quadrature.csv").read_text().count("\n") == 7
