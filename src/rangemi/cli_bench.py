@@ -35,6 +35,21 @@ def _sides(ctx, param, value):
     return sides
 
 
+def _output_option(default: str, what: str):
+    return click.option(
+        "-o",
+        "--output",
+        "out_dir",
+        type=click.Path(file_okay=False, path_type=Path),
+        default=Path(default),
+        show_default=True,
+        help=f"Folder for {what}.",
+    )
+
+
+_force_option = click.option("--force", is_flag=True, help="Overwrite existing result files.")
+
+
 def _say(message: str) -> None:
     click.echo(f"  {message}", err=True)
 
@@ -51,15 +66,7 @@ def command():
     help="Time the baselines on every map size too "
     "(tens of minutes) instead of extrapolating beyond 256 x 256.",
 )
-@click.option(
-    "-o",
-    "--output",
-    "out_dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=Path("bench-speed"),
-    show_default=True,
-    help="Folder for CSV/JSON/PNG.",
-)
+@_output_option("bench-speed", "CSV/JSON/PNG")
 @click.option("--beams", type=click.IntRange(min=1), default=200, show_default=True)
 @click.option(
     "--sigma-cells",
@@ -81,7 +88,7 @@ def command():
     default=None,
     help="Comma-separated map sides to time the baselines on.",
 )
-@click.option("--force", is_flag=True, help="Overwrite existing result files.")
+@_force_option
 def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, force):
     """Time of a full-map MI vs map size: Algorithm 1, noiseless FSMI, truncated CSQMI."""
     names = ("speed.csv", "speed.json", "speed.png")
@@ -134,15 +141,7 @@ def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, force)
 
 
 @command.command("accuracy")
-@click.option(
-    "-o",
-    "--output",
-    "out_dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=Path("bench-accuracy"),
-    show_default=True,
-    help="Folder for results.",
-)
+@_output_option("bench-accuracy", "CSV/JSON/NPZ/PNG")
 @click.option(
     "--samples",
     type=click.IntRange(min=1),
@@ -159,7 +158,7 @@ def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, force)
     help="Side (cells) of the generated room of the volume-element figure.",
 )
 @click.option("--seed", type=int, default=0, show_default=True)
-@click.option("--force", is_flag=True, help="Overwrite existing result files.")
+@_force_option
 def accuracy(out_dir, samples, beams, side, seed, force):
     """Algorithm 1 vs quadrature (n = 1..3) and the volume element vs Monte Carlo."""
     names = ("accuracy_quadrature.csv", "volume_element.npz", "accuracy.json", "volume_element.png")

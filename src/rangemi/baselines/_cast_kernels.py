@@ -18,9 +18,9 @@ import numpy as np
 from numba import prange
 
 from .._numba import jit, pjit
-from ..geometry.raycast import trace2d, trace3d
 from ._csqmi_kernels import csqmi_line
 from ._fsmi_kernels import fsmi_line_gauss, fsmi_line_noiseless
+from ._trace_kernels import trace_from_cell_2d, trace_from_cell_3d
 from ._volume_kernels import line_recursion_1d
 
 __all__ = [
@@ -66,11 +66,9 @@ def cast_cells_2d(ny, nx, dirs, weights, method, terms, tables, truncs, chunks, 
         w = np.empty(cap)
         buf = np.empty((2, cap))
         for c in range(ch * cells // chunks, (ch + 1) * cells // chunks):
-            y = c // nx
-            x = c - y * nx
             total = 0.0
             for b in range(dirs.shape[0]):
-                n = trace2d(ny, nx, x + 0.5, y + 0.5, dirs[b, 0], dirs[b, 1], np.inf, idx, w)
+                n = trace_from_cell_2d(ny, nx, c, dirs[b, 0], dirs[b, 1], idx, w)
                 total += weights[b] * line_value(
                     method, idx, w, n, terms, tables[b], truncs[b], buf
                 )
@@ -87,25 +85,9 @@ def cast_cells_3d(nz, ny, nx, dirs, weights, method, terms, tables, truncs, chun
         w = np.empty(cap)
         buf = np.empty((2, cap))
         for c in range(ch * cells // chunks, (ch + 1) * cells // chunks):
-            z = c // (ny * nx)
-            y = (c // nx) % ny
-            x = c % nx
             total = 0.0
             for b in range(dirs.shape[0]):
-                n = trace3d(
-                    nz,
-                    ny,
-                    nx,
-                    x + 0.5,
-                    y + 0.5,
-                    z + 0.5,
-                    dirs[b, 0],
-                    dirs[b, 1],
-                    dirs[b, 2],
-                    np.inf,
-                    idx,
-                    w,
-                )
+                n = trace_from_cell_3d(nz, ny, nx, c, dirs[b, 0], dirs[b, 1], dirs[b, 2], idx, w)
                 total += weights[b] * line_value(
                     method, idx, w, n, terms, tables[b], truncs[b], buf
                 )

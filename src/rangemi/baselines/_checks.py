@@ -12,6 +12,7 @@ from ..grid import OccupancyGrid
 
 __all__ = [
     "beam_edges",
+    "beam_inputs",
     "beam_occupancy",
     "check_count",
     "check_delta",
@@ -49,6 +50,12 @@ def beam_edges(cells: int, cell_size, widths) -> np.ndarray:
             "does not cross"
         )
     return np.concatenate(([0.0], np.cumsum(w)))
+
+
+def beam_inputs(occupancy, sigma, cell_size, widths, *, allow_zero: bool):
+    """The checked ``(occupancy, sigma, edges)`` of a per-beam function."""
+    o = beam_occupancy(occupancy)
+    return o, check_sigma(sigma, allow_zero=allow_zero), beam_edges(o.size, cell_size, widths)
 
 
 def check_sigma(sigma, *, allow_zero: bool) -> float:

@@ -13,8 +13,8 @@ import numpy as np
 from numba import prange
 
 from .._numba import jit, pjit
-from ..geometry.raycast import trace2d, trace3d
 from ._fsmi_kernels import MIN_WIDTH
+from ._trace_kernels import trace_from_cell_2d, trace_from_cell_3d
 
 __all__ = ["reveal", "revealed_entropy_2d", "revealed_entropy_3d"]
 
@@ -54,12 +54,10 @@ def revealed_entropy_2d(ny, nx, dirs, occupied, entropy, targets, chunks, out, o
         stamp = np.zeros(ny * nx, dtype=np.int64)
         for i in range(ch * count // chunks, (ch + 1) * count // chunks):
             c = targets[i]
-            y = c // nx
-            x = c - y * nx
             mark = i + 1
             total = 0.0
             for b in range(dirs.shape[0]):
-                n = trace2d(ny, nx, x + 0.5, y + 0.5, dirs[b, 0], dirs[b, 1], np.inf, idx, w)
+                n = trace_from_cell_2d(ny, nx, c, dirs[b, 0], dirs[b, 1], idx, w)
                 total += reveal(idx, w, n, occupied, entropy, stamp, mark)
             out[i] += total
             out_sq[i] += total * total
@@ -76,26 +74,10 @@ def revealed_entropy_3d(nz, ny, nx, dirs, occupied, entropy, targets, chunks, ou
         stamp = np.zeros(nz * ny * nx, dtype=np.int64)
         for i in range(ch * count // chunks, (ch + 1) * count // chunks):
             c = targets[i]
-            z = c // (ny * nx)
-            y = (c // nx) % ny
-            x = c % nx
             mark = i + 1
             total = 0.0
             for b in range(dirs.shape[0]):
-                n = trace3d(
-                    nz,
-                    ny,
-                    nx,
-                    x + 0.5,
-                    y + 0.5,
-                    z + 0.5,
-                    dirs[b, 0],
-                    dirs[b, 1],
-                    dirs[b, 2],
-                    np.inf,
-                    idx,
-                    w,
-                )
+                n = trace_from_cell_3d(nz, ny, nx, c, dirs[b, 0], dirs[b, 1], dirs[b, 2], idx, w)
                 total += reveal(idx, w, n, occupied, entropy, stamp, mark)
             out[i] += total
             out_sq[i] += total * total

@@ -22,8 +22,7 @@ import numpy as np
 from ._cast import beam_capacity, beam_spacing, cast_map, scan_directions
 from ._cast_kernels import CSQMI
 from ._checks import (
-    beam_edges,
-    beam_occupancy,
+    beam_inputs,
     check_count,
     check_grid,
     check_sigma,
@@ -77,9 +76,7 @@ def csqmi_beam(occupancy, *, sigma, cell_size=1.0, widths=None, truncate=None) -
         Occupancy not a non-empty 1-D array in [0, 1], ``sigma <= 0``,
         non-positive lengths, a bad ``truncate``.
     """
-    o = beam_occupancy(occupancy)
-    sigma = check_sigma(sigma, allow_zero=False)
-    edges = beam_edges(o.size, cell_size, widths)
+    o, sigma, edges = beam_inputs(occupancy, sigma, cell_size, widths, allow_zero=False)
     trunc = truncation(truncate, sigma, edges[-1] / o.size, TRUNCATE_STDS, o.size)
     centres = 0.5 * (edges[:-1] + edges[1:])
     return float(csqmi_beam_kernel(csqmi_cell_terms(o), centres, edges[-1], sigma, trunc))

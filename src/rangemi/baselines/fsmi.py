@@ -23,8 +23,7 @@ import numpy as np
 from ._cast import beam_capacity, beam_spacing, cast_map, scan_directions
 from ._cast_kernels import FSMI_GAUSS, FSMI_NOISELESS
 from ._checks import (
-    beam_edges,
-    beam_occupancy,
+    beam_inputs,
     check_count,
     check_delta,
     check_grid,
@@ -97,9 +96,7 @@ def fsmi_beam(
         Occupancy not a non-empty 1-D array in [0, 1], negative ``sigma``,
         non-positive odds ratios or lengths, a bad ``truncate``.
     """
-    o = beam_occupancy(occupancy)
-    sigma = check_sigma(sigma, allow_zero=True)
-    edges = beam_edges(o.size, cell_size, widths)
+    o, sigma, edges = beam_inputs(occupancy, sigma, cell_size, widths, allow_zero=True)
     terms = fsmi_cell_terms(o, delta_occ, delta_emp)
     trunc = o.size
     if sigma > 0.0:

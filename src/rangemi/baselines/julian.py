@@ -14,7 +14,7 @@ points per cell. Like FSMI it has no volume element (thesis Remark 3.1).
 
 from __future__ import annotations
 
-from ._checks import beam_edges, beam_occupancy, check_count, check_sigma
+from ._checks import beam_inputs, check_count
 from ._julian_kernels import julian_beam_kernel
 from .fsmi import fsmi_cell_terms
 
@@ -44,9 +44,7 @@ def julian_beam(occupancy, *, sigma, delta_occ, delta_emp, cell_size=1.0, points
         ``∫_0^L p(z) C(z) dz`` over the beam's length ``L`` (readings beyond the
         beam carry no information, as in FSMI).
     """
-    o = beam_occupancy(occupancy)
-    sigma = check_sigma(sigma, allow_zero=False)
+    o, sigma, edges = beam_inputs(occupancy, sigma, cell_size, None, allow_zero=False)
     points = check_count(points_per_cell, "points_per_cell")
-    edges = beam_edges(o.size, cell_size, None)
     terms = fsmi_cell_terms(o, delta_occ, delta_emp)
     return float(julian_beam_kernel(terms, edges, sigma, points))
