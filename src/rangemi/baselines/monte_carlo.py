@@ -22,6 +22,9 @@ from ._monte_carlo_kernels import revealed_entropy_2d, revealed_entropy_3d
 
 __all__ = ["monte_carlo"]
 
+#: Sampled maps are drawn in batches of at most this many bytes (one per cell and sample).
+SAMPLE_BYTES = 1 << 26
+
 
 def _targets(grid, cells) -> np.ndarray:
     if cells is None:
@@ -71,7 +74,10 @@ def monte_carlo(grid, beams, samples, seed, *, cells=None, return_error=False):
     -----
     Beams follow the exact traversal from the cell centre to the map edge;
     cells a beam only touches at a corner are neither revealed nor blocking.
-    Each revealed cell counts once per scan, whichever beams reach it.
+    Each revealed cell counts once per scan, whichever beams reach it. The
+    maps are drawn in batches (``rng.random((batch, *shape)) < occupancy``,
+    the same stream as one draw per map) and every target's beams are traced
+    once per batch.
     """
     grid = check_grid(grid)
     beams = check_count(beams, "beams")
@@ -85,13 +91,17 @@ def monte_carlo(grid, beams, samples, seed, *, cells=None, return_error=False):
     total_sq = np.zeros(targets.size)
     shape = grid.shape
     chunks = parallel_chunks(targets.size)
-    for _ in range(samples):
-        occupied = (rng.random(shape) < occupancy).astype(np.uint8).ravel()
+    batch = max(1, min(samples, SAMPLE_BYTES // grid.size))
+    done = 0
+    while done < samples:
+        k = min(batch, samples - done)
+        occupied = (rng.random((k, *shape)) < occupancy).astype(np.uint8).reshape(k, -1)
         if grid.ndim == 3:
             revealed_entropy_3d(*shape, dirs, occupied, entropy, targets, chunks, total, total_sq)
         else:
             ny, nx = (1, shape[0]) if grid.ndim == 1 else shape
             revealed_entropy_2d(ny, nx, dirs, occupied, entropy, targets, chunks, total, total_sq)
+        done += k
     mean = total / samples
     out = mean.reshape(shape) if cells is None else mean
     if not return_error:
