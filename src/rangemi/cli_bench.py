@@ -88,8 +88,14 @@ def command():
     default=None,
     help="Comma-separated map sides to time the baselines on.",
 )
+@click.option(
+    "--threads",
+    type=click.IntRange(min=1),
+    default=None,
+    help="numba threads for every method [default: numba's, all cores].",
+)
 @_force_option
-def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, force):
+def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, threads, force):
     """Time of a full-map MI vs map size: Algorithm 1, noiseless FSMI, truncated CSQMI."""
     names = ("speed.csv", "speed.json", "speed.png")
     _check_outputs(out_dir, names, force)
@@ -102,6 +108,10 @@ def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, force)
     )
     from .viz_bench import plot_speed
 
+    if threads is not None:
+        import numba
+
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
     rows = run_speed(
         full=full,
         beams=beams,
@@ -111,7 +121,13 @@ def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, force)
         baseline_sides=baseline_sides,
         progress=_say,
     )
-    settings = {"full": full, "beams": beams, "sigma_cells": sigma_cells, "seed": seed}
+    settings = {
+        "full": full,
+        "beams": beams,
+        "sigma_cells": sigma_cells,
+        "seed": seed,
+        "threads": threads,
+    }
     paths = write_speed(rows, out_dir, settings=settings)
     extrapolated = any(not r.measured for r in rows)
     note = (

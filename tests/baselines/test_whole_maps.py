@@ -154,3 +154,23 @@ def test_fsmi_map_is_finite_on_extreme_maps():
     assert np.abs(fsmi(grid, 8)).max() == 0.0
     assert np.abs(csqmi(grid, 8, sigma=0.05)).max() < 1e-12
     assert math.isfinite(float(no_volume_element(grid, 8).sum()))
+
+
+def test_long_beams_stop_only_where_nothing_is_left():
+    # beams through 500 cells of occupancy 0.9: reaching cell 150 has probability 1e-150,
+    # where the whole-map kernels stop; the exact per-beam functions go on to the end
+    p = np.full((1, 500), 0.9)
+    p[0, :3] = [0.2, 0.5, 0.7]
+    grid = OccupancyGrid.from_occupancy(p, 0.1)
+    occ = grid.occupancy[0]
+    got_f = fsmi(grid, 4, sigma=0.1)[0, 0]
+    got_c = csqmi(grid, 4, sigma=0.1, truncate=None)[0, 0]
+    spacing = 0.1
+    # only the +x beam crosses more than the sensor's own cell
+    own = [0.2]
+    exp_f = fsmi_beam(occ, sigma=0.1, cell_size=spacing) + 3 * fsmi_beam(own, sigma=0.1,
+                                                                        cell_size=spacing)
+    exp_c = csqmi_beam(occ, sigma=0.1, cell_size=spacing) + 3 * csqmi_beam(own, sigma=0.1,
+                                                                           cell_size=spacing)
+    assert got_f == pytest.approx(exp_f, rel=1e-12)
+    assert got_c == pytest.approx(exp_c, rel=1e-12)

@@ -6,8 +6,10 @@ exact traversal as Algorithm 1 (:mod:`rangemi.geometry.raycast`), and a
 per-beam value is computed from the cells it crosses. That is the O(l) per
 beam per cell that Algorithm 1 avoids.
 
-Parallel over cells in chunks (``prange``); each chunk allocates its scratch
-once and writes only its own cells of ``out``. The per-beam method is chosen
+Parallel over blocks of cells (``prange``); each block allocates its scratch
+once and writes only its own cells of ``out``. Within a block the beam
+direction is the outer loop, so that the beams of neighbouring cells, which
+cross nearly the same cells, follow each other and reuse the cache. The per-beam method is chosen
 by ``method`` (one of the constants below), so all baselines share one
 driver, one traversal and the same threads.
 """
@@ -65,14 +67,15 @@ def cast_cells_2d(ny, nx, dirs, weights, method, terms, tables, truncs, chunks, 
         idx = np.empty(cap, dtype=np.int64)
         w = np.empty(cap)
         buf = np.empty((2, cap))
-        for c in range(ch * cells // chunks, (ch + 1) * cells // chunks):
-            total = 0.0
-            for b in range(dirs.shape[0]):
+        lo = ch * cells // chunks
+        hi = (ch + 1) * cells // chunks
+        out[lo:hi] = 0.0
+        for b in range(dirs.shape[0]):  # beams outside: neighbours' beams share cache lines
+            for c in range(lo, hi):
                 n = trace_from_cell_2d(ny, nx, c, dirs[b, 0], dirs[b, 1], idx, w)
-                total += weights[b] * line_value(
+                out[c] += weights[b] * line_value(
                     method, idx, w, n, terms, tables[b], truncs[b], buf
                 )
-            out[c] = total
 
 
 @pjit
@@ -84,11 +87,13 @@ def cast_cells_3d(nz, ny, nx, dirs, weights, method, terms, tables, truncs, chun
         idx = np.empty(cap, dtype=np.int64)
         w = np.empty(cap)
         buf = np.empty((2, cap))
-        for c in range(ch * cells // chunks, (ch + 1) * cells // chunks):
-            total = 0.0
-            for b in range(dirs.shape[0]):
-                n = trace_from_cell_3d(nz, ny, nx, c, dirs[b, 0], dirs[b, 1], dirs[b, 2], idx, w)
-                total += weights[b] * line_value(
+        lo = ch * cells // chunks
+        hi = (ch + 1) * cells // chunks
+        out[lo:hi] = 0.0
+        for b in range(dirs.shape[0]):
+            d = dirs[b]
+            for c in range(lo, hi):
+                n = trace_from_cell_3d(nz, ny, nx, c, d[0], d[1], d[2], idx, w)
+                out[c] += weights[b] * line_value(
                     method, idx, w, n, terms, tables[b], truncs[b], buf
                 )
-            out[c] = total

@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 
 from .._numba import jit
-from ._fsmi_kernels import MIN_WIDTH
+from ._fsmi_kernels import MIN_WIDTH, REACH_CUTOFF
 
 __all__ = ["csqmi_beam_kernel", "csqmi_line", "csqmi_terms"]
 
@@ -83,6 +83,14 @@ def csqmi_line(idx, w, n, terms, kern, kern_end, trunc, pbuf, wbuf):
         survive *= terms[c, 1]
         prod_a *= terms[c, 2]
         m += 1
+        # what falls below REACH_CUTOFF weighs nothing: make it 0 rather than let
+        # products run through the (slow) denormal range; stop when both are 0
+        if survive < REACH_CUTOFF:
+            survive = 0.0
+        if prod_a < REACH_CUTOFF:
+            prod_a = 0.0
+            if survive == 0.0:
+                break
     # the no-hit event, at the end of the beam (index m)
     p0 = survive
     w0 = prod_a

@@ -22,6 +22,12 @@ __all__ = [
 
 #: Crossing lengths at or below this (cell units) are corner touches, not crossings.
 MIN_WIDTH = 1e-9
+#: The whole-map kernels stop a beam once the probability of reaching further
+#: (and, for CSQMI, the ratio product of its weights) is below this: what is
+#: left changes the result by less than this relative amount, and the products
+#: of such numbers would otherwise fall into the denormal range, where
+#: floating-point arithmetic runs ~100x slower.
+REACH_CUTOFF = 1e-150
 
 
 @jit
@@ -52,7 +58,7 @@ def fsmi_line_noiseless(idx, w, n, terms):
     """Noiseless FSMI ``Σ_j P(e_j) C_j`` of the cells ``idx[:n]`` (O(n)).
 
     Cells with crossing length ``w <= MIN_WIDTH`` are skipped. The loop stops
-    once the beam is certainly blocked (the rest cannot contribute).
+    once the beam is (all but) certainly blocked (``REACH_CUTOFF``).
     """
     survive = 1.0
     f_empty = 0.0
@@ -64,7 +70,7 @@ def fsmi_line_noiseless(idx, w, n, terms):
         total += survive * terms[c, 0] * (f_empty + terms[c, 3])
         f_empty += terms[c, 2]
         survive *= terms[c, 1]
-        if survive == 0.0:
+        if survive < REACH_CUTOFF:
             break
     return total
 
@@ -75,7 +81,8 @@ def fsmi_line_gauss(idx, w, n, terms, g, trunc, pbuf, cbuf):
 
     ``g[d]`` is the mass of the reading's Gaussian, centred on a cell, that
     falls ``d`` cells away (symmetric in ``d``); pairs with ``|k - j| > trunc``
-    are dropped. ``pbuf`` and ``cbuf`` are scratch of length >= ``n``.
+    are dropped. ``pbuf`` and ``cbuf`` are scratch of length >= ``n``. Stops
+    at ``REACH_CUTOFF`` like :func:`fsmi_line_noiseless`.
     One pass: a pair (j, k) is added when the later of the two is reached.
     """
     survive = 1.0
@@ -100,6 +107,8 @@ def fsmi_line_gauss(idx, w, n, terms, g, trunc, pbuf, cbuf):
         f_empty += terms[c, 2]
         survive *= terms[c, 1]
         m += 1
+        if survive < REACH_CUTOFF:
+            break
     return total
 
 

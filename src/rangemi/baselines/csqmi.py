@@ -29,6 +29,7 @@ from ._checks import (
     truncation,
 )
 from ._csqmi_kernels import csqmi_beam_kernel, csqmi_terms
+from ._fsmi_kernels import REACH_CUTOFF
 
 __all__ = ["csqmi", "csqmi_beam", "csqmi_cell_terms"]
 
@@ -127,4 +128,5 @@ def csqmi(grid, beams=200, *, sigma, truncate="auto"):
         tables[b, 0] = norm * np.exp(-((d * s) ** 2) / (4.0 * sigma * sigma))
         tables[b, 1] = norm * np.exp(-(((d - 0.5) * s) ** 2) / (4.0 * sigma * sigma))
         truncs[b] = truncation(truncate, sigma, s, TRUNCATE_STDS, cap)
+    tables[tables < REACH_CUTOFF * norm] = 0.0  # no denormal arithmetic in the far tails
     return cast_map(grid, dirs, np.ones(beams), CSQMI, terms, tables, truncs)

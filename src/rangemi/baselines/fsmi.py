@@ -30,7 +30,7 @@ from ._checks import (
     check_sigma,
     truncation,
 )
-from ._fsmi_kernels import fsmi_beam_kernel, fsmi_terms
+from ._fsmi_kernels import REACH_CUTOFF, fsmi_beam_kernel, fsmi_terms
 
 __all__ = ["fsmi", "fsmi_beam", "fsmi_cell_terms"]
 
@@ -111,7 +111,9 @@ def gaussian_mass_table(spacing: float, sigma: float, size: int) -> np.ndarray:
     from scipy.special import ndtr
 
     d = np.arange(size, dtype=np.float64)
-    return ndtr((d + 0.5) * spacing / sigma) - ndtr((d - 0.5) * spacing / sigma)
+    mass = ndtr((d + 0.5) * spacing / sigma) - ndtr((d - 0.5) * spacing / sigma)
+    mass[mass < REACH_CUTOFF] = 0.0  # no denormal arithmetic in the far tails
+    return mass
 
 
 def fsmi(grid, beams=200, *, sigma=0.0, delta_occ=1.5, delta_emp=1 / 1.5, truncate=None):
