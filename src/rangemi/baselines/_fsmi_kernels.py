@@ -81,14 +81,17 @@ def fsmi_line_gauss(idx, w, n, terms, g, trunc, pbuf, cbuf):
 
     ``g[d]`` is the mass of the reading's Gaussian, centred on a cell, that
     falls ``d`` cells away (symmetric in ``d``); pairs with ``|k - j| > trunc``
-    are dropped. ``pbuf`` and ``cbuf`` are scratch of length >= ``n``. Stops
-    at ``REACH_CUTOFF`` like :func:`fsmi_line_noiseless`.
+    are dropped. ``pbuf`` and ``cbuf`` are scratch of length >= ``n``. Once the
+    probability of reaching further is below ``REACH_CUTOFF`` it is taken as 0
+    and the beam stops ``trunc`` cells later (the last cells a reading can
+    fall in).
     One pass: a pair (j, k) is added when the later of the two is reached.
     """
     survive = 1.0
     f_empty = 0.0
     total = 0.0
     m = 0
+    left = -1  # cells still to visit once nothing more can be hit
     for t in range(n):
         if w[t] <= MIN_WIDTH:
             continue
@@ -107,8 +110,18 @@ def fsmi_line_gauss(idx, w, n, terms, g, trunc, pbuf, cbuf):
         f_empty += terms[c, 2]
         survive *= terms[c, 1]
         m += 1
-        if survive < REACH_CUTOFF:
-            break
+        if left < 0:
+            if survive < REACH_CUTOFF:
+                # no hit beyond here; readings of earlier hits still land up to
+                # trunc cells further, so go on that far with P = 0
+                survive = 0.0
+                left = trunc
+                if left == 0:
+                    break
+        else:
+            left -= 1
+            if left == 0:
+                break
     return total
 
 
