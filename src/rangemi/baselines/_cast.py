@@ -8,7 +8,14 @@ import numpy as np
 from ..geometry import beam_directions
 from ._cast_kernels import cast_cells_2d, cast_cells_3d
 
-__all__ = ["beam_capacity", "beam_spacing", "cast_map", "parallel_chunks", "scan_directions"]
+__all__ = [
+    "beam_capacity",
+    "beam_spacing",
+    "cast_map",
+    "parallel_chunks",
+    "scan_directions",
+    "tiles",
+]
 
 
 def scan_directions(ndim: int, beams: int) -> tuple[np.ndarray, np.ndarray]:
@@ -42,15 +49,39 @@ def parallel_chunks(count: int) -> int:
     return max(1, min(count, 8 * numba.get_num_threads()))
 
 
+#: Side of the square (cubic) tiles of cells that the casting kernels share out.
+TILE_2D = 16
+TILE_3D = 8
+
+
+def tiles(shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """Flat cell indices ordered tile by tile, and where each tile starts.
+
+    2-D (and 1-D, as one row) maps are cut into ``TILE_2D``-square tiles, 3-D
+    maps into ``TILE_3D``-cubes; returns ``(order, starts)`` with tile ``t``
+    holding ``order[starts[t]:starts[t + 1]]``.
+    """
+    side = TILE_3D if len(shape) == 3 else TILE_2D
+    index = np.arange(int(np.prod(shape)), dtype=np.int64).reshape(shape)
+    blocks = []
+    for corner in np.ndindex(*[(n + side - 1) // side for n in shape]):
+        part = index[tuple(slice(k * side, (k + 1) * side) for k in corner)]
+        blocks.append(part.ravel())
+    starts = np.zeros(len(blocks) + 1, dtype=np.int64)
+    starts[1:] = np.cumsum([b.size for b in blocks])
+    return np.concatenate(blocks), starts
+
+
 def cast_map(grid, dirs, weights, method, terms, tables, truncs) -> np.ndarray:
     """Run the casting kernel over every cell of ``grid``; result shaped like it."""
     shape = grid.shape
     out = np.empty(grid.size)
     truncs = np.ascontiguousarray(truncs, dtype=np.int64)
-    args = (dirs, weights, method, terms, tables, truncs, parallel_chunks(grid.size), out)
+    grid_shape = (1, shape[0]) if grid.ndim == 1 else shape
+    order, starts = tiles(grid_shape)
+    args = (dirs, weights, method, terms, tables, truncs, order, starts, out)
     if grid.ndim == 3:
         cast_cells_3d(*shape, *args)
     else:
-        ny, nx = (1, shape[0]) if grid.ndim == 1 else shape
-        cast_cells_2d(ny, nx, *args)
+        cast_cells_2d(*grid_shape, *args)
     return out.reshape(shape)

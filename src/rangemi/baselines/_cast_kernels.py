@@ -6,12 +6,12 @@ exact traversal as Algorithm 1 (:mod:`rangemi.geometry.raycast`), and a
 per-beam value is computed from the cells it crosses. That is the O(l) per
 beam per cell that Algorithm 1 avoids.
 
-Parallel over blocks of cells (``prange``); each block allocates its scratch
-once and writes only its own cells of ``out``. Within a block the beam
-direction is the outer loop, so that the beams of neighbouring cells, which
-cross nearly the same cells, follow each other and reuse the cache. The per-beam method is chosen
-by ``method`` (one of the constants below), so all baselines share one
-driver, one traversal and the same threads.
+Parallel over square tiles of cells (``prange``); each tile allocates its
+scratch once and writes only its own cells of ``out``. Within a tile the
+beam direction is the outer loop, so that the beams of neighbouring cells,
+which cross nearly the same cells, follow each other and reuse the cache.
+The per-beam method is chosen by ``method`` (one of the constants below), so
+all baselines share one driver, one traversal and the same threads.
 """
 
 from __future__ import annotations
@@ -54,24 +54,24 @@ def line_value(method, idx, w, n, terms, table, trunc, buf):
 
 
 @pjit
-def cast_cells_2d(ny, nx, dirs, weights, method, terms, tables, truncs, chunks, out):
+def cast_cells_2d(ny, nx, dirs, weights, method, terms, tables, truncs, order, starts, out):
     """``out[c] = Σ_b weights[b] · value(beam b from the centre of cell c)``.
 
     ``dirs`` (B, 2) unit vectors ``(x, y)``; ``tables[b]`` (2, cap) and
     ``truncs[b]`` the per-direction kernel tables and truncation of the
-    method (see :func:`line_value`); ``out`` flat ``ny * nx``, cell ``(y, x)`` at ``y * nx + x``.
+    method (see :func:`line_value`); ``out`` flat ``ny * nx``, cell ``(y, x)``
+    at ``y * nx + x``. Tile ``t`` holds the cells ``order[starts[t]:starts[t+1]]``.
     """
-    cells = ny * nx
     cap = nx + ny + 2
-    for ch in prange(chunks):
+    for tile in prange(starts.shape[0] - 1):
         idx = np.empty(cap, dtype=np.int64)
         w = np.empty(cap)
         buf = np.empty((2, cap))
-        lo = ch * cells // chunks
-        hi = (ch + 1) * cells // chunks
-        out[lo:hi] = 0.0
+        cells = order[starts[tile] : starts[tile + 1]]
+        for c in cells:
+            out[c] = 0.0
         for b in range(dirs.shape[0]):  # beams outside: neighbours' beams share cache lines
-            for c in range(lo, hi):
+            for c in cells:
                 n = trace_from_cell_2d(ny, nx, c, dirs[b, 0], dirs[b, 1], idx, w)
                 out[c] += weights[b] * line_value(
                     method, idx, w, n, terms, tables[b], truncs[b], buf
@@ -79,20 +79,19 @@ def cast_cells_2d(ny, nx, dirs, weights, method, terms, tables, truncs, chunks, 
 
 
 @pjit
-def cast_cells_3d(nz, ny, nx, dirs, weights, method, terms, tables, truncs, chunks, out):
+def cast_cells_3d(nz, ny, nx, dirs, weights, method, terms, tables, truncs, order, starts, out):
     """3-D twin of :func:`cast_cells_2d`; ``dirs`` (B, 3), ``out`` flat ``nz*ny*nx``."""
-    cells = nz * ny * nx
     cap = nx + ny + nz + 3
-    for ch in prange(chunks):
+    for tile in prange(starts.shape[0] - 1):
         idx = np.empty(cap, dtype=np.int64)
         w = np.empty(cap)
         buf = np.empty((2, cap))
-        lo = ch * cells // chunks
-        hi = (ch + 1) * cells // chunks
-        out[lo:hi] = 0.0
+        cells = order[starts[tile] : starts[tile + 1]]
+        for c in cells:
+            out[c] = 0.0
         for b in range(dirs.shape[0]):
             d = dirs[b]
-            for c in range(lo, hi):
+            for c in cells:
                 n = trace_from_cell_3d(nz, ny, nx, c, d[0], d[1], d[2], idx, w)
                 out[c] += weights[b] * line_value(
                     method, idx, w, n, terms, tables[b], truncs[b], buf
