@@ -86,8 +86,9 @@ def plot_speed(rows, path, *, thesis_ratios=None, note: str = "") -> Path:
     ax_r.set_ylabel("time ratio (baseline / Algorithm 1)")
     ax_r.set_title("Speed-up")
     if note:
-        ax_r.text(0.02, 0.98, note, transform=ax_r.transAxes, fontsize="x-small", va="top",
-                  wrap=True)
+        ax_r.text(
+            0.02, 0.98, note, transform=ax_r.transAxes, fontsize="x-small", va="top", wrap=True
+        )
     ax_r.grid(True, which="both", alpha=0.3)
     ax_r.legend(fontsize="small")
     path = Path(path)

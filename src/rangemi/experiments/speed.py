@@ -92,19 +92,22 @@ def _methods(beams: int, sigma: float):
     }
 
 
-def _best_time(fn, grid, budget: float) -> float:
+def _best_time(fn, grid, budget: float, clock) -> float:
     """Best of up to 5 runs, repeating only while the total stays within ``budget`` s."""
     best = math.inf
     spent = 0.0
     for _ in range(5):
-        start = time.perf_counter()
+        start = clock()
         fn(grid)
-        took = time.perf_counter() - start
+        took = clock() - start
         best = min(best, took)
         spent += took
         if spent + took > budget:
             break
     return best
+
+
+CLOCKS = {"wall": time.perf_counter, "cpu": time.process_time}
 
 
 def run_speed(
@@ -116,6 +119,7 @@ def run_speed(
     seed: int = 0,
     sides=None,
     baseline_sides=None,
+    clock: str = "wall",
     progress=None,
 ) -> list[SpeedRow]:
     """Time the three methods on square random maps.
@@ -137,6 +141,10 @@ def run_speed(
         Seed of the random maps.
     sides, baseline_sides : sequence of int, optional
         Override the sides timed for Algorithm 1 / the baselines.
+    clock : {"wall", "cpu"}
+        ``"wall"``: elapsed time (default). ``"cpu"``: CPU time of the process,
+        which on a busy machine leaves out the time other programs held the
+        cores; it adds up all threads, so compare it with one numba thread.
     progress : callable, optional
         Called with a one-line message before each timing.
 
@@ -147,6 +155,8 @@ def run_speed(
     """
     sides = tuple(sides or (FULL_SIDES if full else SIDES))
     baseline_sides = tuple(baseline_sides or (FULL_BASELINE_SIDES if full else BASELINE_SIDES))
+    if clock not in CLOCKS:
+        raise ValueError(f"clock must be 'wall' or 'cpu', got {clock!r}")
     methods = _methods(beams, sigma_cells * resolution)
     warm = random_map(8, seed, resolution)
     for fn in methods.values():  # compile (or load the cache) outside the timings
@@ -160,7 +170,7 @@ def run_speed(
                 continue
             if progress is not None:
                 progress(f"{name} {side}x{side}")
-            seconds = _best_time(fn, grid, budget=3.0)
+            seconds = _best_time(fn, grid, budget=3.0, clock=CLOCKS[clock])
             rows.append(SpeedRow(name, side, side * side, beams, seconds, True))
     for name in ("fsmi", "csqmi"):
         measured = [r for r in rows if r.method == name]
