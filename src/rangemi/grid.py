@@ -51,7 +51,9 @@ def unknown_rate(unknown, resolution: float) -> float:
     if isinstance(unknown, str):
         if unknown == "half":
             return math.log(2.0) / resolution
-        raise ValueError(f"unknown must be a mean free path in metres or 'half', got {unknown!r}")
+        raise ValueError(
+            f"unknown must be a mean free path in metres or 'half', got {unknown!r}"
+        )
     if isinstance(unknown, bool) or not isinstance(unknown, numbers.Real):
         raise ValueError(f"unknown must be a mean free path in metres or 'half', got {unknown!r}")
     unknown = float(unknown)
@@ -234,7 +236,9 @@ class OccupancyGrid:
             )
         bad = (values < -1) | (values > 100)
         if bad.any():
-            raise ValueError(f"data values must be -1 (unknown) or 0..100, found {values[bad][0]}")
+            raise ValueError(
+                f"data values must be -1 (unknown) or 0..100, found {values[bad][0]}"
+            )
         p = values.reshape(height, width).astype(np.float64) / 100.0
         p[values.reshape(height, width) == -1] = np.nan
         return cls.from_occupancy(p, resolution, unknown=unknown, origin=origin)
@@ -405,9 +409,8 @@ class OccupancyGrid:
     # ------------------------------------------------------------------ derived grids
     def with_rate(self, rate, known=None) -> OccupancyGrid:
         """A grid with the same geometry and new rates (and known mask)."""
-        grid = OccupancyGrid(
-            rate, self._resolution, self._origin, self._known if known is None else known
-        )
+        grid = OccupancyGrid(rate, self._resolution, self._origin, self._known if known is None
+                             else known)
         grid._yaw = self._yaw
         return grid
 

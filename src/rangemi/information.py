@@ -24,10 +24,8 @@ DEFAULT_NOISE_RATE = 9e100
 
 
 def _check_dimension(dimension) -> int:
-    if (
-        isinstance(dimension, bool)
-        or not isinstance(dimension, numbers.Integral)
-        or not (1 <= dimension <= 3)
+    if isinstance(dimension, bool) or not isinstance(dimension, numbers.Integral) or not (
+        1 <= dimension <= 3
     ):
         raise ValueError(f"dimension must be 1, 2 or 3, got {dimension!r}")
     return int(dimension)
@@ -176,9 +174,8 @@ def mutual_information(
             sweep.sweep2d(lam, logr, ny, nx, d, wt, lam_max, scale, out, idx, wid)
         else:
             nz, ny, nx = grid.shape
-            sweep.sweep3d(
-                lam, logr, nz, ny, nx, d, wt, lam_max, scale, min(chunks, d.shape[0]), out
-            )
+            sweep.sweep3d(lam, logr, nz, ny, nx, d, wt, lam_max, scale,
+                          min(chunks, d.shape[0]), out)
         if progress is not None:
             progress(min(start + batch, beams), beams)
     return out.reshape(grid.shape)

@@ -192,7 +192,9 @@ def step3(a0, a1, a2, b1, b2, lam, w, logr):
         return -logr, (1.0 - logr) * r, 2.0 * (2.0 - logr) * r * r, r, 2.0 * r * r
     p, g0, g1, g2, g3 = gamma_terms(x, 3)
     c = 1.0 + logr
-    n2 = p * (a2 + 2.0 * w * a1 + ww * a0 + x * (b2 + 2.0 * w * b1 + ww)) + ww * (x * g3 - g2 * c)
+    n2 = p * (a2 + 2.0 * w * a1 + ww * a0 + x * (b2 + 2.0 * w * b1 + ww)) + ww * (
+        x * g3 - g2 * c
+    )
     m2 = p * (b2 + 2.0 * w * b1 + ww) + ww * g2
     n1 = p * (a1 + w * a0 + x * (b1 + w)) + w * (x * g2 - g1 * c)
     m1 = p * (b1 + w) + w * g1

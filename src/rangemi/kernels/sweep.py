@@ -139,7 +139,8 @@ def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out):
                     a = (ia + LINE_OFFSET) * LATTICE_3D
                     b = (ib + 2.0 * LINE_OFFSET) * LATTICE_3D
                     p = centre + a * e1 + b * e2 + far * u
-                    m = trace3d(nz, ny, nx, p[0], p[1], p[2], -u[0], -u[1], -u[2], np.inf, idx, wid)
+                    m = trace3d(nz, ny, nx, p[0], p[1], p[2], -u[0], -u[1], -u[2], np.inf,
+                                idx, wid)
                     a0, a1, a2, b1, b2 = wall3(lam_max)
                     for i in range(m):
                         j = idx[i]
@@ -155,3 +156,4 @@ def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out):
     for c in range(chunks):
         for j in range(size):
             out[j] += acc[c, j]
+
