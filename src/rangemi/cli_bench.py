@@ -1,8 +1,8 @@
 """``rangemi bench``: the speed and accuracy experiments of the thesis (chapter 5).
 
-A click group called ``command``: register it in :data:`rangemi.cli.COMMANDS`
-(``"bench": ...``, e.g. via ``rangemi/commands/bench.py`` doing
-``from ..cli_bench import command``). Only click is imported at the top, so
+A click group called ``command``, attached to ``rangemi`` through
+:mod:`rangemi.commands.bench` (list ``"bench": "bench"`` in
+:data:`rangemi.cli.COMMANDS`). Only click is imported at the top, so
 ``rangemi --help`` stays instant.
 """
 
@@ -11,6 +11,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
+
+from .commands._options import force_option
 
 __all__ = ["command"]
 
@@ -45,9 +47,6 @@ def _output_option(default: str, what: str):
         show_default=True,
         help=f"Folder for {what}.",
     )
-
-
-_force_option = click.option("--force", is_flag=True, help="Overwrite existing result files.")
 
 
 def _say(message: str) -> None:
@@ -94,7 +93,7 @@ def command():
     default=None,
     help="numba threads for every method [default: numba's, all cores].",
 )
-@_force_option
+@force_option
 def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, threads, force):
     """Time of a full-map MI vs map size: Algorithm 1, noiseless FSMI, truncated CSQMI."""
     names = ("speed.csv", "speed.json", "speed.png")
@@ -174,7 +173,7 @@ def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, thread
     help="Side (cells) of the generated room of the volume-element figure.",
 )
 @click.option("--seed", type=int, default=0, show_default=True)
-@_force_option
+@force_option
 def accuracy(out_dir, samples, beams, side, seed, force):
     """Algorithm 1 vs quadrature (n = 1..3) and the volume element vs Monte Carlo."""
     names = ("accuracy_quadrature.csv", "volume_element.npz", "accuracy.json", "volume_element.png")

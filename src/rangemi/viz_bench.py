@@ -1,7 +1,7 @@
 """Pictures of the bench experiments (speed, accuracy); matplotlib imported lazily.
 
-Figures are drawn on their own Agg canvas (no pyplot, no global backend), so
-this module has no import-time side effects and needs no display.
+Figures come from :func:`rangemi.viz.new_figure` (their own Agg canvas, no
+pyplot), so this module has no import-time side effects and needs no display.
 """
 
 from __future__ import annotations
@@ -10,19 +10,12 @@ from pathlib import Path
 
 import numpy as np
 
+from .viz import new_figure, save_figure
+
 __all__ = ["plot_speed", "plot_volume_element"]
 
 _COLOURS = {"algorithm1": "tab:green", "fsmi": "tab:blue", "csqmi": "tab:orange"}
 _LABELS = {"algorithm1": "Algorithm 1", "fsmi": "FSMI (noiseless)", "csqmi": "CSQMI (truncated)"}
-
-
-def _figure(columns: int, width: float = 5.5, height: float = 4.5):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(width * columns, height), layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig, [fig.add_subplot(1, columns, i + 1) for i in range(columns)]
 
 
 def plot_speed(rows, path, *, thesis_ratios=None, note: str = "") -> Path:
@@ -33,7 +26,7 @@ def plot_speed(rows, path, *, thesis_ratios=None, note: str = "") -> Path:
     """
     from .experiments.speed import ratios
 
-    fig, (ax_t, ax_r) = _figure(2)
+    fig, (ax_t, ax_r) = new_figure(2, width=5.5, height=4.5)
     for method in ("algorithm1", "fsmi", "csqmi"):
         for measured, style in ((True, "-"), (False, "--")):
             pts = sorted(
@@ -91,14 +84,12 @@ def plot_speed(rows, path, *, thesis_ratios=None, note: str = "") -> Path:
         )
     ax_r.grid(True, which="both", alpha=0.3)
     ax_r.legend(fontsize="small")
-    path = Path(path)
-    fig.savefig(path, dpi=120)
-    return path
+    return save_figure(fig, path, dpi=120)
 
 
 def plot_volume_element(volume: dict, path) -> Path:
     """Monte Carlo, Algorithm 1 and no volume element side by side, with scatter plots."""
-    fig, axes = _figure(5, width=3.6, height=3.6)
+    fig, axes = new_figure(5, width=3.6, height=3.6)
     grid = volume["grid"]
     extent = [0, grid.shape[1] * grid.resolution, 0, grid.shape[0] * grid.resolution]
     names = ("monte_carlo", "algorithm1", "no_volume_element")
@@ -125,6 +116,4 @@ def plot_volume_element(volume: dict, path) -> Path:
         ax.set_title(
             f"Pearson {corr['pearson']:.3f}, Spearman {corr['spearman']:.3f}", fontsize="small"
         )
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    return path
+    return save_figure(fig, path, dpi=110)

@@ -6,14 +6,12 @@ import math
 
 import numpy as np
 import pytest
-from tests.reference.baselines import beam_cells, per_cell_twin
+from tests.reference.baselines import per_cell_twin
 from tests.tolerances import TWIN_RTOL
 
 from rangemi.baselines import csqmi, csqmi_beam, fsmi, fsmi_beam, no_volume_element
-from rangemi.geometry import beam_directions
 from rangemi.grid import OccupancyGrid
-from rangemi.information import beam_mutual_information, mutual_information
-from rangemi.kernels.sweep import line_layout_2d
+from rangemi.information import mutual_information
 
 
 def _grid(shape, seed, resolution=0.1):
@@ -70,44 +68,11 @@ def test_maps_rotate_with_the_map():
         np.testing.assert_allclose(f(turned), np.rot90(f(grid)), rtol=1e-9, atol=1e-12)
 
 
-def test_no_volume_element_2d_equals_a_line_by_line_twin():
-    # the same parallel lines as Algorithm 1; every line through the lead's per-beam
-    # function with the 1-D volume element
-    grid = _grid((6, 7), 4)
-    beams = 8
-    ny, nx = grid.shape
-    dirs, dtheta = beam_directions(2, beams)
-    vac = grid.vacancy.ravel()
-    expected = np.zeros(grid.size)
-    for (ux, uy), dt in zip(dirs, dtheta, strict=True):
-        count, s_first, spacing, cx, cy, far = line_layout_2d(ny, nx, ux, uy)
-        for k in range(count):
-            s = s_first + k * spacing
-            start = (cx - s * uy + far * ux, cy + s * ux + far * uy)
-            idx, w = beam_cells(grid.shape, start, (-ux, -uy))
-            if idx.size:
-                order = slice(None, None, -1)  # sensor side first
-                mi = beam_mutual_information(
-                    vac[idx[order]], w[order] * grid.resolution, dimension=1, dtheta=dt
-                )
-                expected[idx[order]] += mi
-    np.testing.assert_allclose(
-        no_volume_element(grid, beams).ravel(), expected, rtol=TWIN_RTOL, atol=1e-12
-    )
-
-
-def test_no_volume_element_3d_equals_per_beam_twin():
-    grid = _grid((3, 4, 3), 5)
-    vac = grid.vacancy.ravel()
-
-    def value(idx, w, spacing, dt):
-        if not idx.size:
-            return 0.0
-        return beam_mutual_information(vac[idx], w * grid.resolution, dimension=1, dtheta=dt)[0]
-
-    np.testing.assert_allclose(
-        no_volume_element(grid, 10), per_cell_twin(grid, 10, value), rtol=TWIN_RTOL, atol=1e-12
-    )
+def test_no_volume_element_is_algorithm_1_without_it():
+    for grid in (_grid((6, 7), 4), _grid((3, 4, 3), 5)):
+        np.testing.assert_array_equal(
+            no_volume_element(grid, 12), mutual_information(grid, 12, volume_element=False)
+        )
 
 
 def test_no_volume_element_in_1d_is_algorithm_1():
@@ -168,9 +133,11 @@ def test_long_beams_stop_only_where_nothing_is_left():
     spacing = 0.1
     # only the +x beam crosses more than the sensor's own cell
     own = [0.2]
-    exp_f = fsmi_beam(occ, sigma=0.1, cell_size=spacing) + 3 * fsmi_beam(own, sigma=0.1,
-                                                                        cell_size=spacing)
-    exp_c = csqmi_beam(occ, sigma=0.1, cell_size=spacing) + 3 * csqmi_beam(own, sigma=0.1,
-                                                                           cell_size=spacing)
+    exp_f = fsmi_beam(occ, sigma=0.1, cell_size=spacing) + 3 * fsmi_beam(
+        own, sigma=0.1, cell_size=spacing
+    )
+    exp_c = csqmi_beam(occ, sigma=0.1, cell_size=spacing) + 3 * csqmi_beam(
+        own, sigma=0.1, cell_size=spacing
+    )
     assert got_f == pytest.approx(exp_f, rel=1e-12)
     assert got_c == pytest.approx(exp_c, rel=1e-12)

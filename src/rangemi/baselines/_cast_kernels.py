@@ -1,6 +1,6 @@
 """Per-cell beam casting for the baselines (numba; plain arrays and scalars).
 
-FSMI, CSQMI and the per-beam 1-D sum evaluate every cell independently: from
+FSMI and CSQMI evaluate every cell independently: from
 the centre of each cell, every beam is traced to the map edge with the same
 exact traversal as Algorithm 1 (:mod:`rangemi.geometry.raycast`), and a
 per-beam value is computed from the cells it crosses. That is the O(l) per
@@ -23,13 +23,11 @@ from .._numba import jit, pjit
 from ._csqmi_kernels import csqmi_line
 from ._fsmi_kernels import fsmi_line_gauss, fsmi_line_noiseless
 from ._trace_kernels import trace_from_cell_2d, trace_from_cell_3d
-from ._volume_kernels import line_recursion_1d
 
 __all__ = [
     "CSQMI",
     "FSMI_GAUSS",
     "FSMI_NOISELESS",
-    "RECURSION_1D",
     "cast_cells_2d",
     "cast_cells_3d",
     "line_value",
@@ -38,7 +36,6 @@ __all__ = [
 FSMI_NOISELESS = 0
 FSMI_GAUSS = 1
 CSQMI = 2
-RECURSION_1D = 3
 
 
 @jit(inline="always")
@@ -48,9 +45,7 @@ def line_value(method, idx, w, n, terms, table, trunc, buf):
         return fsmi_line_noiseless(idx, w, n, terms)
     if method == FSMI_GAUSS:
         return fsmi_line_gauss(idx, w, n, terms, table[0], trunc, buf[0], buf[1])
-    if method == CSQMI:
-        return csqmi_line(idx, w, n, terms, table[0], table[1], trunc, buf[0], buf[1])
-    return line_recursion_1d(idx, w, n, terms)
+    return csqmi_line(idx, w, n, terms, table[0], table[1], trunc, buf[0], buf[1])
 
 
 @pjit
