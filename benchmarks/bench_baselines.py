@@ -1,6 +1,6 @@
 """ns per cell·beam of every baseline, with Algorithm 1 timed in the same run.
 
-    python benchmarks/bench_baselines.py [--side 128] [--beams 200] [--threads N]
+    python benchmarks/bench_baselines.py [--side 128] [--beams 200] [--threads N] [--clock cpu]
 
 Every method computes the MI at every cell of the same random square map
 (per-cell occupancy uniform in [0, 1]) with the same beams and numba threads;
@@ -35,12 +35,12 @@ from rangemi.experiments.speed import random_map
 from rangemi.information import mutual_information
 
 
-def best(fn, repeats: int) -> float:
+def best(fn, repeats: int, clock=time.perf_counter) -> float:
     times = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = clock()
         fn()
-        times.append(time.perf_counter() - start)
+        times.append(clock() - start)
     return min(times)
 
 
@@ -51,9 +51,16 @@ def main(argv=None) -> None:
     parser.add_argument("--threads", type=int, default=None, help="numba threads")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--sigma-cells", type=float, default=0.5, help="noise σ in cells")
+    parser.add_argument(
+        "--clock",
+        choices=["wall", "cpu"],
+        default="wall",
+        help="elapsed time, or the process's CPU time (busy machines, 1 thread)",
+    )
     args = parser.parse_args(argv)
     if args.threads:
         numba.set_num_threads(args.threads)
+    clock = time.process_time if args.clock == "cpu" else time.perf_counter
     h = 0.05
     sigma = args.sigma_cells * h
     grid = random_map(args.side, 0, h)
@@ -80,7 +87,7 @@ def main(argv=None) -> None:
     print(f"{'method':<32} {'seconds':>9} {'ns/cell·beam':>13} {'x Alg. 1':>9}")
     base = None
     for name, (g, fn) in methods.items():
-        seconds = best(lambda g=g, fn=fn: fn(g), args.repeats if g.size < 70000 else 1)
+        seconds = best(lambda g=g, fn=fn: fn(g), args.repeats if g.size < 70000 else 1, clock)
         ns = seconds / (g.size * args.beams) * 1e9
         if base is None:
             base = ns
@@ -100,7 +107,7 @@ def main(argv=None) -> None:
         ),
     ):
         fn()
-        seconds = best(fn, 20)
+        seconds = best(fn, 20, clock)
         print(f"  {name:<30} {seconds * 1e6:>9.1f}")
 
 
