@@ -11,6 +11,8 @@ def test_bench_speed_writes_results_and_refuses_to_overwrite(tmp_path):
     runner = CliRunner()
     args = [
         "speed",
+        "--clock",
+        "cpu",
         "-o",
         str(tmp_path),
         "--beams",

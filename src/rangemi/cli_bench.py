@@ -93,8 +93,15 @@ def command():
     default=None,
     help="numba threads for every method [default: numba's, all cores].",
 )
+@click.option(
+    "--clock",
+    type=click.Choice(["wall", "cpu"]),
+    default="wall",
+    show_default=True,
+    help="Elapsed time, or the CPU time of the process (on a busy machine, with --threads 1).",
+)
 @force_option
-def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, threads, force):
+def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, threads, clock, force):
     """Time of a full-map MI vs map size: Algorithm 1, noiseless FSMI, truncated CSQMI."""
     names = ("speed.csv", "speed.json", "speed.png")
     _check_outputs(out_dir, names, force)
@@ -118,6 +125,7 @@ def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, thread
         seed=seed,
         sides=sides,
         baseline_sides=baseline_sides,
+        clock=clock,
         progress=_say,
     )
     settings = {
@@ -126,6 +134,7 @@ def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, thread
         "sigma_cells": sigma_cells,
         "seed": seed,
         "threads": threads,
+        "clock": clock,
     }
     paths = write_speed(rows, out_dir, settings=settings)
     extrapolated = any(not r.measured for r in rows)
