@@ -14,6 +14,7 @@ from tests.reference.baselines import (
     first_hit,
     fsmi_expected_gain,
     posterior,
+    prior,
 )
 from tests.tolerances import BASELINE_RTOL, FSMI_LIMIT_RTOL
 
@@ -27,7 +28,7 @@ odds_ratio = st.floats(1e-3, 1e3)
 @settings(deadline=None)
 @given(o=probability, delta=odds_ratio)
 def test_f_is_the_kl_divergence_from_prior_to_posterior(o, delta):
-    expected = bernoulli_kl(posterior(o, delta), o)
+    expected = bernoulli_kl(posterior(o, delta), prior(o))
     assert kl_update(o, delta) == pytest.approx(expected, rel=1e-9, abs=1e-14)
 
 

@@ -21,15 +21,23 @@ CORNER = 1e-9
 
 
 def bernoulli_kl(a, b):
-    """KL divergence (nats) of Bernoulli(a) from Bernoulli(b)."""
-    return float(rel_entr(a, b) + rel_entr(1.0 - a, 1.0 - b))
+    """KL divergence (nats) of Bernoulli(a) from Bernoulli(b).
+
+    ``a`` and ``b`` are ``(p, 1 - p)`` pairs, so that probabilities near 1
+    keep the digits of their complements.
+    """
+    return float(rel_entr(a[0], b[0]) + rel_entr(a[1], b[1]))
+
+
+def prior(o):
+    """The pair ``(o, 1 - o)`` of a cell's prior."""
+    return (o, 1.0 - o)
 
 
 def posterior(o, delta):
-    """Occupancy after multiplying the odds of ``o`` by ``delta`` (inverse sensor model)."""
-    if o in (0.0, 1.0):  # certain cells stay certain (avoids 1 + 1 ulp)
-        return o
-    return o * delta / (o * delta + 1.0 - o)
+    """The pair ``(o', 1 - o')`` after multiplying the odds of ``o`` by ``delta``."""
+    d = o * delta + (1.0 - o)
+    return (o * delta / d, (1.0 - o) / d)
 
 
 def first_hit(o):
@@ -62,8 +70,8 @@ def fsmi_expected_gain(o, edges, sigma, delta_occ, delta_emp):
                 for k in range(n)
             ]
         for k, mass in readings:
-            gain = bernoulli_kl(posterior(o[k], delta_occ), o[k])
-            gain += sum(bernoulli_kl(posterior(o[i], delta_emp), o[i]) for i in range(k))
+            gain = bernoulli_kl(posterior(o[k], delta_occ), prior(o[k]))
+            gain += sum(bernoulli_kl(posterior(o[i], delta_emp), prior(o[i])) for i in range(k))
             total += prob[j] * mass * gain
     return total
 

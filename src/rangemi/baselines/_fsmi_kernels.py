@@ -36,10 +36,15 @@ def kl_update(o, delta):
     posterior after an inverse-sensor-model update with odds ratio ``δ``.
 
     Written in ``o`` rather than the odds ``r = o / (1 - o)`` so that ``o = 0``
-    and ``o = 1`` are exact (both give 0) and no clipping is needed.
+    and ``o = 1`` are exact (both give 0) and no clipping is needed:
+    ``f = δ o ln δ / d − ln d`` with ``d = 1 − o + δ o`` (the posterior's
+    normaliser), ``d`` summed from ``1 − o`` so that ``o`` near 1 keeps its
+    digits, and ``ln d = log1p(o (δ − 1))`` when ``d`` is near 1.
     """
     s = o * (delta - 1.0)
-    return math.log(delta) * o * delta / (1.0 + s) - math.log1p(s)
+    d = (1.0 - o) + o * delta
+    log_d = math.log1p(s) if abs(s) < 0.5 else math.log(d)
+    return math.log(delta) * o * delta / d - log_d
 
 
 @jit
