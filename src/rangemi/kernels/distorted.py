@@ -1,0 +1,508 @@
+"""Algorithm 2 (seed §3.5): the per-beam recursion for symmetric bounded noise.
+
+Only arrays and scalars in, arrays out; :mod:`rangemi.noise` builds the
+tables and validates input. Lengths are in any one unit (the API uses metres,
+the map sweeps cell sides): rates ``lam`` per that unit, widths, the step
+``dr`` and the noise all in it.
+
+What is carried
+---------------
+Walking a beam backwards from the wall beyond its last cell, for the beam that
+starts where it enters the current cell ``a`` (the cell behind is ``b``):
+
+* ``A_k = E[Z^k I(Z)]`` and ``B_k = E[R^k]`` for ``k < n`` (``B_0 = 1``);
+* the density ``f_Z`` itself, sampled on a grid of step ``dr`` that is fixed
+  along the line (nodes at distances ``m dr`` before the wall), only on the
+  few nodes a later cell can still touch: ``[U - Δ, U + Δ]`` around the
+  current cell entry ``U``, with its logarithm.
+
+The update
+----------
+With ``p = e^{-λw}``, the range density of ``a`` is ``λe^{-λρ}`` on the cell
+plus ``p f_{R_b}(ρ - w)``; convolving with the noise,
+``f_{Z_a}(z) = E(z) + p f_{Z_b}(z - w)``, where ``E`` (the cell's own piece
+convolved with ``f_N``) vanishes outside ``[-Δ, w + Δ]`` (Lemma 3.6). Hence,
+with ``φ(f) = f ln f``,
+
+    A_k(a) = p Σ_i C(k,i) w^{k-i} (A_i(b) + λw E[Z_b^i])
+             + ∫_{-Δ}^{w+Δ} z^k [φ(p f_{Z_b}(z - w)) − φ(f_{Z_a}(z))] dz
+
+exactly: the first line is ``-∫ φ(p f_{Z_b}(z-w)) z^k dz`` in closed form,
+the second the correction inside the constant-size window. (The thesis's
+lines 15-16 are the two halves of this one integral.) ``E[Z_b^i]`` comes
+from Lemma 3.5 (``B_i``, plus ``E[N²]`` for ``i = 2``) and ``B`` from the
+exact Algorithm 1 recursion. The MI of the beam is
+``A_{n-1} − E[I(N)] B_{n-1}`` (``− E[N² I(N)]`` in 3-D), Lemma 3.4.
+
+Numerics
+--------
+* **Convolution.** ``E`` at the nodes is computed from a cached kernel: the
+  cell is cut at the grid nodes into bins; on each bin the noise density
+  ``f_N(u - u_m)`` is replaced by its cubic Chebyshev interpolant (tables
+  built once per noise model and step), so the bin enters only through four
+  moments of ``λe^{-λρ}`` on it, in closed form (incomplete gammas, shared by
+  all full bins of a cell). Because ``Δ`` is a whole number of steps, the
+  truncation points of ``f_N`` fall on bin edges and every interpolated piece
+  is smooth: for a Gaussian with ``dr = σ/4`` the kernel error is ~4e-6 of the
+  peak. An occupied wall (a point mass, at a node by construction) uses the
+  exact node values of ``f_N``, halved at the jumps ``±Δ``.
+* **Quadrature.** The window integrand vanishes at both ends and is smooth
+  between (Gaussian smoothing), so the plain node sum ``dr Σ`` (trapezoid) is
+  spectrally accurate; the remaining error comes from the ``e^{-Δ²/2σ²}``
+  jumps of the truncated density.
+* **Logarithms.** One new ``ln f_Z`` per node and cell dominates the cost; it
+  is computed by a branch-free vectorisable ``ln`` (exponent bits + odd
+  series, |error| < 1e-15) over the window at once.
+* Free cells (``λ = 0``) cost O(n²): ``f_Z`` does not change along the line.
+  Occupied cells (``λ = ∞``) restart the line at a new wall. Cells wider
+  than ``SUB_BINS`` steps are processed as equal pieces of the same rate.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._numba import jit
+
+__all__ = [
+    "PARAMS",
+    "Q",
+    "STATE",
+    "SUB_BINS",
+    "WORK_ROWS",
+    "distorted_line",
+    "distorted_line_backward",
+    "distorted_start",
+    "distorted_step",
+    "fast_log",
+    "work_columns",
+]
+
+#: Number of Chebyshev coefficients per kernel bin (cubic interpolant).
+Q = 4
+#: Cells wider than this many integration steps are cut into equal pieces.
+SUB_BINS = 64
+#: Rows of the ``work`` scratch array (see :func:`work_columns`).
+WORK_ROWS = 7
+#: Length of the ``state`` array.
+STATE = 9
+#: Length of the ``params`` array: ``[dr, K, E[I(N)], E[N²], E[N² I(N)]]``.
+PARAMS = 5
+
+# state slots
+_A0, _A1, _A2, _B1, _B2, _U, _OFF, _HI, _OPEN = range(STATE)
+# work rows
+_F, _LF, _E, _FA, _LG, _TMP, _KC = range(WORK_ROWS)
+
+# series of G_r(x)/x = Σ_k (-x)^k / (k! (k + r + 1)), used below x = 0.1
+_SERIES_X = 0.1
+_NSER = 9
+_SER = np.array(
+    [[1.0 / (math.factorial(k) * (k + r + 1)) for k in range(_NSER)] for r in range(4)]
+)
+
+_LN2 = 0.6931471805599453
+# 0x3FE6A09E667F3BCD is the bit pattern of sqrt(1/2): subtracting it before
+# taking the exponent puts the mantissa in [sqrt(1/2), sqrt(2)).
+_SQRT_HALF_BITS = 0x3FE6A09E667F3BCD
+
+
+def work_columns(K, sub_bins=SUB_BINS):
+    """Columns of the ``work`` scratch for ``K = Δ/dr`` (a ring of windows)."""
+    window = sub_bins + 2 * K + 4
+    return 4 * window
+
+
+@jit
+def fast_log(x, out, tmp, n):
+    """``out[:n] = ln(x[:n])`` for positive normal ``x`` (vectorisable).
+
+    ``tmp`` is scratch of length ``>= n``. ``x = 0`` gives a finite value
+    (about -709.8), so ``x ln x`` is 0 there; subnormal ``x`` give values
+    that are wrong but keep ``x ln x`` within 1e-305 of 0.
+    """
+    xi = x.view(np.int64)
+    ti = tmp.view(np.int64)
+    for j in range(n):
+        _log_bits(xi, ti, out, np.uint64(j), np.uint64(j), np.uint64(j))
+    for j in range(n):
+        ju = np.uint64(j)
+        out[ju] = _log_poly(tmp[ju], out[ju])
+
+
+@jit(inline="always")
+def _log_bits(xi, ti, out, jx, jt, jo):
+    """Split ``x`` into ``m ∈ [√½, √2)`` (written to ``ti``) and exponent (to ``out``)."""
+    b = xi[jx]
+    e = (b - _SQRT_HALF_BITS) >> 52
+    ti[jt] = b - (e << 52)
+    out[jo] = e
+
+
+@jit(inline="always")
+def _log_poly(m, e):
+    """``e ln 2 + ln m`` for ``m ∈ [√½, √2)``: odd series in ``s = (m-1)/(m+1)``."""
+    s = (m - 1.0) / (m + 1.0)
+    s2 = s * s
+    p = 1.0 / 19.0
+    p = p * s2 + 1.0 / 17.0
+    p = p * s2 + 1.0 / 15.0
+    p = p * s2 + 1.0 / 13.0
+    p = p * s2 + 1.0 / 11.0
+    p = p * s2 + 1.0 / 9.0
+    p = p * s2 + 1.0 / 7.0
+    p = p * s2 + 1.0 / 5.0
+    p = p * s2 + 1.0 / 3.0
+    p = p * s2 + 1.0
+    return e * _LN2 + 2.0 * s * p
+
+
+@jit
+def _write_wall(st, work, wallv, K):
+    """Put ``f_Z = f_N`` of a beam into a wall at node 0 into the buffers."""
+    n = 2 * K + 1
+    for j in range(n):
+        work[_F, j] = wallv[j]
+    fast_log(work[_F], work[_LF], work[_TMP], n)
+    st[_OFF] = -K  # node index stored at F[0]
+    st[_HI] = K  # highest node written
+    st[_U] = 0.0
+
+
+@jit
+def distorted_start(st, work, wallv, params):
+    """Reset ``st`` to a beam aimed into a wall (the line's far end).
+
+    ``A = (E[I(N)], 0, E[N² I(N)])``, ``B = (1, 0, 0)``: ``Z = N``. The
+    wall's ``f_Z`` is written to ``work`` when the first piece needs it.
+    """
+    K = int(params[1])
+    st[_A0] = params[2]
+    st[_A1] = 0.0
+    st[_A2] = params[4]
+    st[_B1] = 0.0
+    st[_B2] = 0.0
+    st[_OPEN] = 0.0
+    st[_OFF] = -K
+    st[_HI] = K
+    st[_U] = 0.0
+
+
+@jit(inline="always")
+def _exp_moments(x):
+    """``(e^{-x}, G_0..G_3)`` with ``G_r = γ(r+1, x)/x^r = x ∫_0^1 e^{-xs} s^r ds``.
+
+    A short alternating series below ``x = 0.1`` (9 terms, relative error
+    < 1e-13), the upward recurrence ``G_r = r G_{r-1}/x - e^{-x}`` above
+    (error amplification ``r!/x^r`` <= 6e3 there). Cheaper than
+    :func:`.recursion.gamma_terms`, which the MI itself needs to full
+    precision; bin moments only feed the kernel, good to ~1e-12.
+    """
+    p = math.exp(-x)
+    if x < _SERIES_X:
+        y = -x
+        s0 = _SER[0, _NSER - 1]
+        s1 = _SER[1, _NSER - 1]
+        s2 = _SER[2, _NSER - 1]
+        s3 = _SER[3, _NSER - 1]
+        for k in range(_NSER - 2, -1, -1):
+            s0 = s0 * y + _SER[0, k]
+            s1 = s1 * y + _SER[1, k]
+            s2 = s2 * y + _SER[2, k]
+            s3 = s3 * y + _SER[3, k]
+        return p, x * s0, x * s1, x * s2, x * s3
+    ix = 1.0 / x
+    g0 = 1.0 - p
+    g1 = g0 * ix - p
+    g2 = 2.0 * g1 * ix - p
+    g3 = 3.0 * g2 * ix - p
+    return p, g0, g1, g2, g3
+
+
+@jit(inline="always")
+def _bin_moments(x, L_over_h, delta_hat):
+    """Scaled moments ``∫ λe^{-λv} ((δ - v)/h)^q dv`` over ``v ∈ [0, L]``, q < 4.
+
+    ``x = λL``; ``L_over_h = L/h`` and ``delta_hat = δ/h`` with ``h = dr/2``.
+    Returns ``(m0, m1, m2, m3, c1, c2, e^{-x})`` with ``c_r = ∫ λe^{-λv} (v/h)^r dv``.
+    """
+    p, g0, g1, g2, g3 = _exp_moments(x)
+    c0 = g0
+    c1 = L_over_h * g1
+    lh2 = L_over_h * L_over_h
+    c2 = lh2 * g2
+    c3 = lh2 * L_over_h * g3
+    d = delta_hat
+    d2 = d * d
+    m0 = c0
+    m1 = d * c0 - c1
+    m2 = d2 * c0 - 2.0 * d * c1 + c2
+    m3 = d2 * d * c0 - 3.0 * d2 * c1 + 3.0 * d * c2 - c3
+    return m0, m1, m2, m3, c1, c2, p
+
+
+@jit(inline="always")
+def _add_bin(work, start, kern, n2, a0, a1, a2, a3):
+    """``E[start + d] += Σ_q a_q kern[q, d]`` for the 2K taps of one bin."""
+    s = np.uint64(start)
+    for d in range(n2):
+        du = np.uint64(d)
+        work[_E, s + du] += (
+            a0 * kern[0, du] + a1 * kern[1, du] + a2 * kern[2, du] + a3 * kern[3, du]
+        )
+
+
+@jit
+def _piece(st, work, kern, wallv, params, lam, w, dimension):
+    """Advance the state over one piece (rate ``lam`` finite > 0, width ``w``)."""
+    dr = params[0]
+    K = int(params[1])
+    EN2 = params[3]
+    n2 = 2 * K
+    cap = work.shape[1]
+    if st[_OPEN] == 0.0:
+        _write_wall(st, work, wallv, K)
+        st[_OPEN] = 1.0
+    h = 0.5 * dr
+    inv_h = 1.0 / h
+    u_lo = st[_U]  # far boundary of the piece (distance before the wall)
+    u_hi = u_lo + w  # where the beam enters the piece
+    j_lo = int(math.floor(u_lo / dr))
+    j_hi = int(math.ceil(u_hi / dr)) - 1
+    if j_hi < j_lo:
+        j_hi = j_lo
+    mlo = j_lo - K + 1
+    mhi = j_hi + K
+    nn = mhi - mlo + 1
+    # ---- ring buffer: make room for nodes mlo..mhi
+    off = int(st[_OFF])
+    hi = int(st[_HI])
+    if hi < mlo - 1:
+        hi = mlo - 1  # nothing valid is left inside the window
+    if mhi - off >= cap:
+        src = np.uint64(mlo - off)
+        for t in range(hi - mlo + 1):
+            tu = np.uint64(t)
+            work[_F, tu] = work[_F, src + tu]
+            work[_LF, tu] = work[_LF, src + tu]
+        off = mlo
+        st[_OFF] = off
+    if mhi > hi:
+        z0u = np.uint64(hi + 1 - off)
+        for t in range(mhi - hi):
+            tu = np.uint64(t)
+            work[_F, z0u + tu] = 0.0
+            work[_LF, z0u + tu] = 0.0
+        hi = mhi
+        st[_HI] = hi
+    # ---- E: the piece's own density convolved with the noise, at nodes mlo..mhi
+    for t in range(nn):
+        work[_E, np.uint64(t)] = 0.0
+    x = lam * w
+    # bins from the entry (top, u_hi) downwards; scale = e^{-λ (u_hi - β)}.
+    # r1, r2 accumulate ∫ λe^{-λρ} ρ^k over the piece (ρ = u_hi - u), k = 1, 2.
+    scale = 1.0
+    r1 = 0.0
+    r2 = 0.0
+    j = j_hi
+    beta = u_hi
+    alpha = max(u_lo, j * dr)
+    L = beta - alpha
+    if L > 0.0:
+        c = (j + 0.5) * dr
+        m0, m1, m2, m3, c1, c2, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h)
+        _add_bin(work, j - K + 1 - mlo, kern, n2, m0, m1, m2, m3)
+        r1 += h * c1  # the top bin starts at the entry: ρ = v
+        r2 += h * h * c2
+        scale = pb
+    j -= 1
+    nfull = j - j_lo  # full bins j_hi-1 .. j_lo+1
+    if nfull > 0:
+        m0, m1, m2, m3, c1, c2, rho = _bin_moments(lam * dr, 2.0, 1.0)
+        for d in range(n2):
+            du = np.uint64(d)
+            work[_KC, du] = m0 * kern[0, du] + m1 * kern[1, du] + m2 * kern[2, du] + m3 * kern[
+                3, du
+            ]
+        c1h = h * c1
+        c2h = h * h * c2
+        for _ in range(nfull):
+            s = np.uint64(j - K + 1 - mlo)
+            for d in range(n2):
+                du = np.uint64(d)
+                work[_E, s + du] += scale * work[_KC, du]
+            top = u_hi - (j + 1) * dr
+            r1 += scale * (top * m0 + c1h)
+            r2 += scale * (top * top * m0 + 2.0 * top * c1h + c2h)
+            scale *= rho
+            j -= 1
+    if j >= j_lo:  # bottom bin: [u_lo, (j_lo + 1) dr]
+        beta = (j + 1) * dr
+        L = beta - u_lo
+        if L > 0.0:
+            c = (j + 0.5) * dr
+            m0, m1, m2, m3, c1, c2, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h)
+            _add_bin(work, j - K + 1 - mlo, kern, n2, scale * m0, scale * m1, scale * m2,
+                     scale * m3)
+            top = u_hi - beta
+            r1 += scale * (top * m0 + h * c1)
+            r2 += scale * (top * top * m0 + 2.0 * top * h * c1 + h * h * c2)
+            scale *= pb
+    p = scale  # e^{-λw}, the product of the bins' factors
+    # ---- f_Z of a = E + p f_Z of b, its log, and the window integral of Δφ
+    o = np.uint64(mlo - off)
+    wi = work.view(np.int64)
+    wfa = wi[_FA]
+    wtmp = wi[_TMP]
+    wlg = work[_LG]
+    for t in range(nn):
+        tu = np.uint64(t)
+        fb = work[_F, o + tu]
+        v = work[_E, tu] + p * fb
+        v = v if v > 0.0 else 0.0
+        work[_FA, tu] = v
+        work[_E, tu] = p * fb * (work[_LF, o + tu] - x)  # φ(p f_b)
+        _log_bits(wfa, wtmp, wlg, tu, tu, tu)
+    for t in range(nn):
+        tu = np.uint64(t)
+        v = work[_FA, tu]
+        lv = _log_poly(work[_TMP, tu], work[_LG, tu])
+        work[_F, o + tu] = v
+        work[_LF, o + tu] = lv
+        work[_E, tu] = work[_E, tu] - v * lv
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    if dimension == 1:
+        for t in range(nn):
+            s0 += work[_E, np.uint64(t)]
+    elif dimension == 2:
+        for t in range(nn):
+            dlt = work[_E, np.uint64(t)]
+            s0 += dlt
+            s1 += dlt * t
+    else:
+        for t in range(nn):
+            dlt = work[_E, np.uint64(t)]
+            q = dlt * t
+            s0 += dlt
+            s1 += q
+            s2 += q * t
+    # node t sits at z = z0 - t dr
+    z0 = u_hi - mlo * dr
+    W0 = s0 * dr
+    W1 = (z0 * s0 - dr * s1) * dr
+    W2 = (z0 * z0 * s0 - 2.0 * z0 * dr * s1 + dr * dr * s2) * dr
+    # ---- the closed-form recursion (Lemma 3.5, Corollaries 3.1/3.3)
+    A0 = st[_A0]
+    A1 = st[_A1]
+    A2 = st[_A2]
+    B1 = st[_B1]
+    B2 = st[_B2]
+    ww = w * w
+    if dimension >= 3:
+        Z2 = B2 + EN2
+        st[_A2] = p * (A2 + 2.0 * w * A1 + ww * A0 + x * (Z2 + 2.0 * w * B1 + ww)) + W2
+        st[_B2] = p * (B2 + 2.0 * w * B1 + ww) + r2
+    if dimension >= 2:
+        st[_A1] = p * (A1 + w * A0 + x * (B1 + w)) + W1
+        st[_B1] = p * (B1 + w) + r1
+    st[_A0] = p * (A0 + x) + W0
+    st[_U] = u_hi
+
+
+@jit
+def _free(st, w, dimension):
+    """Advance over a free piece (λ = 0): shift the moments, f_Z unchanged."""
+    A0 = st[_A0]
+    A1 = st[_A1]
+    A2 = st[_A2]
+    B1 = st[_B1]
+    B2 = st[_B2]
+    ww = w * w
+    st[_A2] = A2 + 2.0 * w * A1 + ww * A0
+    st[_B2] = B2 + 2.0 * w * B1 + ww
+    st[_A1] = A1 + w * A0
+    st[_B1] = B1 + w
+    st[_U] = st[_U] + w
+
+
+@jit
+def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
+    """Advance the state over one cell and return the MI of a beam entering it.
+
+    Parameters
+    ----------
+    st, work : float64 arrays
+        State (length :data:`STATE`) and scratch (``(WORK_ROWS, cols)``, see
+        :func:`work_columns`), initialised by :func:`distorted_start`.
+    kern : float64 array, shape (Q, 2K)
+        Chebyshev kernel tables of the noise (built by :mod:`rangemi.noise`).
+    wallv : float64 array, shape (2K + 1,)
+        ``f_N`` at the nodes ``-K..K`` (halved at ``±K``).
+    params : float64 array
+        ``[dr, K, E[I(N)], E[N²], E[N² I(N)]]``.
+    lam, w : float
+        Rate (``inf`` = occupied) and width of the beam in the cell.
+    dimension : int
+        1, 2 or 3 (volume element ``r^(n-1)``).
+
+    Returns
+    -------
+    float
+        ``h(Z) − h(Z|M)`` (per unit dθ) of a beam starting at the cell entry.
+    """
+    if lam == math.inf:
+        distorted_start(st, work, wallv, params)
+        return 0.0
+    if w > 0.0:
+        if lam == 0.0:
+            _free(st, w, dimension)
+        else:
+            sub = SUB_BINS * params[0]
+            pieces = 1
+            if w > sub:
+                pieces = int(math.ceil(w / sub))
+            ws = w / pieces
+            for _ in range(pieces):
+                _piece(st, work, kern, wallv, params, lam, ws, dimension)
+    EI = params[2]
+    if dimension == 1:
+        return st[_A0] - EI
+    if dimension == 2:
+        return st[_A1] - EI * st[_B1]
+    return st[_A2] - EI * st[_B2] - params[4]
+
+
+@jit
+def distorted_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work, out):
+    """Algorithm 2 along one line of cells given in beam order.
+
+    ``rate[i]``/``width[i]`` describe the i-th cell from the sensor outward
+    (``inf`` = occupied); beyond cell ``n-1`` lies an occupied wall. Cells are
+    processed from ``n-1`` down to 0; ``out[i] = dtheta * MI`` of a beam that
+    starts where the line enters cell ``i``. Allocation-free: ``st`` and
+    ``work`` are caller scratch (see :func:`distorted_step`).
+    """
+    distorted_start(st, work, wallv, params)
+    for i in range(n - 1, -1, -1):
+        out[i] = dtheta * distorted_step(
+            st, work, kern, wallv, params, rate[i], width[i], dimension
+        )
+
+
+@jit
+def distorted_line_backward(rate, width, n, dimension, dtheta, kern, wallv, params, st, work,
+                            out):
+    """As :func:`distorted_line` with the cells in backward order (farthest first).
+
+    Suits sweeps that trace each line from its far end, like
+    :mod:`rangemi.kernels.sweep`.
+    """
+    distorted_start(st, work, wallv, params)
+    for i in range(n):
+        out[i] = dtheta * distorted_step(
+            st, work, kern, wallv, params, rate[i], width[i], dimension
+        )
