@@ -303,8 +303,8 @@ class NoiseTables:
         Cubic Chebyshev interpolants of ``f_N`` on each bin of the grid.
     wallv : numpy.ndarray, shape (2K + 1,)
         ``f_N`` at the nodes ``-K..K``, halved at the jumps ``±K``.
-    params : numpy.ndarray, shape (5,)
-        ``[dr, K, E[I(N)], E[N²], E[N² I(N)]]``.
+    params : numpy.ndarray, shape (6,)
+        ``[dr, K, E[I(N)], E[N²], E[N² I(N)], 1/dr]``.
     """
 
     def __init__(self, step, K, kern, wallv, params):
@@ -374,6 +374,7 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
             noise.entropy - ln_u,
             var,
             noise.second_moment_information / unit**2 - ln_u * var,
+            unit / dr,
         ]
     )
     return NoiseTables(

@@ -65,6 +65,7 @@ import math
 import numpy as np
 
 from .._numba import jit
+from .fastlog import fast_ln
 
 __all__ = [
     "PARAMS",
@@ -76,7 +77,6 @@ __all__ = [
     "distorted_line_backward",
     "distorted_start",
     "distorted_step",
-    "fast_log",
     "work_columns",
 ]
 
@@ -85,16 +85,16 @@ Q = 4
 #: Cells wider than this many integration steps are cut into equal pieces.
 SUB_BINS = 64
 #: Rows of the ``work`` scratch array (see :func:`work_columns`).
-WORK_ROWS = 7
+WORK_ROWS = 4
 #: Length of the ``state`` array.
 STATE = 9
-#: Length of the ``params`` array: ``[dr, K, E[I(N)], E[N²], E[N² I(N)]]``.
-PARAMS = 5
+#: Length of the ``params`` array: ``[dr, K, E[I(N)], E[N²], E[N² I(N)], 1/dr]``.
+PARAMS = 6
 
 # state slots
 _A0, _A1, _A2, _B1, _B2, _U, _OFF, _HI, _OPEN = range(STATE)
 # work rows
-_F, _LF, _E, _FA, _LG, _TMP, _KC = range(WORK_ROWS)
+_F, _LF, _E, _KC = range(WORK_ROWS)
 
 # series of G_r(x)/x = Σ_k (-x)^k / (k! (k + r + 1)), used below x = 0.1
 _SERIES_X = 0.1
@@ -103,12 +103,6 @@ _SER = np.array(
     [[1.0 / (math.factorial(k) * (k + r + 1)) for k in range(_NSER)] for r in range(4)]
 )
 
-_LN2 = 0.6931471805599453
-# 0x3FE6A09E667F3BCD is the bit pattern of sqrt(1/2): subtracting it before
-# taking the exponent puts the mantissa in [sqrt(1/2), sqrt(2)).
-_SQRT_HALF_BITS = 0x3FE6A09E667F3BCD
-
-
 def work_columns(K, sub_bins=SUB_BINS):
     """Columns of the ``work`` scratch for ``K = Δ/dr`` (a ring of windows)."""
     window = sub_bins + 2 * K + 4
@@ -116,56 +110,13 @@ def work_columns(K, sub_bins=SUB_BINS):
 
 
 @jit
-def fast_log(x, out, tmp, n):
-    """``out[:n] = ln(x[:n])`` for positive normal ``x`` (vectorisable).
-
-    ``tmp`` is scratch of length ``>= n``. ``x = 0`` gives a finite value
-    (about -709.8), so ``x ln x`` is 0 there; subnormal ``x`` give values
-    that are wrong but keep ``x ln x`` within 1e-305 of 0.
-    """
-    xi = x.view(np.int64)
-    ti = tmp.view(np.int64)
-    for j in range(n):
-        _log_bits(xi, ti, out, np.uint64(j), np.uint64(j), np.uint64(j))
-    for j in range(n):
-        ju = np.uint64(j)
-        out[ju] = _log_poly(tmp[ju], out[ju])
-
-
-@jit(inline="always")
-def _log_bits(xi, ti, out, jx, jt, jo):
-    """Split ``x`` into ``m ∈ [√½, √2)`` (written to ``ti``) and exponent (to ``out``)."""
-    b = xi[jx]
-    e = (b - _SQRT_HALF_BITS) >> 52
-    ti[jt] = b - (e << 52)
-    out[jo] = e
-
-
-@jit(inline="always")
-def _log_poly(m, e):
-    """``e ln 2 + ln m`` for ``m ∈ [√½, √2)``: odd series in ``s = (m-1)/(m+1)``."""
-    s = (m - 1.0) / (m + 1.0)
-    s2 = s * s
-    p = 1.0 / 19.0
-    p = p * s2 + 1.0 / 17.0
-    p = p * s2 + 1.0 / 15.0
-    p = p * s2 + 1.0 / 13.0
-    p = p * s2 + 1.0 / 11.0
-    p = p * s2 + 1.0 / 9.0
-    p = p * s2 + 1.0 / 7.0
-    p = p * s2 + 1.0 / 5.0
-    p = p * s2 + 1.0 / 3.0
-    p = p * s2 + 1.0
-    return e * _LN2 + 2.0 * s * p
-
-
-@jit
 def _write_wall(st, work, wallv, K):
     """Put ``f_Z = f_N`` of a beam into a wall at node 0 into the buffers."""
-    n = 2 * K + 1
-    for j in range(n):
-        work[_F, j] = wallv[j]
-    fast_log(work[_F], work[_LF], work[_TMP], n)
+    for j in range(2 * K + 1):
+        ju = np.uint64(j)
+        v = wallv[ju]
+        work[_F, ju] = v
+        work[_LF, ju] = fast_ln(v)
     st[_OFF] = -K  # node index stored at F[0]
     st[_HI] = K  # highest node written
     st[_U] = 0.0
@@ -254,7 +205,7 @@ def _add_bin(work, start, kern, n2, a0, a1, a2, a3):
         )
 
 
-@jit
+@jit(inline="always")
 def _piece(st, work, kern, wallv, params, lam, w, dimension):
     """Advance the state over one piece (rate ``lam`` finite > 0, width ``w``)."""
     dr = params[0]
@@ -266,11 +217,12 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
         _write_wall(st, work, wallv, K)
         st[_OPEN] = 1.0
     h = 0.5 * dr
-    inv_h = 1.0 / h
+    inv_dr = params[5]
+    inv_h = 2.0 * inv_dr
     u_lo = st[_U]  # far boundary of the piece (distance before the wall)
     u_hi = u_lo + w  # where the beam enters the piece
-    j_lo = int(math.floor(u_lo / dr))
-    j_hi = int(math.ceil(u_hi / dr)) - 1
+    j_lo = int(math.floor(u_lo * inv_dr))
+    j_hi = int(math.ceil(u_hi * inv_dr)) - 1
     if j_hi < j_lo:
         j_hi = j_lo
     mlo = j_lo - K + 1
@@ -351,27 +303,18 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
             r2 += scale * (top * top * m0 + 2.0 * top * h * c1 + h * h * c2)
             scale *= pb
     p = scale  # e^{-λw}, the product of the bins' factors
-    # ---- f_Z of a = E + p f_Z of b, its log, and the window integral of Δφ
+    # ---- f_Z of a = E + p f_Z of b, its log, and the window integrand Δφ
     o = np.uint64(mlo - off)
-    wi = work.view(np.int64)
-    wfa = wi[_FA]
-    wtmp = wi[_TMP]
-    wlg = work[_LG]
     for t in range(nn):
         tu = np.uint64(t)
         fb = work[_F, o + tu]
         v = work[_E, tu] + p * fb
         v = v if v > 0.0 else 0.0
-        work[_FA, tu] = v
-        work[_E, tu] = p * fb * (work[_LF, o + tu] - x)  # φ(p f_b)
-        _log_bits(wfa, wtmp, wlg, tu, tu, tu)
-    for t in range(nn):
-        tu = np.uint64(t)
-        v = work[_FA, tu]
-        lv = _log_poly(work[_TMP, tu], work[_LG, tu])
+        lv = fast_ln(v)
+        # φ(p f_b) - φ(f_a), φ(f) = f ln f, ln(p f_b) = ln f_b - λw
+        work[_E, tu] = p * fb * (work[_LF, o + tu] - x) - v * lv
         work[_F, o + tu] = v
         work[_LF, o + tu] = lv
-        work[_E, tu] = work[_E, tu] - v * lv
     s0 = 0.0
     s1 = 0.0
     s2 = 0.0
@@ -443,7 +386,7 @@ def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
     wallv : float64 array, shape (2K + 1,)
         ``f_N`` at the nodes ``-K..K`` (halved at ``±K``).
     params : float64 array
-        ``[dr, K, E[I(N)], E[N²], E[N² I(N)]]``.
+        ``[dr, K, E[I(N)], E[N²], E[N² I(N)], 1/dr]``.
     lam, w : float
         Rate (``inf`` = occupied) and width of the beam in the cell.
     dimension : int
