@@ -27,3 +27,25 @@ FLOAT_RTOL = 1e-12
 COORD_ATOL = 1e-9
 #: Per-cell occupancy written as an 8-bit grey level comes back within half a level.
 EIGHT_BIT_ATOL = 0.5 / 255 + 1e-12
+
+#: Algorithm 2 per beam against brute-force convolution + quadrature at the
+#: default step (issue 5: 1e-4 relative; measured ~1e-5), relative to the
+#: largest |MI| along the line.
+DISTORTED_RTOL = 1e-4
+#: ...where the MI is a small difference of entropy terms (steep cells under
+#: noise as wide as the beam): this fraction of |h(Z)| + |h(Z|M)| more.
+DISTORTED_ATOL_OF_ENTROPY = 5e-5
+#: The brute-force reference itself, checked by refining its quadrature.
+BRUTE_FORCE_RTOL = 1e-8
+#: Algorithm 2 with uniform noise at a step of Δ/128 (its kinks make the node
+#: sum O(step²); measured ~2e-4 at Δ/64).
+DISTORTED_UNIFORM_RTOL = 2e-4
+#: Closed-form noise constants against adaptive quadrature of the density.
+NOISE_CONSTANT_RTOL = 1e-9
+#: The vectorised logarithm against numpy's (absolute, plus this times |ln x|).
+FAST_LN_ATOL = 1e-15
+#: The cached Chebyshev kernel against the noise density (fraction of the peak).
+KERNEL_FIT_ATOL = 1e-5
+#: Algorithm 2 (σ -> 0) against Algorithm 1 with the noise rate of equal
+#: entropy, at σ = 3 mm on ~0.7 m cells: the difference shrinks like σ.
+SMALL_NOISE_RTOL = 4e-3

@@ -250,6 +250,10 @@ class GaussianNoise(NoiseModel):
 class UniformNoise(NoiseModel):
     """Range noise uniform on ``[-half_width, half_width]``.
 
+    Its density jumps at ``±Δ``, so ``f_Z`` has kinks that the node sum of
+    Algorithm 2 resolves only to second order in the step: the default step
+    is ``Δ/64`` (about 1e-4 relative), not the Gaussian's ``Δ/16``.
+
     Parameters
     ----------
     half_width : float
@@ -277,6 +281,11 @@ class UniformNoise(NoiseModel):
     def second_moment_information(self) -> float:
         return self.variance * self.entropy
 
+    @property
+    def default_step(self) -> float:
+        """Default integration step: ``Δ / 64`` metres (see the class notes)."""
+        return self.half_width / 64
+
 
 def _check_noise(noise) -> NoiseModel:
     if not isinstance(noise, NoiseModel):
@@ -301,8 +310,9 @@ class NoiseTables:
         ``Δ / dr``, a whole number so that ``±Δ`` fall on grid nodes.
     kern : numpy.ndarray, shape (4, 2K)
         Cubic Chebyshev interpolants of ``f_N`` on each bin of the grid.
-    wallv : numpy.ndarray, shape (2K + 1,)
-        ``f_N`` at the nodes ``-K..K``, halved at the jumps ``±K``.
+    wallv : numpy.ndarray, shape (2K,)
+        ``f_N((m - 1/2) dr)`` for ``m = -K+1..K``: a wall's ``f_Z`` at the
+        nodes (walls sit half a step off the node grid).
     params : numpy.ndarray, shape (6,)
         ``[dr, K, E[I(N)], E[N²], E[N² I(N)], 1/dr]``.
     """
@@ -357,13 +367,8 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
     args = (0.5 - D)[:, None] * dr + h * nodes[None, :]
     vals = np.asarray(noise.pdf(args), dtype=np.float64)
     coef = np.linalg.solve(vander, vals.T)  # (Q, 2K)
-    wall_x = np.arange(-K, K + 1) * dr
-    inner = wall_x.copy()
-    inner[0] = -delta * (1.0 - 1e-12)
-    inner[-1] = delta * (1.0 - 1e-12)
-    wallv = np.asarray(noise.pdf(inner), dtype=np.float64)
-    wallv[0] *= 0.5
-    wallv[-1] *= 0.5
+    # f_N at the nodes seen from a wall half a step above node 0
+    wallv = np.asarray(noise.pdf((np.arange(-K + 1, K + 1) - 0.5) * dr), dtype=np.float64)
     # rescale to the requested unit: densities ×unit, lengths ÷unit
     ln_u = math.log(unit)
     var = noise.variance / unit**2
@@ -446,16 +451,22 @@ def distorted_beam_mutual_information(
     if (w < 0).any():
         raise ValueError("widths must be >= 0 (metres)")
     dtheta = check_positive(dtheta, "dtheta")
-    tables = noise_tables(noise, step)
+    noise = _check_noise(noise)
+    step = noise.default_step if step is None else check_positive(step, "step")
+    # work in units of the step, so results scale exactly with the world
+    K = max(1, math.ceil(noise.half_width / step - 1e-9))
+    unit = noise.half_width / K
+    tables = noise_tables(noise, unit, unit=unit)
     with np.errstate(divide="ignore"):
-        rate = np.ascontiguousarray(-np.log(v))
+        rate = np.ascontiguousarray(-np.log(v) * unit)
+    width = np.ascontiguousarray(w / unit)
     out = np.empty(v.size)
     if v.size:
         st = np.zeros(STATE)
         work = np.zeros((WORK_ROWS, work_columns(tables.K)))
         distorted_line(
-            rate, w, v.size, dimension, dtheta, tables.kern, tables.wallv, tables.params,
-            st, work, out,
+            rate, width, v.size, dimension, dtheta * unit ** (dimension - 1), tables.kern,
+            tables.wallv, tables.params, st, work, out,
         )
     return out
 

@@ -106,8 +106,12 @@ def _noise_info_moments(pdf, delta, top, nodes=200):
     return J
 
 
-def brute_force_mi(rates, widths, pdf, half_width, dimension, nodes=32, conv_nodes=32):
-    """``h(Z) − h(Z|M)`` (per unit dθ) of a beam starting at the first cell."""
+def brute_force_mi(rates, widths, pdf, half_width, dimension, nodes=32, conv_nodes=32,
+                   parts=False):
+    """``h(Z) − h(Z|M)`` (per unit dθ) of a beam starting at the first cell.
+
+    ``parts=True`` returns ``(h(Z), h(Z|M))`` instead.
+    """
     delta = float(half_width)
     pieces, wall, wall_mass = _pieces(rates, widths)
     n1 = dimension - 1
@@ -136,17 +140,27 @@ def brute_force_mi(rates, widths, pdf, half_width, dimension, nodes=32, conv_nod
     J = _noise_info_moments(pdf, delta, n1)
     # h(N + ρ) = Σ_k C(n1, k) ρ^(n1-k) J_k
     h_given = sum(math.comb(n1, k) * m[n1 - k] * J[k] for k in range(n1 + 1))
+    if parts:
+        return h_z, h_given
     return h_z - h_given
 
 
-def brute_force_line(rates, widths, pdf, half_width, dimension, **kw):
-    """MI of a beam starting at every cell of the line (element i: from cell i on)."""
+def brute_force_line(rates, widths, pdf, half_width, dimension, *, entropy=False, **kw):
+    """MI of a beam starting at every cell of the line (element i: from cell i on).
+
+    ``entropy=True`` also returns ``|h(Z)| + |h(Z|M)|`` per cell: the size of
+    the two terms whose difference is the MI (where the MI is ~0, only an
+    accuracy relative to them is meaningful).
+    """
     rates = list(rates)
     widths = list(widths)
     out = np.empty(len(rates))
+    size = np.empty(len(rates))
     for i in range(len(rates)):
-        if rates[i] == math.inf:
-            out[i] = 0.0
-            continue
-        out[i] = brute_force_mi(rates[i:], widths[i:], pdf, half_width, dimension, **kw)
+        h_z, h_given = brute_force_mi(rates[i:], widths[i:], pdf, half_width, dimension,
+                                      parts=True, **kw)
+        out[i] = h_z - h_given
+        size[i] = abs(h_z) + abs(h_given)
+    if entropy:
+        return out, size
     return out

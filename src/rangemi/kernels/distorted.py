@@ -44,8 +44,9 @@ Numerics
   all full bins of a cell). Because ``Δ`` is a whole number of steps, the
   truncation points of ``f_N`` fall on bin edges and every interpolated piece
   is smooth: for a Gaussian with ``dr = σ/4`` the kernel error is ~4e-6 of the
-  peak. An occupied wall (a point mass, at a node by construction) uses the
-  exact node values of ``f_N``, halved at the jumps ``±Δ``.
+  peak. An occupied wall (a point mass) is placed half a step off the node
+  grid and uses the exact node values of ``f_N``: its jumps at ``±Δ`` then
+  fall midway between nodes, where the node sum is exact to first order.
 * **Quadrature.** The window integrand vanishes at both ends and is smooth
   between (Gaussian smoothing), so the plain node sum ``dr Σ`` (trapezoid) is
   spectrally accurate; the remaining error comes from the ``e^{-Δ²/2σ²}``
@@ -84,6 +85,11 @@ __all__ = [
 Q = 4
 #: Cells wider than this many integration steps are cut into equal pieces.
 SUB_BINS = 64
+#: A piece is steep when ``λ dr`` reaches this: nearly a point mass on the grid.
+STEEP = 0.5
+#: ...and then, if ``λ w`` reaches this (what lies behind is seen through
+#: ``e^{-λw} <= 0.6``), the node grid is moved to suit its entry.
+REGRID_X = 0.5
 #: Rows of the ``work`` scratch array (see :func:`work_columns`).
 WORK_ROWS = 4
 #: Length of the ``state`` array.
@@ -111,15 +117,20 @@ def work_columns(K, sub_bins=SUB_BINS):
 
 @jit
 def _write_wall(st, work, wallv, K):
-    """Put ``f_Z = f_N`` of a beam into a wall at node 0 into the buffers."""
-    for j in range(2 * K + 1):
+    """Put ``f_Z = f_N`` of a beam into a wall into the buffers.
+
+    The wall sits half a step above node 0 (``U = dr/2``), so the jumps of
+    ``f_Z`` at the wall ``± Δ`` fall midway between nodes, where the node
+    sum is exact to first order; ``wallv`` holds ``f_N`` at nodes
+    ``-K+1 .. K``.
+    """
+    for j in range(2 * K):
         ju = np.uint64(j)
         v = wallv[ju]
         work[_F, ju] = v
         work[_LF, ju] = fast_ln(v)
-    st[_OFF] = -K  # node index stored at F[0]
+    st[_OFF] = -K + 1  # node index stored at F[0]
     st[_HI] = K  # highest node written
-    st[_U] = 0.0
 
 
 @jit
@@ -136,9 +147,9 @@ def distorted_start(st, work, wallv, params):
     st[_B1] = 0.0
     st[_B2] = 0.0
     st[_OPEN] = 0.0
-    st[_OFF] = -K
+    st[_OFF] = -K + 1
     st[_HI] = K
-    st[_U] = 0.0
+    st[_U] = 0.5 * params[0]  # the wall, half a step above node 0
 
 
 @jit(inline="always")
@@ -205,6 +216,94 @@ def _add_bin(work, start, kern, n2, a0, a1, a2, a3):
         )
 
 
+@jit
+def _ramp_offset(a):
+    """Where a steep piece's entry should sit between nodes, in steps.
+
+    Seen through the truncation jumps of ``f_N``, a piece of rate λ makes
+    ``f_Z`` ramp like ``1 - e^{-λs}`` away from its entry ``± Δ``. The node
+    sum of a ramp whose start lies ``θ`` steps above the next node errs by
+    ``J dr (1/2 - θ + 1/a - e^{-aθ}/(1 - e^{-a}))`` (``a = λ dr``); this returns
+    the ``θ`` that zeroes it (``1/2`` for a sharp jump, ``1/2 + 1/a`` for
+    large ``a``), by Newton's method.
+    """
+    if a > 40.0:
+        return 0.5 + 1.0 / a
+    q = 1.0 / -math.expm1(-a)
+    th = 0.5 + 1.0 / a
+    if th > 1.0:
+        th = 1.0
+    for _ in range(30):
+        e = math.exp(-a * th) * q
+        f = 0.5 - th + 1.0 / a - e
+        df = -1.0 + a * e
+        step = f / df
+        th -= step
+        if abs(step) < 1e-13:
+            break
+    return th
+
+
+@jit
+def _resample(work, phi, m_from, m_to, off, hi):
+    """Re-sample the buffered ``f_Z`` on nodes shifted by ``phi`` steps.
+
+    Node ``m`` of the new grid sits where the old grid had ``m + phi``; the
+    value comes from 6-point (quintic) Lagrange interpolation of the old
+    nodes (zero above ``hi``, clamped below ``off``), for
+    ``m_from <= m <= m_to``.
+
+    Why: a steep cell (``λ dr >= STEEP``) is nearly a point mass, and the
+    truncation jumps of ``f_N`` then make ``f_Z`` ramp steeply at its entry
+    ``± Δ``; the node sum errs to first order in ``dr`` unless the ramps sit
+    at the right place between nodes (:func:`_ramp_offset`), as walls do.
+    Moving the grid costs the interpolation error of the buffer, which
+    enters multiplied by ``e^{-λw} <= e^{-REGRID_X}``.
+    """
+    if m_to < m_from:
+        return
+    base = int(math.floor(phi))
+    t = phi - base
+    # Lagrange weights on the nodes -2..3 around t in [0, 1)
+    tm2 = t + 2.0
+    tm1 = t + 1.0
+    tp1 = t - 1.0
+    tp2 = t - 2.0
+    tp3 = t - 3.0
+    c0 = -tm1 * t * tp1 * tp2 * tp3 / 120.0
+    c1 = tm2 * t * tp1 * tp2 * tp3 / 24.0
+    c2 = -tm2 * tm1 * tp1 * tp2 * tp3 / 12.0
+    c3 = tm2 * tm1 * t * tp2 * tp3 / 12.0
+    c4 = -tm2 * tm1 * t * tp1 * tp3 / 24.0
+    c5 = tm2 * tm1 * t * tp1 * tp2 / 120.0
+    lo = m_from + base - 2
+    n_old = m_to + base + 3 - lo + 1
+    # copy the old values the stencils need into the KC row
+    for q in range(n_old):
+        i = lo + q
+        if i > hi:
+            v = 0.0
+        elif i < off:
+            v = work[_F, 0]
+        else:
+            v = work[_F, np.uint64(i - off)]
+        work[_KC, np.uint64(q)] = v
+    for m in range(m_from, m_to + 1):
+        q = np.uint64(m + base - 2 - lo)
+        v = (
+            c0 * work[_KC, q]
+            + c1 * work[_KC, q + np.uint64(1)]
+            + c2 * work[_KC, q + np.uint64(2)]
+            + c3 * work[_KC, q + np.uint64(3)]
+            + c4 * work[_KC, q + np.uint64(4)]
+            + c5 * work[_KC, q + np.uint64(5)]
+        )
+        v = v if v > 0.0 else 0.0
+        mu = np.uint64(m - off)
+        work[_F, mu] = v
+        work[_LF, mu] = fast_ln(v)
+
+
 @jit(inline="always")
 def _piece(st, work, kern, wallv, params, lam, w, dimension):
     """Advance the state over one piece (rate ``lam`` finite > 0, width ``w``)."""
@@ -221,6 +320,16 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
     inv_h = 2.0 * inv_dr
     u_lo = st[_U]  # far boundary of the piece (distance before the wall)
     u_hi = u_lo + w  # where the beam enters the piece
+    x = lam * w
+    phi = 0.0
+    if lam * dr >= STEEP and x >= REGRID_X:
+        # a steep piece hiding what lies behind it: move the node grid so that
+        # its entry sits half a step off a node (see _resample)
+        t0 = u_hi * inv_dr - _ramp_offset(lam * dr)
+        phi = t0 - math.floor(t0 + 0.5)  # in [-1/2, 1/2)
+        u_lo -= phi * dr
+        u_hi = u_lo + w
+        st[_U] = u_lo
     j_lo = int(math.floor(u_lo * inv_dr))
     j_hi = int(math.ceil(u_hi * inv_dr)) - 1
     if j_hi < j_lo:
@@ -241,6 +350,7 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
             work[_LF, tu] = work[_LF, src + tu]
         off = mlo
         st[_OFF] = off
+    hi_old = hi
     if mhi > hi:
         z0u = np.uint64(hi + 1 - off)
         for t in range(mhi - hi):
@@ -249,10 +359,11 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
             work[_LF, z0u + tu] = 0.0
         hi = mhi
         st[_HI] = hi
+    if phi != 0.0:
+        _resample(work, phi, mlo, min(hi_old + 1, mhi), off, hi_old)
     # ---- E: the piece's own density convolved with the noise, at nodes mlo..mhi
     for t in range(nn):
         work[_E, np.uint64(t)] = 0.0
-    x = lam * w
     # bins from the entry (top, u_hi) downwards; scale = e^{-λ (u_hi - β)}.
     # r1, r2 accumulate ∫ λe^{-λρ} ρ^k over the piece (ρ = u_hi - u), k = 1, 2.
     scale = 1.0
@@ -383,8 +494,9 @@ def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
         :func:`work_columns`), initialised by :func:`distorted_start`.
     kern : float64 array, shape (Q, 2K)
         Chebyshev kernel tables of the noise (built by :mod:`rangemi.noise`).
-    wallv : float64 array, shape (2K + 1,)
-        ``f_N`` at the nodes ``-K..K`` (halved at ``±K``).
+    wallv : float64 array, shape (2K,)
+        ``f_N`` at the nodes ``-K+1..K`` seen from a wall half a step above
+        node 0: ``f_N((m - 1/2) dr)``.
     params : float64 array
         ``[dr, K, E[I(N)], E[N²], E[N² I(N)], 1/dr]``.
     lam, w : float

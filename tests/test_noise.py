@@ -1,0 +1,445 @@
+"""Noise models and Algorithm 2 along one beam (issue 5), against independent references."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from rangemi import beam_mutual_information
+from rangemi.noise import (
+    GaussianNoise,
+    NoiseModel,
+    UniformNoise,
+    distorted_beam_mutual_information,
+    noise_tables,
+    parse_noise,
+)
+from tests.reference.distorted import brute_force_line
+from tests.tolerances import (
+    BRUTE_FORCE_RTOL,
+    DISTORTED_ATOL_OF_ENTROPY,
+    DISTORTED_RTOL,
+    DISTORTED_UNIFORM_RTOL,
+    KERNEL_FIT_ATOL,
+    NOISE_CONSTANT_RTOL,
+    SMALL_NOISE_RTOL,
+    SYMMETRY_RTOL,
+)
+
+
+class Triangular(NoiseModel):
+    """A user's noise: triangular on [-Δ, Δ], constants left to quadrature."""
+
+    def pdf(self, x):
+        x = np.abs(np.asarray(x, dtype=float))
+        d = self.half_width
+        return np.where(x < d, (d - x) / d**2, 0.0)
+
+
+def _quad_constants(noise):
+    """E[I(N)], E[N²], E[N² I(N)] by scipy quadrature of the density alone."""
+    d = noise.half_width
+
+    def f(x):
+        return float(noise.pdf(np.array([x]))[0])
+
+    def info(x):
+        v = f(x)
+        return -v * math.log(v) if v > 0 else 0.0
+
+    kw = {"limit": 200, "epsabs": 0.0, "epsrel": 1e-13, "points": [0.0]}
+    return (
+        quad(info, -d, d, **kw)[0],
+        quad(lambda x: f(x) * x * x, -d, d, **kw)[0],
+        quad(lambda x: info(x) * x * x, -d, d, **kw)[0],
+    )
+
+
+# ---------------------------------------------------------------- noise models
+
+
+@pytest.mark.parametrize(
+    "noise",
+    [GaussianNoise(0.05), GaussianNoise(2.0, truncate=2.5), GaussianNoise(0.3, truncate=1.0),
+     UniformNoise(0.1), UniformNoise(3.0)],
+    ids=repr,
+)
+def test_closed_form_constants_match_quadrature(noise):
+    h, var, var_info = _quad_constants(noise)
+    mass = quad(lambda x: float(noise.pdf(np.array([x]))[0]), -noise.half_width,
+                noise.half_width, epsrel=1e-13)[0]
+    assert mass == pytest.approx(1.0, rel=NOISE_CONSTANT_RTOL)
+    assert noise.entropy == pytest.approx(h, rel=NOISE_CONSTANT_RTOL)
+    assert noise.variance == pytest.approx(var, rel=NOISE_CONSTANT_RTOL)
+    assert noise.second_moment_information == pytest.approx(var_info, rel=NOISE_CONSTANT_RTOL)
+
+
+def test_gaussian_constants_approach_the_untruncated_ones():
+    s = 0.07
+    n = GaussianNoise(s, truncate=12.0)
+    assert n.entropy == pytest.approx(math.log(s * math.sqrt(2 * math.pi * math.e)), rel=1e-12)
+    assert n.variance == pytest.approx(s * s, rel=1e-12)
+    assert n.second_moment_information == pytest.approx(
+        s * s * math.log(s * math.sqrt(2 * math.pi * math.e**3)), rel=1e-12
+    )
+    # truncation at 4σ changes them visibly (that is why they are computed exactly)
+    t = GaussianNoise(s)
+    assert abs(t.variance / (s * s) - 1) > 1e-4
+
+
+def test_user_noise_constants_by_quadrature():
+    n = Triangular(0.2)
+    n.check()
+    d = 0.2
+    assert n.variance == pytest.approx(d * d / 6, rel=1e-9)
+    # h(triangular) = 1/2 + ln Δ
+    assert n.entropy == pytest.approx(0.5 + math.log(d), rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("make", "match"),
+    [
+        (lambda: GaussianNoise(0.0), "sigma"),
+        (lambda: GaussianNoise(-1.0), "sigma"),
+        (lambda: GaussianNoise(float("nan")), "sigma"),
+        (lambda: GaussianNoise(float("inf")), "sigma"),
+        (lambda: GaussianNoise(True), "sigma"),
+        (lambda: GaussianNoise("0.1"), "sigma"),
+        (lambda: GaussianNoise(0.1, truncate=0.0), "truncate"),
+        (lambda: UniformNoise(0.0), "half_width"),
+        (lambda: UniformNoise(-2), "half_width"),
+    ],
+)
+def test_bad_parameters_are_refused(make, match):
+    with pytest.raises(ValueError, match=match):
+        make()
+
+
+class _Lopsided(NoiseModel):
+    def pdf(self, x):
+        x = np.asarray(x, dtype=float)
+        return np.where((x >= -self.half_width) & (x <= self.half_width),
+                        (1 + x / self.half_width) / (2 * self.half_width), 0.0)
+
+
+class _Unnormalised(NoiseModel):
+    def pdf(self, x):
+        x = np.asarray(x, dtype=float)
+        return np.where(np.abs(x) <= self.half_width, 1.0, 0.0)
+
+
+class _Unbounded(NoiseModel):
+    def pdf(self, x):
+        x = np.asarray(x, dtype=float)
+        return np.exp(-0.5 * (x / (0.5 * self.half_width)) ** 2) / (
+            0.5 * self.half_width * math.sqrt(2 * math.pi)
+        )
+
+
+class _Scalar(NoiseModel):
+    def pdf(self, x):
+        return 1.0 / (2 * self.half_width)
+
+
+class _NoPdf(NoiseModel):
+    pass
+
+
+@pytest.mark.parametrize(
+    ("cls", "match"),
+    [(_Lopsided, "symmetric"), (_Unnormalised, "integrates"), (_Unbounded, "beyond half_width"),
+     (_Scalar, "vectorised")],
+)
+def test_user_noise_is_checked(cls, match):
+    with pytest.raises(ValueError, match=match):
+        distorted_beam_mutual_information([0.5], [1.0], noise=cls(1.0))
+
+
+def test_noise_without_pdf_says_what_to_implement():
+    with pytest.raises(NotImplementedError, match="pdf"):
+        distorted_beam_mutual_information([0.5], [1.0], noise=_NoPdf(1.0))
+
+
+# ---------------------------------------------------------------- parse_noise
+
+
+@pytest.mark.parametrize(
+    ("spec", "expected"),
+    [
+        ("gaussian:0.05", GaussianNoise(0.05)),
+        ("Gaussian:0.05:3", GaussianNoise(0.05, truncate=3)),
+        (" uniform:0.1 ", UniformNoise(0.1)),
+    ],
+)
+def test_parse_noise(spec, expected):
+    got = parse_noise(spec)
+    assert type(got) is type(expected)
+    assert got.half_width == pytest.approx(expected.half_width)
+    assert repr(got) == repr(expected)
+
+
+@pytest.mark.parametrize(
+    ("spec", "match"),
+    [
+        ("gauss:0.1", "unknown noise kind"),
+        ("gaussian", "has 0 number"),
+        ("uniform:0.1:2", "has 2 number"),
+        ("gaussian:abc", "not a number"),
+        ("gaussian:-0.1", "sigma"),
+        ("uniform:0", "half_width"),
+        ("", "unknown noise kind"),
+    ],
+)
+def test_parse_noise_errors(spec, match):
+    with pytest.raises(ValueError, match=match):
+        parse_noise(spec)
+
+
+def test_parse_noise_wants_a_string():
+    with pytest.raises(ValueError, match="string"):
+        parse_noise(0.05)
+
+
+# ---------------------------------------------------------------- kernel tables
+
+
+@pytest.mark.parametrize("noise", [GaussianNoise(0.3), UniformNoise(0.2), Triangular(0.5)],
+                         ids=repr)
+def test_kernel_tables_interpolate_the_density(noise):
+    t = noise_tables(noise)
+    K, dr = t.K, t.step
+    assert K * dr == pytest.approx(noise.half_width, rel=1e-14)
+    peak = noise.pdf(np.array([0.0]))[0]
+    nu = np.linspace(-1, 1, 41)
+    powers = nu[None, :] ** np.arange(4)[:, None]  # (4, 41)
+    for col, d in enumerate(range(-K + 1, K + 1)):
+        x = (0.5 - d) * dr + 0.5 * dr * nu
+        inside = np.abs(x) < noise.half_width
+        fit = t.kern[:, col] @ powers
+        np.testing.assert_allclose(fit[inside], noise.pdf(x[inside]), rtol=0,
+                                   atol=KERNEL_FIT_ATOL * peak)
+    np.testing.assert_allclose(t.wallv, noise.pdf((np.arange(-K + 1, K + 1) - 0.5) * dr))
+
+
+def test_step_is_rounded_down_to_a_whole_fraction_of_the_half_width():
+    t = noise_tables(GaussianNoise(0.1), step=0.03)
+    assert t.K == 14
+    assert t.step == pytest.approx(0.4 / 14)
+    assert noise_tables(GaussianNoise(0.1)).step == pytest.approx(0.025)  # σ/4
+
+
+# ---------------------------------------------------------------- accuracy vs brute force
+
+
+def _line(seed, n=7, scale=1.0):
+    rng = np.random.default_rng(seed)
+    rates = rng.choice([0.0, 0.05, 0.7, 2.0, 9.0], size=n) * rng.uniform(0.5, 1.5, n)
+    widths = rng.uniform(0.2, 1.4, n)
+    return rates / scale, widths * scale
+
+
+# lines like those of a map with 1 m cells: free, unknown (p = 1/2), grey, occupied
+_MAP_LINES = [
+    ([0.697] * 10, [0.6, 1.0, 1.4, 0.7, 1.0, 0.9, 1.3, 0.5, 1.0, 0.8]),
+    ([0.0, 0.004, 0.004, 0.636, 0.697, 0.697, 0.697, 0.697, 0.697, 0.697],
+     [0.55, 0.99, 0.39, 1.22, 1.17, 0.57, 1.27, 0.37, 0.67, 0.47]),
+    ([0.636, 0.697, 0.099, 0.0, 0.0, np.inf, 0.0, 0.697, 2.4, 0.697],
+     [1.18, 0.56, 0.36, 0.75, 0.52, 0.40, 0.94, 0.63, 1.05, 0.52]),
+]
+
+
+@pytest.mark.parametrize("dimension", [1, 2, 3])
+@pytest.mark.parametrize(
+    ("line", "sigma"),
+    [(_line(0), 0.3), (_line(1), 0.08), (_line(3), 0.5), (_line(6), 0.7),
+     (_MAP_LINES[0], 1.0), (_MAP_LINES[1], 1.0), (_MAP_LINES[2], 1.0), (_MAP_LINES[2], 0.3)],
+)
+def test_gaussian_matches_brute_force(line, sigma, dimension):
+    rates, widths = (np.asarray(a, dtype=float) for a in line)
+    noise = GaussianNoise(sigma)
+    got = distorted_beam_mutual_information(np.exp(-rates), widths, noise=noise,
+                                            dimension=dimension, dtheta=0.5)
+    ref = 0.5 * brute_force_line(rates, widths, noise.pdf, noise.half_width, dimension)
+    scale = np.max(np.abs(ref))
+    np.testing.assert_allclose(got, ref, rtol=0, atol=DISTORTED_RTOL * scale)
+
+
+@pytest.mark.parametrize("dimension", [1, 2, 3])
+@pytest.mark.parametrize(("seed", "sigma"), [(2, 1.1), (4, 1.0), (5, 2.0)])
+def test_steep_cells_and_wide_noise(seed, sigma, dimension):
+    """Nearly opaque cells (λ·dr > 1) under noise as wide as the beam: MI ~ 0.1 nats.
+
+    There the MI is a small difference of entropy terms ~10 times larger, and
+    the e^{-8} truncation jumps of the noise limit the node sum; the error is
+    held to a fraction of those terms (docs/noise.md, "Accuracy").
+    """
+    rates, widths = _line(seed)
+    noise = GaussianNoise(sigma)
+    got = distorted_beam_mutual_information(np.exp(-rates), widths, noise=noise,
+                                            dimension=dimension)
+    ref, size = brute_force_line(rates, widths, noise.pdf, noise.half_width, dimension,
+                                 entropy=True)
+    tol = DISTORTED_RTOL * np.max(np.abs(ref)) + DISTORTED_ATOL_OF_ENTROPY * size
+    assert np.all(np.abs(got - ref) <= tol)
+
+
+def test_brute_force_reference_is_converged():
+    rates, widths = _line(0)
+    noise = GaussianNoise(0.3)
+    a = brute_force_line(rates, widths, noise.pdf, noise.half_width, 2)
+    b = brute_force_line(rates, widths, noise.pdf, noise.half_width, 2, nodes=64, conv_nodes=64)
+    np.testing.assert_allclose(a, b, rtol=0, atol=BRUTE_FORCE_RTOL * np.max(np.abs(b)))
+
+
+@pytest.mark.parametrize("dimension", [1, 2, 3])
+def test_occupied_cells_and_walls(dimension):
+    rates = np.array([0.4, np.inf, 1.0, 0.0, np.inf, 0.3, 2.0])
+    widths = np.array([0.7, 0.5, 0.9, 1.2, 0.4, 0.8, 0.6])
+    noise = GaussianNoise(0.25)
+    got = distorted_beam_mutual_information(np.exp(-rates), widths, noise=noise,
+                                            dimension=dimension)
+    ref = brute_force_line(rates, widths, noise.pdf, noise.half_width, dimension)
+    np.testing.assert_allclose(got, ref, rtol=0, atol=DISTORTED_RTOL * np.max(np.abs(ref)))
+    assert got[1] == 0.0 and got[4] == 0.0  # a beam starting in an occupied cell learns nothing
+    # what lies beyond an occupied cell does not matter before it
+    other = rates.copy()
+    other[5:] = [0.0, 0.0]
+    again = distorted_beam_mutual_information(np.exp(-other), widths, noise=noise,
+                                              dimension=dimension)
+    np.testing.assert_array_equal(again[:5], got[:5])
+
+
+@pytest.mark.parametrize("dimension", [1, 2, 3])
+def test_uniform_and_user_noise_match_brute_force(dimension):
+    rates, widths = _line(5)
+    for noise in (UniformNoise(0.4), Triangular(0.6)):
+        step = noise.half_width / 128
+        got = distorted_beam_mutual_information(np.exp(-rates), widths, noise=noise,
+                                                dimension=dimension, step=step)
+        ref = brute_force_line(rates, widths, noise.pdf, noise.half_width, dimension)
+        np.testing.assert_allclose(got, ref, rtol=0,
+                                   atol=DISTORTED_UNIFORM_RTOL * np.max(np.abs(ref)))
+
+
+def test_three_dimensions_needs_the_second_moment_information_term():
+    """Lemma 3.4 in 3-D: h(Z|M) has E[N² I(N)] dθ; without it the brute force disagrees."""
+    rates = np.array([0.3, 0.5, 0.2])
+    widths = np.array([0.5, 0.6, 0.4])
+    noise = GaussianNoise(0.4)
+    got = distorted_beam_mutual_information(np.exp(-rates), widths, noise=noise, dimension=3)
+    ref = brute_force_line(rates, widths, noise.pdf, noise.half_width, 3)
+    tol = DISTORTED_RTOL * np.max(np.abs(ref))
+    np.testing.assert_allclose(got, ref, rtol=0, atol=tol)
+    term = noise.second_moment_information
+    assert abs(term) > 100 * tol  # dropping the term would fail the comparison above
+
+
+def test_wide_cells_are_cut_into_pieces_exactly():
+    noise = GaussianNoise(0.02)  # step 0.005: a 1.7 m cell is 340 steps, > SUB_BINS
+    rates = np.array([0.3, 1.2, 0.05])
+    widths = np.array([1.7, 0.9, 2.3])
+    got = distorted_beam_mutual_information(np.exp(-rates), widths, noise=noise)
+    # the same beam with every cell split by hand into 10 equal parts
+    split_r = np.repeat(rates, 10)
+    split_w = np.repeat(widths / 10, 10)
+    fine = distorted_beam_mutual_information(np.exp(-split_r), split_w, noise=noise)
+    np.testing.assert_allclose(got, fine[::10], rtol=1e-9)
+
+
+def test_long_lines_reuse_the_buffer_correctly():
+    """The f_Z ring buffer moves many times along a long line; results must not notice."""
+    from rangemi.kernels.distorted import STATE, WORK_ROWS, distorted_line, work_columns
+
+    rng = np.random.default_rng(7)
+    n = 600
+    rates = rng.choice([0.0, 0.3, 1.5], size=n)
+    widths = rng.uniform(0.3, 1.3, n)
+    t = noise_tables(GaussianNoise(0.3))
+    out = {}
+    for cols in (work_columns(t.K), 40 * work_columns(t.K)):
+        st = np.zeros(STATE)
+        work = np.zeros((WORK_ROWS, cols))
+        o = np.empty(n)
+        distorted_line(rates, widths, n, 2, 1.0, t.kern, t.wallv, t.params, st, work, o)
+        out[cols] = o
+    a, b = out.values()
+    np.testing.assert_array_equal(a, b)
+    # and the far end still agrees with the brute force
+    ref = brute_force_line(rates[-6:], widths[-6:], GaussianNoise(0.3).pdf, 1.2, 2)
+    np.testing.assert_allclose(a[-6:], ref, rtol=0, atol=DISTORTED_RTOL * np.max(np.abs(ref)))
+
+
+@pytest.mark.parametrize("dimension", [1, 2, 3])
+def test_units_scale_like_the_volume_element(dimension):
+    """The same world in other length units: MI scales like length^(n-1)."""
+    rates, widths = _line(3)
+    a = distorted_beam_mutual_information(np.exp(-rates), widths, noise=GaussianNoise(0.2),
+                                          dimension=dimension)
+    c = 7.5
+    b = distorted_beam_mutual_information(np.exp(-rates / c), widths * c,
+                                          noise=GaussianNoise(0.2 * c), dimension=dimension)
+    np.testing.assert_allclose(b, a * c ** (dimension - 1), rtol=SYMMETRY_RTOL,
+                               atol=SYMMETRY_RTOL * np.max(np.abs(a)) * c ** (dimension - 1))
+
+
+# ---------------------------------------------------------------- σ -> 0: Algorithm 1
+
+
+def _equal_entropy_rate(noise):
+    """Λ whose exponential noise Λe^{-Λr} has the same entropy: 1 - ln Λ = h(N)."""
+    return math.exp(1.0 - noise.entropy)
+
+
+@pytest.mark.parametrize("dimension", [1, 2, 3])
+def test_small_noise_approaches_algorithm_1(dimension):
+    """Both algorithms give C − h(N)·E_cont[R^(n−1)] as the noise vanishes.
+
+    The MI of either diverges like −h(N) times the expected volume of the
+    continuous part of the range (the wall's point mass contributes −P ln P
+    to both), so Algorithm 2 with σ must be compared with Algorithm 1 at the
+    noise rate of equal entropy, Λ = e^{1 − h(N)} (≈ 0.66/σ for a Gaussian).
+    The difference then shrinks like σ.
+    """
+    vac = np.array([0.6, 0.9, 1.0, 0.3, 0.75])
+    widths = np.array([0.5, 1.0, 0.7, 0.8, 0.6])
+    errors = []
+    sigmas = (0.05, 0.0125, 0.003125)
+    for sigma in sigmas:
+        noise = GaussianNoise(sigma)
+        a2 = distorted_beam_mutual_information(vac, widths, noise=noise, dimension=dimension,
+                                               dtheta=0.3)
+        a1 = beam_mutual_information(vac, widths, dimension=dimension, dtheta=0.3,
+                                     noise_rate=_equal_entropy_rate(noise))
+        errors.append(np.max(np.abs(a2 - a1)) / np.max(np.abs(a1)))
+    # linear convergence: each 4x smaller σ cuts the difference about 4x
+    for big, small in zip(errors, errors[1:], strict=False):
+        assert 3.0 < big / small < 5.0
+    assert errors[-1] < SMALL_NOISE_RTOL
+
+
+# ---------------------------------------------------------------- API errors
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"vacancy": [0.5, 1.2], "widths": [1, 1]}, r"\[0, 1\]"),
+        ({"vacancy": [0.5, 0.5], "widths": [1, -1]}, "widths"),
+        ({"vacancy": [0.5, 0.5], "widths": [1]}, "one length"),
+        ({"vacancy": [[0.5]], "widths": [[1]]}, "1-D"),
+        ({"vacancy": [0.5, np.nan], "widths": [1, 1]}, "NaN"),
+        ({"vacancy": [0.5], "widths": [1], "dimension": 4}, "dimension"),
+        ({"vacancy": [0.5], "widths": [1], "dtheta": 0}, "dtheta"),
+        ({"vacancy": [0.5], "widths": [1], "step": -0.1}, "step"),
+        ({"vacancy": [0.5], "widths": [1], "noise": 0.05}, "NoiseModel"),
+    ],
+)
+def test_api_errors(kwargs, match):
+    kwargs.setdefault("noise", GaussianNoise(0.1))
+    with pytest.raises(ValueError, match=match):
+        distorted_beam_mutual_information(**kwargs)
+
+
+def test_empty_beam():
+    assert distorted_beam_mutual_information([], [], noise=GaussianNoise(0.1)).shape == (0,)
