@@ -66,6 +66,7 @@ import math
 import numpy as np
 
 from .._numba import jit
+from ..geometry.raycast import trace2d
 from .fastlog import fast_ln
 
 __all__ = [
@@ -78,6 +79,7 @@ __all__ = [
     "distorted_line_backward",
     "distorted_start",
     "distorted_step",
+    "distorted_trace_line_2d",
     "work_columns",
 ]
 
@@ -561,3 +563,21 @@ def distorted_line_backward(rate, width, n, dimension, dtheta, kern, wallv, para
         out[i] = dtheta * distorted_step(
             st, work, kern, wallv, params, rate[i], width[i], dimension
         )
+
+
+@jit
+def distorted_trace_line_2d(rate, ny, nx, ux, uy, x0, y0, wt, out, idx, wid, kern, wallv, params,
+                            st, work, dimension):
+    """Trace one 2-D line backwards from ``(x0, y0)`` and add ``wt`` × its MI to its cells.
+
+    The Algorithm 2 twin of the Algorithm 1 sweep's line step
+    (:func:`rangemi.kernels.sweep._sweep_line`): ``rate`` is flat ``[y, x]``
+    in cell units, ``idx``/``wid`` the traversal scratch, ``st``/``work``
+    the kernel scratch of one worker. ``dimension`` 2 (volume element) or 1
+    (none, Remark 3.1).
+    """
+    m = trace2d(ny, nx, x0, y0, -ux, -uy, np.inf, idx, wid)
+    distorted_start(st, work, wallv, params)
+    for i in range(m):
+        j = idx[i]
+        out[j] += wt * distorted_step(st, work, kern, wallv, params, rate[j], wid[i], dimension)
