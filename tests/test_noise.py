@@ -443,3 +443,66 @@ def test_api_errors(kwargs, match):
 
 def test_empty_beam():
     assert distorted_beam_mutual_information([], [], noise=GaussianNoise(0.1)).shape == (0,)
+
+
+# ---------------------------------------------------------------- whole maps
+
+
+def _grid(seed, shape, h=0.5):
+    from rangemi import OccupancyGrid
+
+    rng = np.random.default_rng(seed)
+    p = rng.choice([0.0, 1.0, 0.3, 0.97, np.nan], size=shape, p=[0.45, 0.1, 0.2, 0.1, 0.15])
+    return OccupancyGrid.from_occupancy(p, h, unknown=2.0)
+
+
+def test_map_sweep_equals_per_beam_sums_on_axis_beams():
+    """With the 4 axis beams every line is a row or column: each cell's value is
+    the sum of the per-beam API along its row/column (checked above vs brute force)."""
+    from rangemi.noise import distorted_mutual_information
+
+    grid = _grid(1, (5, 7))
+    noise = GaussianNoise(0.4)
+    got = distorted_mutual_information(grid, 4, noise=noise)
+    v = np.exp(-grid.rate)
+    h = grid.resolution
+    ref = np.zeros(grid.shape)
+    ny, nx = grid.shape
+    for y in range(ny):
+        for x in range(nx):
+            for cells in (v[y, x:], v[y, x::-1], v[y:, x], v[y::-1, x]):
+                ref[y, x] += distorted_beam_mutual_information(
+                    cells, np.full(cells.size, h), noise=noise, dtheta=np.pi / 2)[0]
+    np.testing.assert_allclose(got, ref, rtol=SYMMETRY_RTOL, atol=SYMMETRY_RTOL * np.abs(ref).max())
+
+
+def test_one_dimensional_map_has_two_beams():
+    from rangemi import OccupancyGrid
+    from rangemi.noise import distorted_mutual_information
+
+    grid = OccupancyGrid.from_occupancy(np.array([0.0, 0.3, np.nan, 1.0, 0.1, 0.0]), 0.2)
+    noise = GaussianNoise(0.05)
+    got = distorted_mutual_information(grid, noise=noise)
+    v = np.exp(-grid.rate)
+    w = np.full(6, 0.2)
+    ref = [distorted_beam_mutual_information(v[i:], w[i:], noise=noise, dimension=1)[0]
+           + distorted_beam_mutual_information(v[i::-1], w[: i + 1], noise=noise,
+                                               dimension=1)[0] for i in range(6)]
+    np.testing.assert_allclose(got, ref, rtol=SYMMETRY_RTOL)
+
+
+@pytest.mark.parametrize("shape", [(6, 8), (4, 5, 6)])
+def test_map_small_noise_approaches_algorithm_1(shape):
+    from rangemi import mutual_information
+    from rangemi.noise import distorted_mutual_information
+
+    grid = _grid(2, shape)
+    errs = []
+    for sigma in (0.02, 0.005, 0.00125):
+        noise = GaussianNoise(sigma)
+        a2 = distorted_mutual_information(grid, 12, noise=noise)
+        a1 = mutual_information(grid, 12, noise_rate=_equal_entropy_rate(noise))
+        errs.append(np.max(np.abs(a2 - a1)) / np.max(np.abs(a1)))
+    assert errs[0] / 5 < errs[1] < errs[0] / 2.5  # linear in σ
+    assert errs[1] / 5 < errs[2] < errs[1] / 2.5
+    assert errs[2] < SMALL_NOISE_RTOL

@@ -35,6 +35,7 @@ __all__ = [
     "NoiseTables",
     "UniformNoise",
     "distorted_beam_mutual_information",
+    "distorted_mutual_information",
     "noise_tables",
     "parse_noise",
 ]
@@ -372,23 +373,19 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
     # rescale to the requested unit: densities ×unit, lengths ÷unit
     ln_u = math.log(unit)
     var = noise.variance / unit**2
+    du = dr / unit
+    fw = wallv * unit
     params = np.array(
         [
-            dr / unit,
+            du,
             float(K),
             noise.entropy - ln_u,
             var,
             noise.second_moment_information / unit**2 - ln_u * var,
-            unit / dr,
+            1.0 / du,
         ]
     )
-    return NoiseTables(
-        dr / unit,
-        K,
-        np.ascontiguousarray(coef * unit),
-        np.ascontiguousarray(wallv * unit),
-        params,
-    )
+    return NoiseTables(du, K, np.ascontiguousarray(coef * unit), np.ascontiguousarray(fw), params)
 
 
 def _check_dimension(dimension) -> int:
@@ -469,6 +466,102 @@ def distorted_beam_mutual_information(
             tables.wallv, tables.params, st, work, out,
         )
     return out
+
+
+def distorted_mutual_information(
+    grid, beams=None, *, noise, step=None, volume_element=True, progress=None
+) -> np.ndarray:
+    """MI between the map and a full scan with symmetric bounded noise, at every cell.
+
+    Algorithm 2 (Theorem 3.4) over the parallel line sweeps of Algorithm 1:
+    the same beams and layout as :func:`rangemi.mutual_information`, each
+    line walked backwards once with the distorted line kernel.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        The map (1-, 2- or 3-D), rates λ per metre.
+    beams : int, optional
+        Beam directions (default as :func:`rangemi.mutual_information`).
+    noise : NoiseModel
+        The range noise, lengths in metres.
+    step : float, optional
+        Integration step in metres (default ``noise.default_step``, σ/4 for
+        a Gaussian); see :func:`noise_tables`.
+    volume_element : bool
+        ``False`` sums the beams as 1-D measurements (Remark 3.1).
+    progress : callable, optional
+        Called as ``progress(done, total)`` (directions).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``I(M; Z_x)`` at every cell, shaped like the grid, nats·m^(n-1).
+
+    Notes
+    -----
+    Cost per cell and beam: O(n²) for free and occupied cells, O((w + 2Δ)/dr)
+    for partly free ones (a window of the sampled ``f_Z``).
+    """
+    import numba
+
+    from .geometry import beam_directions
+    from .information import _check_beams, _check_grid
+    from .kernels.distorted import STATE, WORK_ROWS, distorted_line, work_columns
+    from .kernels.distorted_sweep import sweep2d_distorted, sweep3d_distorted
+
+    _check_grid(grid)
+    noise = _check_noise(noise)
+    ndim = grid.ndim
+    beams = _check_beams(beams, ndim)
+    if not isinstance(volume_element, bool):
+        raise ValueError(f"volume_element must be True or False, got {volume_element!r}")
+    if not volume_element and ndim == 1:
+        raise ValueError("volume_element=False needs a 2-D or 3-D map (1-D has none)")
+    h = grid.resolution
+    tables = noise_tables(noise, step, unit=h)  # cell units
+    cols = work_columns(tables.K)
+    rate = np.ascontiguousarray(grid.rate.ravel() * h)
+    out = np.zeros(grid.size)
+    if ndim == 1:
+        n = grid.shape[0]
+        st = np.zeros(STATE)
+        work = np.zeros((WORK_ROWS, cols))
+        ones = np.ones(n)
+        fwd = np.empty(n)
+        back = np.empty(n)
+        distorted_line(rate, ones, n, 1, 1.0, tables.kern, tables.wallv, tables.params, st,
+                       work, fwd)
+        distorted_line(rate[::-1].copy(), ones, n, 1, 1.0, tables.kern, tables.wallv,
+                       tables.params, st, work, back)
+        return (fwd + back[::-1]).reshape(grid.shape)
+    dimension = ndim if volume_element else 1
+    scale = h ** (ndim - 1) if volume_element else 1.0
+    dirs, weights = beam_directions(ndim, beams)
+    chunks = numba.get_num_threads()
+    batch = max(1, beams // 20) if progress is not None else beams
+    if ndim == 2:
+        ny, nx = grid.shape
+        rate_t = np.ascontiguousarray(grid.rate.T.ravel() * h)
+        out_t = np.zeros(grid.size)
+        room = nx + ny + 4
+        idx = np.empty((chunks, room), dtype=np.int64)
+        wid = np.empty((chunks, room))
+    for start in range(0, beams, batch):
+        d = np.ascontiguousarray(dirs[start : start + batch])
+        wt = np.ascontiguousarray(weights[start : start + batch])
+        if ndim == 2:
+            sweep2d_distorted(rate, rate_t, ny, nx, d, wt, scale, out, out_t, idx, wid,
+                              tables.kern, tables.wallv, tables.params, cols, dimension)
+        else:
+            nz, ny, nx = grid.shape
+            sweep3d_distorted(rate, nz, ny, nx, d, wt, scale, min(chunks, d.shape[0]), out,
+                              tables.kern, tables.wallv, tables.params, cols, dimension)
+        if progress is not None:
+            progress(min(start + batch, beams), beams)
+    if ndim == 2:
+        out += out_t.reshape(nx, ny).T.ravel()
+    return out.reshape(grid.shape)
 
 
 _NOISE_KINDS = {"gaussian": GaussianNoise, "uniform": UniformNoise}

@@ -8,6 +8,9 @@ import pytest
 
 from rangemi._numba import jit
 from rangemi.kernels.distorted import (
+    _HI,
+    _OFF,
+    _U,
     STATE,
     WORK_ROWS,
     _exp_moments,
@@ -106,7 +109,7 @@ def test_buffered_density_is_the_convolution(noise):
     widths = np.array([0.45, 0.3, 0.7, 0.55, 0.2, 0.9])
     _, st, work, t = _run_line(rates, widths, noise, 2)
     dr, K = t.step, t.K
-    off, hi, U = int(st[6]), int(st[7]), st[5]  # state slots _OFF, _HI, _U
+    off, hi, U = int(st[_OFF]), int(st[_HI]), st[_U]
     # node m sits at distance m dr before the wall; the wall at U_wall = dr/2
     total = widths.sum()
     nodes = np.arange(off, hi + 1)

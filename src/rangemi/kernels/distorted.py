@@ -95,12 +95,12 @@ REGRID_X = 0.5
 #: Rows of the ``work`` scratch array (see :func:`work_columns`).
 WORK_ROWS = 4
 #: Length of the ``state`` array.
-STATE = 9
+STATE = 10
 #: Length of the ``params`` array: ``[dr, K, E[I(N)], E[N²], E[N² I(N)], 1/dr]``.
 PARAMS = 6
 
 # state slots
-_A0, _A1, _A2, _B1, _B2, _U, _OFF, _HI, _OPEN = range(STATE)
+_A0, _A1, _A2, _M0, _M1, _M2, _U, _OFF, _HI, _OPEN = range(STATE)
 # work rows
 _F, _LF, _E, _KC = range(WORK_ROWS)
 
@@ -137,17 +137,18 @@ def _write_wall(st, work, wallv, K):
 
 @jit
 def distorted_start(st, work, wallv, params):
-    """Reset ``st`` to a beam aimed into a wall (the line's far end).
+    """Reset ``st`` to a beam aimed into a wall (the line's far end): ``Z = N``.
 
-    ``A = (E[I(N)], 0, E[N² I(N)])``, ``B = (1, 0, 0)``: ``Z = N``. The
-    wall's ``f_Z`` is written to ``work`` when the first piece needs it.
+    ``A = (E[I(N)], 0, E[N² I(N)])``, ``M = (1, 0, E[N²])``. The wall's
+    ``f_Z`` is written to ``work`` when the first piece needs it.
     """
     K = int(params[1])
     st[_A0] = params[2]
     st[_A1] = 0.0
     st[_A2] = params[4]
-    st[_B1] = 0.0
-    st[_B2] = 0.0
+    st[_M0] = 1.0
+    st[_M1] = 0.0
+    st[_M2] = params[3]
     st[_OPEN] = 0.0
     st[_OFF] = -K + 1
     st[_HI] = K
@@ -190,7 +191,7 @@ def _bin_moments(x, L_over_h, delta_hat):
     """Scaled moments ``∫ λe^{-λv} ((δ - v)/h)^q dv`` over ``v ∈ [0, L]``, q < 4.
 
     ``x = λL``; ``L_over_h = L/h`` and ``delta_hat = δ/h`` with ``h = dr/2``.
-    Returns ``(m0, m1, m2, m3, c1, c2, e^{-x})`` with ``c_r = ∫ λe^{-λv} (v/h)^r dv``.
+    Returns ``(m0, m1, m2, m3, e^{-x})``.
     """
     p, g0, g1, g2, g3 = _exp_moments(x)
     c0 = g0
@@ -204,7 +205,7 @@ def _bin_moments(x, L_over_h, delta_hat):
     m1 = d * c0 - c1
     m2 = d2 * c0 - 2.0 * d * c1 + c2
     m3 = d2 * d * c0 - 3.0 * d2 * c1 + 3.0 * d * c2 - c3
-    return m0, m1, m2, m3, c1, c2, p
+    return m0, m1, m2, m3, p
 
 
 @jit(inline="always")
@@ -366,41 +367,31 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
     # ---- E: the piece's own density convolved with the noise, at nodes mlo..mhi
     for t in range(nn):
         work[_E, np.uint64(t)] = 0.0
-    # bins from the entry (top, u_hi) downwards; scale = e^{-λ (u_hi - β)}.
-    # r1, r2 accumulate ∫ λe^{-λρ} ρ^k over the piece (ρ = u_hi - u), k = 1, 2.
+    # bins from the entry (top, u_hi) downwards; scale = e^{-λ (u_hi - β)}
     scale = 1.0
-    r1 = 0.0
-    r2 = 0.0
     j = j_hi
     beta = u_hi
     alpha = max(u_lo, j * dr)
     L = beta - alpha
     if L > 0.0:
         c = (j + 0.5) * dr
-        m0, m1, m2, m3, c1, c2, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h)
+        m0, m1, m2, m3, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h)
         _add_bin(work, j - K + 1 - mlo, kern, n2, m0, m1, m2, m3)
-        r1 += h * c1  # the top bin starts at the entry: ρ = v
-        r2 += h * h * c2
         scale = pb
     j -= 1
     nfull = j - j_lo  # full bins j_hi-1 .. j_lo+1
     if nfull > 0:
-        m0, m1, m2, m3, c1, c2, rho = _bin_moments(lam * dr, 2.0, 1.0)
+        m0, m1, m2, m3, rho = _bin_moments(lam * dr, 2.0, 1.0)
         for d in range(n2):
             du = np.uint64(d)
             work[_KC, du] = m0 * kern[0, du] + m1 * kern[1, du] + m2 * kern[2, du] + m3 * kern[
                 3, du
             ]
-        c1h = h * c1
-        c2h = h * h * c2
         for _ in range(nfull):
             s = np.uint64(j - K + 1 - mlo)
             for d in range(n2):
                 du = np.uint64(d)
                 work[_E, s + du] += scale * work[_KC, du]
-            top = u_hi - (j + 1) * dr
-            r1 += scale * (top * m0 + c1h)
-            r2 += scale * (top * top * m0 + 2.0 * top * c1h + c2h)
             scale *= rho
             j -= 1
     if j >= j_lo:  # bottom bin: [u_lo, (j_lo + 1) dr]
@@ -408,12 +399,9 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
         L = beta - u_lo
         if L > 0.0:
             c = (j + 0.5) * dr
-            m0, m1, m2, m3, c1, c2, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h)
+            m0, m1, m2, m3, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h)
             _add_bin(work, j - K + 1 - mlo, kern, n2, scale * m0, scale * m1, scale * m2,
                      scale * m3)
-            top = u_hi - beta
-            r1 += scale * (top * m0 + h * c1)
-            r2 += scale * (top * top * m0 + 2.0 * top * h * c1 + h * h * c2)
             scale *= pb
     p = scale  # e^{-λw}, the product of the bins' factors
     # ---- f_Z of a = E + p f_Z of b, its log, and the window integrand Δφ
@@ -421,51 +409,74 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
     for t in range(nn):
         tu = np.uint64(t)
         fb = work[_F, o + tu]
-        v = work[_E, tu] + p * fb
+        ev = work[_E, tu]
+        work[_KC, tu] = ev  # keep E for its moments
+        v = ev + p * fb
         v = v if v > 0.0 else 0.0
         lv = fast_ln(v)
         # φ(p f_b) - φ(f_a), φ(f) = f ln f, ln(p f_b) = ln f_b - λw
         work[_E, tu] = p * fb * (work[_LF, o + tu] - x) - v * lv
         work[_F, o + tu] = v
         work[_LF, o + tu] = lv
+    # node sums of Δφ z^k (s) and E z^k (e), with node t at z = z0 - t dr
     s0 = 0.0
     s1 = 0.0
     s2 = 0.0
+    e0 = 0.0
+    e1 = 0.0
+    e2 = 0.0
     if dimension == 1:
         for t in range(nn):
-            s0 += work[_E, np.uint64(t)]
+            tu = np.uint64(t)
+            s0 += work[_E, tu]
+            e0 += work[_KC, tu]
     elif dimension == 2:
         for t in range(nn):
-            dlt = work[_E, np.uint64(t)]
+            tu = np.uint64(t)
+            dlt = work[_E, tu]
+            ev = work[_KC, tu]
             s0 += dlt
             s1 += dlt * t
+            e0 += ev
+            e1 += ev * t
     else:
         for t in range(nn):
-            dlt = work[_E, np.uint64(t)]
+            tu = np.uint64(t)
+            dlt = work[_E, tu]
+            ev = work[_KC, tu]
             q = dlt * t
+            r = ev * t
             s0 += dlt
             s1 += q
             s2 += q * t
-    # node t sits at z = z0 - t dr
+            e0 += ev
+            e1 += r
+            e2 += r * t
     z0 = u_hi - mlo * dr
     W0 = s0 * dr
     W1 = (z0 * s0 - dr * s1) * dr
     W2 = (z0 * z0 * s0 - 2.0 * z0 * dr * s1 + dr * dr * s2) * dr
-    # ---- the closed-form recursion (Lemma 3.5, Corollaries 3.1/3.3)
+    V0 = e0 * dr
+    V1 = (z0 * e0 - dr * e1) * dr
+    V2 = (z0 * z0 * e0 - 2.0 * z0 * dr * e1 + dr * dr * e2) * dr
+    # ---- the recursion (Lemma 3.6 and Corollary 3.3 on node sums)
     A0 = st[_A0]
     A1 = st[_A1]
     A2 = st[_A2]
-    B1 = st[_B1]
-    B2 = st[_B2]
+    M0 = st[_M0]
+    M1 = st[_M1]
+    M2 = st[_M2]
     ww = w * w
     if dimension >= 3:
-        Z2 = B2 + EN2
-        st[_A2] = p * (A2 + 2.0 * w * A1 + ww * A0 + x * (Z2 + 2.0 * w * B1 + ww)) + W2
-        st[_B2] = p * (B2 + 2.0 * w * B1 + ww) + r2
+        Z2 = M2 + 2.0 * w * M1 + ww * M0
+        st[_A2] = p * (A2 + 2.0 * w * A1 + ww * A0 + x * Z2) + W2
+        st[_M2] = p * Z2 + V2
     if dimension >= 2:
-        st[_A1] = p * (A1 + w * A0 + x * (B1 + w)) + W1
-        st[_B1] = p * (B1 + w) + r1
-    st[_A0] = p * (A0 + x) + W0
+        Z1 = M1 + w * M0
+        st[_A1] = p * (A1 + w * A0 + x * Z1) + W1
+        st[_M1] = p * Z1 + V1
+    st[_A0] = p * (A0 + x * M0) + W0
+    st[_M0] = p * M0 + V0
     st[_U] = u_hi
 
 
@@ -475,13 +486,14 @@ def _free(st, w, dimension):
     A0 = st[_A0]
     A1 = st[_A1]
     A2 = st[_A2]
-    B1 = st[_B1]
-    B2 = st[_B2]
+    M0 = st[_M0]
+    M1 = st[_M1]
+    M2 = st[_M2]
     ww = w * w
     st[_A2] = A2 + 2.0 * w * A1 + ww * A0
-    st[_B2] = B2 + 2.0 * w * B1 + ww
+    st[_M2] = M2 + 2.0 * w * M1 + ww * M0
     st[_A1] = A1 + w * A0
-    st[_B1] = B1 + w
+    st[_M1] = M1 + w * M0
     st[_U] = st[_U] + w
 
 
@@ -500,7 +512,7 @@ def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
         ``f_N`` at the nodes ``-K+1..K`` seen from a wall half a step above
         node 0: ``f_N((m - 1/2) dr)``.
     params : float64 array
-        ``[dr, K, E[I(N)], E[N²], E[N² I(N)], 1/dr]``.
+        See :data:`PARAMS` (built by :func:`rangemi.noise.noise_tables`).
     lam, w : float
         Rate (``inf`` = occupied) and width of the beam in the cell.
     dimension : int
@@ -525,12 +537,13 @@ def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
             ws = w / pieces
             for _ in range(pieces):
                 _piece(st, work, kern, wallv, params, lam, ws, dimension)
+    # Lemma 3.4 with E[R^k] = E[Z^k] (- E[N²] for k = 2) from the node sums
     EI = params[2]
     if dimension == 1:
-        return st[_A0] - EI
+        return st[_A0] - EI * st[_M0]
     if dimension == 2:
-        return st[_A1] - EI * st[_B1]
-    return st[_A2] - EI * st[_B2] - params[4]
+        return st[_A1] - EI * st[_M1]
+    return st[_A2] - EI * (st[_M2] - params[3] * st[_M0]) - params[4] * st[_M0]
 
 
 @jit

@@ -1,0 +1,116 @@
+"""Algorithm 2 at every cell: the parallel line sweeps of :mod:`.sweep` with the
+distorted line kernel of :mod:`.distorted` (issue 5).
+
+Same geometry as Algorithm 1's sweeps (SPEC §3): in 2-D the lines of one
+direction cross every cell exactly once and run in parallel, directions
+closer to the y axis on the transposed arrays; in 3-D lines on a lattice
+across each direction, each voxel taking the width-weighted mean of its
+crossings. Inputs are in cell units (rates ``λh``, the noise tables built
+with ``unit = h``); ``out`` receives ``Σ_d weights[d] scale I_d(x)``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from .._numba import pjit
+from ..geometry.raycast import trace3d
+from .distorted import (
+    STATE,
+    WORK_ROWS,
+    distorted_start,
+    distorted_step,
+    distorted_trace_line_2d,
+)
+from .sweep import LATTICE_3D, LINE_OFFSET, _perpendicular_basis, line_layout_2d, y_major
+
+__all__ = ["sweep2d_distorted", "sweep3d_distorted"]
+
+
+@pjit
+def sweep2d_distorted(rate, rate_t, ny, nx, dirs, weights, scale, out, out_t, idx_scratch,
+                      w_scratch, kern, wallv, params, work_cols, dimension):
+    """Add ``Σ_d weights[d] scale I_d(x)`` (Algorithm 2) to ``out`` / ``out_t`` (2-D).
+
+    ``rate_t``/``out_t`` are the transposed (flat ``[x, y]``) arrays for
+    y-major directions; ``idx_scratch``/``w_scratch`` are ``(chunks, nx +
+    ny + 4)``; each chunk allocates its own kernel scratch of ``work_cols``
+    columns. ``dimension`` 2, or 1 for no volume element.
+    """
+    chunks = idx_scratch.shape[0]
+    for d in range(dirs.shape[0]):
+        wt = weights[d] * scale
+        transposed = y_major(dirs[d, 0], dirs[d, 1])
+        off = LINE_OFFSET if abs(dirs[d, 0]) == abs(dirs[d, 1]) else 0.0
+        if transposed:
+            ux, uy, my, mx, off = dirs[d, 1], dirs[d, 0], nx, ny, -off
+        else:
+            ux, uy, my, mx = dirs[d, 0], dirs[d, 1], ny, nx
+        count, s_first, spacing, cx, cy, far = line_layout_2d(my, mx, ux, uy, off)
+        for c in prange(chunks):
+            idx = idx_scratch[c]
+            wid = w_scratch[c]
+            st = np.zeros(STATE)
+            work = np.zeros((WORK_ROWS, work_cols))
+            for k in range(c, count, chunks):
+                s = s_first + k * spacing
+                x0 = cx - s * uy + far * ux
+                y0 = cy + s * ux + far * uy
+                if transposed:
+                    distorted_trace_line_2d(rate_t, my, mx, ux, uy, x0, y0, wt, out_t, idx, wid,
+                                            kern, wallv, params, st, work, dimension)
+                else:
+                    distorted_trace_line_2d(rate, my, mx, ux, uy, x0, y0, wt, out, idx, wid,
+                                            kern, wallv, params, st, work, dimension)
+
+
+@pjit
+def sweep3d_distorted(rate, nz, ny, nx, dirs, weights, scale, chunks, out, kern, wallv, params,
+                      work_cols, dimension):
+    """Add ``Σ_d weights[d] scale I_d(x)`` (Algorithm 2) to ``out`` for every voxel (3-D).
+
+    Directions are shared among ``chunks`` workers with private accumulators.
+    ``dimension`` 3, or 1 for no volume element.
+    """
+    size = nz * ny * nx
+    acc = np.zeros((chunks, size))
+    for c in prange(chunks):
+        num = np.zeros(size)
+        den = np.zeros(size)
+        room = nx + ny + nz + 4
+        idx = np.empty(room, dtype=np.int64)
+        wid = np.empty(room)
+        st = np.zeros(STATE)
+        work = np.zeros((WORK_ROWS, work_cols))
+        centre = np.array((0.5 * nx, 0.5 * ny, 0.5 * nz))
+        far = float(nx + ny + nz + 3)
+        half = 0.5 * math.sqrt(float(nx * nx + ny * ny + nz * nz))
+        steps = int(half / LATTICE_3D) + 1
+        for d in range(c, dirs.shape[0], chunks):
+            u = dirs[d].copy()
+            e1, e2 = _perpendicular_basis(u)
+            wt = weights[d] * scale
+            for ia in range(-steps, steps + 1):
+                for ib in range(-steps, steps + 1):
+                    a = (ia + LINE_OFFSET) * LATTICE_3D
+                    b = (ib + 2.0 * LINE_OFFSET) * LATTICE_3D
+                    p = centre + a * e1 + b * e2 + far * u
+                    m = trace3d(nz, ny, nx, p[0], p[1], p[2], -u[0], -u[1], -u[2], np.inf, idx, wid)
+                    distorted_start(st, work, wallv, params)
+                    for i in range(m):
+                        j = idx[i]
+                        w = wid[i]
+                        mi = distorted_step(st, work, kern, wallv, params, rate[j], w, dimension)
+                        num[j] += w * mi
+                        den[j] += w
+            for j in range(size):
+                if den[j] > 0.0:
+                    acc[c, j] += wt * num[j] / den[j]
+                num[j] = 0.0
+                den[j] = 0.0
+    for c in range(chunks):
+        for j in range(size):
+            out[j] += acc[c, j]
