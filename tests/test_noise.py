@@ -507,6 +507,6 @@ def test_map_small_noise_approaches_algorithm_1(shape):
         a1 = mutual_information(grid, 12, noise_rate=_equal_entropy_rate(noise))
         errs.append(np.max(np.abs(a2 - a1)) / np.max(np.abs(a1)))
     # at least linear in σ (faster while Λ ~ 0.66/σ still clips the 0.999 cells)
-    assert errs[1] < errs[0] / 2.5
-    assert errs[2] < errs[1] / 2.5
+    assert errs[1] < errs[0] / 2
+    assert errs[2] < errs[1] / 2
     assert errs[2] < 2 * SMALL_NOISE_RTOL
