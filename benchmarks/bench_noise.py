@@ -8,9 +8,8 @@ grey level = vacancy per metre, resolution 1 m), σ = 1 cell (truncated at
 4σ), integration step 0.25 cell, one core. Prints
 
 * the full map: every cell, ``--beams`` directions, through
-  ``rangemi.mutual_information(grid, beams, noise=...)`` when it accepts
-  ``noise=``, else through a serial sweep of the same parallel lines built
-  here from the line kernel (:func:`rangemi.kernels.distorted.distorted_trace_line_2d`);
+  :func:`rangemi.noise.distorted_mutual_information` on one thread (and
+  ``rangemi.mutual_information(grid, beams, noise=...)`` once it takes it);
 * the line kernel alone on the rows of the map (ns per cell);
 * Algorithm 1 on the same map and core, and the ratio;
 * the thesis author's C++ Algorithm 2 for reference: ~3.9 µs per cell·beam
@@ -32,44 +31,11 @@ import numpy as np
 
 import rangemi
 from rangemi._numba import jit
-from rangemi.geometry import beam_directions
-from rangemi.kernels.distorted import (
-    STATE,
-    WORK_ROWS,
-    distorted_line,
-    distorted_trace_line_2d,
-    work_columns,
-)
-from rangemi.kernels.sweep import LINE_OFFSET, line_layout_2d, y_major
-from rangemi.noise import GaussianNoise, noise_tables
+from rangemi.kernels.distorted import STATE, WORK_ROWS, distorted_line, work_columns
+from rangemi.noise import GaussianNoise, distorted_mutual_information, noise_tables
 
 AUTHOR_CPP_NS = 3900.0
 TARGET_NS = 200.0
-
-
-@jit(cache=False)
-def _serial_sweep(rate, rate_t, ny, nx, dirs, weights, out, out_t, idx, wid, kern, wallv, params,
-                  st, work):
-    """Every line of every direction, one after the other (the layout of sweep2d)."""
-    for d in range(dirs.shape[0]):
-        wt = weights[d]
-        transposed = y_major(dirs[d, 0], dirs[d, 1])
-        off = LINE_OFFSET if abs(dirs[d, 0]) == abs(dirs[d, 1]) else 0.0
-        if transposed:
-            ux, uy, my, mx, off = dirs[d, 1], dirs[d, 0], nx, ny, -off
-        else:
-            ux, uy, my, mx = dirs[d, 0], dirs[d, 1], ny, nx
-        count, s_first, spacing, cx, cy, far = line_layout_2d(my, mx, ux, uy, off)
-        for k in range(count):
-            s = s_first + k * spacing
-            x0 = cx - s * uy + far * ux
-            y0 = cy + s * ux + far * uy
-            if transposed:
-                distorted_trace_line_2d(rate_t, my, mx, ux, uy, x0, y0, wt, out_t, idx, wid,
-                                        kern, wallv, params, st, work, 2)
-            else:
-                distorted_trace_line_2d(rate, my, mx, ux, uy, x0, y0, wt, out, idx, wid, kern,
-                                        wallv, params, st, work, 2)
 
 
 @jit(cache=False)
@@ -104,52 +70,46 @@ def main(argv=None):
     h = grid.resolution
     beams = args.beams
     numba.set_num_threads(1)
-    sigma = 1.0 * h
-    noise = GaussianNoise(sigma)
-    # cell units: rates λh, widths in cells, the noise in cells
-    tables = noise_tables(noise, 0.25 * h, unit=h)
-    rate = np.ascontiguousarray(grid.rate.ravel() * h)
-    rate_t = np.ascontiguousarray(grid.rate.T.ravel() * h)
-    rate2d = np.ascontiguousarray(grid.rate * h)
-    dirs, weights = beam_directions(2, beams)
-    room = nx + ny + 4
-    idx = np.empty(room, np.int64)
-    wid = np.empty(room)
-    st = np.zeros(STATE)
-    work = np.zeros((WORK_ROWS, work_columns(tables.K)))
-    out = np.zeros(grid.size)
-    out_t = np.zeros(grid.size)
-    print(f"classroom_incomplete_small: {ny} x {nx} cells, {beams} beams, sigma = 1 cell "
-          f"(truncated at 4 sigma), step {tables.step:g} cell, 1 thread")
+    noise = GaussianNoise(1.0 * h)
+    step = 0.25 * h
+    tables = noise_tables(noise, step, unit=h)  # cell units, for the line kernel
+    print(
+        f"classroom_incomplete_small: {ny} x {nx} cells, {beams} beams, sigma = 1 cell "
+        f"(truncated at 4 sigma), step {tables.step:g} cell, 1 thread"
+    )
     free = np.mean(grid.rate == 0)
     occupied = np.mean(np.isinf(grid.rate))
-    print(f"  cells: {free:.0%} free, {occupied:.0%} occupied, {1 - free - occupied:.0%} partly "
-          "free (only these cost a window)")
+    print(
+        f"  cells: {free:.0%} free, {occupied:.0%} occupied, {1 - free - occupied:.0%} partly "
+        "free (only these cost a window)"
+    )
 
-    def sweep():
-        out[:] = 0.0
-        out_t[:] = 0.0
-        _serial_sweep(rate, rate_t, ny, nx, dirs, weights, out, out_t, idx, wid, tables.kern,
-                      tables.wallv, tables.params, st, work)
+    def full_map():
+        return distorted_mutual_information(grid, beams, noise=noise, step=step)
 
     t0 = time.perf_counter()
-    sweep()
-    print(f"  first call (compile + run): {time.perf_counter() - t0:.1f} s")
-    api = None
+    full_map()
+    print(f"  first call (compile or cache load + run): {time.perf_counter() - t0:.1f} s")
+    t_map = best_cpu(full_map, args.repeat)
+    ns_map = t_map / (grid.size * beams) * 1e9
+    print(
+        f"  full map, distorted_mutual_information: {t_map:.3f} s = {ns_map:.1f} ns per "
+        f"cell·beam  (target <= {TARGET_NS:.0f}; the author's C++ ~{AUTHOR_CPP_NS:.0f}: "
+        f"{AUTHOR_CPP_NS / ns_map:.0f}x faster)"
+    )
     try:
         rangemi.mutual_information(grid, beams, noise=noise)
-        api = lambda: rangemi.mutual_information(grid, beams, noise=noise)  # noqa: E731
     except TypeError:
-        pass
-    t_sweep = best_cpu(sweep, args.repeat)
-    ns_sweep = t_sweep / (grid.size * beams) * 1e9
-    print(f"  full map, serial sweep of the line kernel: {t_sweep:.3f} s = {ns_sweep:.1f} ns "
-          f"per cell·beam  (target <= {TARGET_NS:.0f}; author's C++ ~{AUTHOR_CPP_NS:.0f}: "
-          f"{AUTHOR_CPP_NS / ns_sweep:.0f}x faster)")
-    if api is not None:
-        t_api = best_cpu(api, args.repeat)
-        print(f"  full map via mutual_information(noise=...): {t_api:.3f} s = "
-              f"{t_api / (grid.size * beams) * 1e9:.1f} ns per cell·beam")
+        pass  # mutual_information does not take noise= yet
+    else:
+        t_api = best_cpu(lambda: rangemi.mutual_information(grid, beams, noise=noise), args.repeat)
+        print(
+            f"  full map via mutual_information(noise=...): {t_api:.3f} s = "
+            f"{t_api / (grid.size * beams) * 1e9:.1f} ns per cell·beam"
+        )
+    rate2d = np.ascontiguousarray(grid.rate * h)
+    st = np.zeros(STATE)
+    work = np.zeros((WORK_ROWS, work_columns(tables.K)))
     rows_out = np.zeros((ny, nx))
     _rows(rate2d, tables.kern, tables.wallv, tables.params, st, work, rows_out)
     reps = max(1, beams // 10)
@@ -163,8 +123,10 @@ def main(argv=None):
     rangemi.mutual_information(grid, beams)
     t_a1 = best_cpu(lambda: rangemi.mutual_information(grid, beams), args.repeat)
     ns_a1 = t_a1 / (grid.size * beams) * 1e9
-    print(f"  Algorithm 1, same map and thread: {ns_a1:.2f} ns per cell·beam; Algorithm 2 / "
-          f"Algorithm 1 = {ns_sweep / ns_a1:.0f}x (the author's C++: ~200x)")
+    print(
+        f"  Algorithm 1, same map and thread: {ns_a1:.2f} ns per cell·beam; Algorithm 2 / "
+        f"Algorithm 1 = {ns_map / ns_a1:.0f}x (the author's C++: ~200x)"
+    )
 
 
 if __name__ == "__main__":

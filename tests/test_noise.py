@@ -1,5 +1,6 @@
 """Noise models and Algorithm 2 along one beam (issue 5), against independent references."""
 
+import itertools
 import math
 
 import numpy as np
@@ -61,14 +62,23 @@ def _quad_constants(noise):
 
 @pytest.mark.parametrize(
     "noise",
-    [GaussianNoise(0.05), GaussianNoise(2.0, truncate=2.5), GaussianNoise(0.3, truncate=1.0),
-     UniformNoise(0.1), UniformNoise(3.0)],
+    [
+        GaussianNoise(0.05),
+        GaussianNoise(2.0, truncate=2.5),
+        GaussianNoise(0.3, truncate=1.0),
+        UniformNoise(0.1),
+        UniformNoise(3.0),
+    ],
     ids=repr,
 )
 def test_closed_form_constants_match_quadrature(noise):
     h, var, var_info = _quad_constants(noise)
-    mass = quad(lambda x: float(noise.pdf(np.array([x]))[0]), -noise.half_width,
-                noise.half_width, epsrel=1e-13)[0]
+    mass = quad(
+        lambda x: float(noise.pdf(np.array([x]))[0]),
+        -noise.half_width,
+        noise.half_width,
+        epsrel=1e-13,
+    )[0]
     assert mass == pytest.approx(1.0, rel=NOISE_CONSTANT_RTOL)
     assert noise.entropy == pytest.approx(h, rel=NOISE_CONSTANT_RTOL)
     assert noise.variance == pytest.approx(var, rel=NOISE_CONSTANT_RTOL)
@@ -119,8 +129,11 @@ def test_bad_parameters_are_refused(make, match):
 class _Lopsided(NoiseModel):
     def pdf(self, x):
         x = np.asarray(x, dtype=float)
-        return np.where((x >= -self.half_width) & (x <= self.half_width),
-                        (1 + x / self.half_width) / (2 * self.half_width), 0.0)
+        return np.where(
+            (x >= -self.half_width) & (x <= self.half_width),
+            (1 + x / self.half_width) / (2 * self.half_width),
+            0.0,
+        )
 
 
 class _Unnormalised(NoiseModel):
@@ -148,8 +161,12 @@ class _NoPdf(NoiseModel):
 
 @pytest.mark.parametrize(
     ("cls", "match"),
-    [(_Lopsided, "symmetric"), (_Unnormalised, "integrates"), (_Unbounded, "beyond half_width"),
-     (_Scalar, "vectorised")],
+    [
+        (_Lopsided, "symmetric"),
+        (_Unnormalised, "integrates"),
+        (_Unbounded, "beyond half_width"),
+        (_Scalar, "vectorised"),
+    ],
 )
 def test_user_noise_is_checked(cls, match):
     with pytest.raises(ValueError, match=match):
@@ -204,8 +221,9 @@ def test_parse_noise_wants_a_string():
 # ---------------------------------------------------------------- kernel tables
 
 
-@pytest.mark.parametrize("noise", [GaussianNoise(0.3), UniformNoise(0.2), Triangular(0.5)],
-                         ids=repr)
+@pytest.mark.parametrize(
+    "noise", [GaussianNoise(0.3), UniformNoise(0.2), Triangular(0.5)], ids=repr
+)
 def test_kernel_tables_interpolate_the_density(noise):
     t = noise_tables(noise)
     K, dr = t.K, t.step
@@ -217,8 +235,9 @@ def test_kernel_tables_interpolate_the_density(noise):
         x = (0.5 - d) * dr + 0.5 * dr * nu
         inside = np.abs(x) < noise.half_width
         fit = t.kern[:, col] @ powers
-        np.testing.assert_allclose(fit[inside], noise.pdf(x[inside]), rtol=0,
-                                   atol=KERNEL_FIT_ATOL * peak)
+        np.testing.assert_allclose(
+            fit[inside], noise.pdf(x[inside]), rtol=0, atol=KERNEL_FIT_ATOL * peak
+        )
     np.testing.assert_allclose(t.wallv, noise.pdf((np.arange(-K + 1, K + 1) - 0.5) * dr))
 
 
@@ -242,24 +261,37 @@ def _line(seed, n=7, scale=1.0):
 # lines like those of a map with 1 m cells: free, unknown (p = 1/2), grey, occupied
 _MAP_LINES = [
     ([0.697] * 10, [0.6, 1.0, 1.4, 0.7, 1.0, 0.9, 1.3, 0.5, 1.0, 0.8]),
-    ([0.0, 0.004, 0.004, 0.636, 0.697, 0.697, 0.697, 0.697, 0.697, 0.697],
-     [0.55, 0.99, 0.39, 1.22, 1.17, 0.57, 1.27, 0.37, 0.67, 0.47]),
-    ([0.636, 0.697, 0.099, 0.0, 0.0, np.inf, 0.0, 0.697, 2.4, 0.697],
-     [1.18, 0.56, 0.36, 0.75, 0.52, 0.40, 0.94, 0.63, 1.05, 0.52]),
+    (
+        [0.0, 0.004, 0.004, 0.636, 0.697, 0.697, 0.697, 0.697, 0.697, 0.697],
+        [0.55, 0.99, 0.39, 1.22, 1.17, 0.57, 1.27, 0.37, 0.67, 0.47],
+    ),
+    (
+        [0.636, 0.697, 0.099, 0.0, 0.0, np.inf, 0.0, 0.697, 2.4, 0.697],
+        [1.18, 0.56, 0.36, 0.75, 0.52, 0.40, 0.94, 0.63, 1.05, 0.52],
+    ),
 ]
 
 
 @pytest.mark.parametrize("dimension", [1, 2, 3])
 @pytest.mark.parametrize(
     ("line", "sigma"),
-    [(_line(0), 0.3), (_line(1), 0.08), (_line(3), 0.5), (_line(6), 0.7),
-     (_MAP_LINES[0], 1.0), (_MAP_LINES[1], 1.0), (_MAP_LINES[2], 1.0), (_MAP_LINES[2], 0.3)],
+    [
+        (_line(0), 0.3),
+        (_line(1), 0.08),
+        (_line(3), 0.5),
+        (_line(6), 0.7),
+        (_MAP_LINES[0], 1.0),
+        (_MAP_LINES[1], 1.0),
+        (_MAP_LINES[2], 1.0),
+        (_MAP_LINES[2], 0.3),
+    ],
 )
 def test_gaussian_matches_brute_force(line, sigma, dimension):
     rates, widths = (np.asarray(a, dtype=float) for a in line)
     noise = GaussianNoise(sigma)
-    got = distorted_beam_mutual_information(np.exp(-rates), widths, noise=noise,
-                                            dimension=dimension, dtheta=0.5)
+    got = distorted_beam_mutual_information(
+        np.exp(-rates), widths, noise=noise, dimension=dimension, dtheta=0.5
+    )
     ref = 0.5 * brute_force_line(rates, widths, noise.pdf, noise.half_width, dimension)
     scale = np.max(np.abs(ref))
     np.testing.assert_allclose(got, ref, rtol=0, atol=DISTORTED_RTOL * scale)
@@ -276,10 +308,12 @@ def test_steep_cells_and_wide_noise(seed, sigma, dimension):
     """
     rates, widths = _line(seed)
     noise = GaussianNoise(sigma)
-    got = distorted_beam_mutual_information(np.exp(-rates), widths, noise=noise,
-                                            dimension=dimension)
-    ref, size = brute_force_line(rates, widths, noise.pdf, noise.half_width, dimension,
-                                 entropy=True)
+    got = distorted_beam_mutual_information(
+        np.exp(-rates), widths, noise=noise, dimension=dimension
+    )
+    ref, size = brute_force_line(
+        rates, widths, noise.pdf, noise.half_width, dimension, entropy=True
+    )
     tol = DISTORTED_RTOL * np.max(np.abs(ref)) + DISTORTED_ATOL_OF_ENTROPY * size
     assert np.all(np.abs(got - ref) <= tol)
 
@@ -297,16 +331,18 @@ def test_occupied_cells_and_walls(dimension):
     rates = np.array([0.4, np.inf, 1.0, 0.0, np.inf, 0.3, 2.0])
     widths = np.array([0.7, 0.5, 0.9, 1.2, 0.4, 0.8, 0.6])
     noise = GaussianNoise(0.25)
-    got = distorted_beam_mutual_information(np.exp(-rates), widths, noise=noise,
-                                            dimension=dimension)
+    got = distorted_beam_mutual_information(
+        np.exp(-rates), widths, noise=noise, dimension=dimension
+    )
     ref = brute_force_line(rates, widths, noise.pdf, noise.half_width, dimension)
     np.testing.assert_allclose(got, ref, rtol=0, atol=DISTORTED_RTOL * np.max(np.abs(ref)))
     assert got[1] == 0.0 and got[4] == 0.0  # a beam starting in an occupied cell learns nothing
     # what lies beyond an occupied cell does not matter before it
     other = rates.copy()
     other[5:] = [0.0, 0.0]
-    again = distorted_beam_mutual_information(np.exp(-other), widths, noise=noise,
-                                              dimension=dimension)
+    again = distorted_beam_mutual_information(
+        np.exp(-other), widths, noise=noise, dimension=dimension
+    )
     np.testing.assert_array_equal(again[:5], got[:5])
 
 
@@ -315,11 +351,13 @@ def test_uniform_and_user_noise_match_brute_force(dimension):
     rates, widths = _line(5)
     for noise in (UniformNoise(0.4), Triangular(0.6)):
         step = noise.half_width / 128
-        got = distorted_beam_mutual_information(np.exp(-rates), widths, noise=noise,
-                                                dimension=dimension, step=step)
+        got = distorted_beam_mutual_information(
+            np.exp(-rates), widths, noise=noise, dimension=dimension, step=step
+        )
         ref = brute_force_line(rates, widths, noise.pdf, noise.half_width, dimension)
-        np.testing.assert_allclose(got, ref, rtol=0,
-                                   atol=DISTORTED_UNIFORM_RTOL * np.max(np.abs(ref)))
+        np.testing.assert_allclose(
+            got, ref, rtol=0, atol=DISTORTED_UNIFORM_RTOL * np.max(np.abs(ref))
+        )
 
 
 def test_three_dimensions_needs_the_second_moment_information_term():
@@ -374,13 +412,19 @@ def test_long_lines_reuse_the_buffer_correctly():
 def test_units_scale_like_the_volume_element(dimension):
     """The same world in other length units: MI scales like length^(n-1)."""
     rates, widths = _line(3)
-    a = distorted_beam_mutual_information(np.exp(-rates), widths, noise=GaussianNoise(0.2),
-                                          dimension=dimension)
+    a = distorted_beam_mutual_information(
+        np.exp(-rates), widths, noise=GaussianNoise(0.2), dimension=dimension
+    )
     c = 7.5
-    b = distorted_beam_mutual_information(np.exp(-rates / c), widths * c,
-                                          noise=GaussianNoise(0.2 * c), dimension=dimension)
-    np.testing.assert_allclose(b, a * c ** (dimension - 1), rtol=SYMMETRY_RTOL,
-                               atol=SYMMETRY_RTOL * np.max(np.abs(a)) * c ** (dimension - 1))
+    b = distorted_beam_mutual_information(
+        np.exp(-rates / c), widths * c, noise=GaussianNoise(0.2 * c), dimension=dimension
+    )
+    np.testing.assert_allclose(
+        b,
+        a * c ** (dimension - 1),
+        rtol=SYMMETRY_RTOL,
+        atol=SYMMETRY_RTOL * np.max(np.abs(a)) * c ** (dimension - 1),
+    )
 
 
 # ---------------------------------------------------------------- σ -> 0: Algorithm 1
@@ -407,13 +451,15 @@ def test_small_noise_approaches_algorithm_1(dimension):
     sigmas = (0.05, 0.0125, 0.003125)
     for sigma in sigmas:
         noise = GaussianNoise(sigma)
-        a2 = distorted_beam_mutual_information(vac, widths, noise=noise, dimension=dimension,
-                                               dtheta=0.3)
-        a1 = beam_mutual_information(vac, widths, dimension=dimension, dtheta=0.3,
-                                     noise_rate=_equal_entropy_rate(noise))
+        a2 = distorted_beam_mutual_information(
+            vac, widths, noise=noise, dimension=dimension, dtheta=0.3
+        )
+        a1 = beam_mutual_information(
+            vac, widths, dimension=dimension, dtheta=0.3, noise_rate=_equal_entropy_rate(noise)
+        )
         errors.append(np.max(np.abs(a2 - a1)) / np.max(np.abs(a1)))
     # linear convergence: each 4x smaller σ cuts the difference about 4x
-    for big, small in zip(errors, errors[1:], strict=False):
+    for big, small in itertools.pairwise(errors):
         assert 3.0 < big / small < 5.0
     assert errors[-1] < SMALL_NOISE_RTOL
 
@@ -472,7 +518,8 @@ def test_map_sweep_equals_per_beam_sums_on_axis_beams():
         for x in range(nx):
             for cells in (v[y, x:], v[y, x::-1], v[y:, x], v[y::-1, x]):
                 ref[y, x] += distorted_beam_mutual_information(
-                    cells, np.full(cells.size, h), noise=noise, dtheta=np.pi / 2)[0]
+                    cells, np.full(cells.size, h), noise=noise, dtheta=np.pi / 2
+                )[0]
     np.testing.assert_allclose(got, ref, rtol=SYMMETRY_RTOL, atol=SYMMETRY_RTOL * np.abs(ref).max())
 
 
@@ -485,9 +532,11 @@ def test_one_dimensional_map_has_two_beams():
     got = distorted_mutual_information(grid, noise=noise)
     v = np.exp(-grid.rate)
     w = np.full(6, 0.2)
-    ref = [distorted_beam_mutual_information(v[i:], w[i:], noise=noise, dimension=1)[0]
-           + distorted_beam_mutual_information(v[i::-1], w[: i + 1], noise=noise,
-                                               dimension=1)[0] for i in range(6)]
+    ref = [
+        distorted_beam_mutual_information(v[i:], w[i:], noise=noise, dimension=1)[0]
+        + distorted_beam_mutual_information(v[i::-1], w[: i + 1], noise=noise, dimension=1)[0]
+        for i in range(6)
+    ]
     np.testing.assert_allclose(got, ref, rtol=SYMMETRY_RTOL)
 
 

@@ -8,6 +8,7 @@ import numpy as np
 
 __all__ = [
     "as_float_array",
+    "check_beam_cells",
     "check_dimensions",
     "check_positive",
     "check_unit_interval",
@@ -67,3 +68,20 @@ def check_positive(value, name: str) -> float:
     if not np.isfinite(value) or value <= 0.0:
         raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
     return value
+
+
+def check_beam_cells(vacancy, widths) -> tuple[np.ndarray, np.ndarray]:
+    """The cells of one traced beam: vacancy per metre in [0, 1] and widths >= 0 (metres).
+
+    Returns both as C-contiguous float64 1-D arrays of one length.
+    """
+    v = as_float_array(vacancy, "vacancy")
+    w = as_float_array(widths, "widths")
+    if v.ndim != 1 or w.shape != v.shape:
+        raise ValueError(
+            f"vacancy and widths must be 1-D arrays of one length, got {v.shape} and {w.shape}"
+        )
+    check_unit_interval(v, "vacancy")
+    if (w < 0).any():
+        raise ValueError("widths must be >= 0 (metres)")
+    return v, w

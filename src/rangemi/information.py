@@ -12,7 +12,7 @@ import numbers
 
 import numpy as np
 
-from ._validation import as_float_array, check_positive, check_unit_interval
+from ._validation import check_beam_cells, check_positive
 from .kernels.recursion import line_mi
 
 __all__ = [
@@ -84,15 +84,7 @@ def beam_mutual_information(
     (3,)
     """
     dimension = _check_dimension(dimension)
-    v = as_float_array(vacancy, "vacancy")
-    w = as_float_array(widths, "widths")
-    if v.ndim != 1 or w.shape != v.shape:
-        raise ValueError(
-            f"vacancy and widths must be 1-D arrays of one length, got {v.shape} and {w.shape}"
-        )
-    check_unit_interval(v, "vacancy")
-    if (w < 0).any():
-        raise ValueError("widths must be >= 0 (metres)")
+    v, w = check_beam_cells(vacancy, widths)
     dtheta = check_positive(dtheta, "dtheta")
     noise_rate = check_positive(noise_rate, "noise_rate")
     with np.errstate(divide="ignore"):

@@ -22,11 +22,10 @@ command line's ``gaussian:0.05`` / ``uniform:0.1``.
 from __future__ import annotations
 
 import math
-import numbers
 
 import numpy as np
 
-from ._validation import as_float_array, check_positive, check_unit_interval
+from ._validation import check_beam_cells, check_positive
 
 __all__ = [
     "DEFAULT_STEPS_PER_HALF_WIDTH",
@@ -388,14 +387,6 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
     return NoiseTables(du, K, np.ascontiguousarray(coef * unit), np.ascontiguousarray(fw), params)
 
 
-def _check_dimension(dimension) -> int:
-    if isinstance(dimension, bool) or not isinstance(dimension, numbers.Integral) or not (
-        1 <= dimension <= 3
-    ):
-        raise ValueError(f"dimension must be 1, 2 or 3, got {dimension!r}")
-    return int(dimension)
-
-
 def distorted_beam_mutual_information(
     vacancy, widths, *, noise, dimension=2, dtheta=1.0, step=None
 ) -> np.ndarray:
@@ -435,18 +426,11 @@ def distorted_beam_mutual_information(
     >>> mi.shape
     (3,)
     """
+    from .information import _check_dimension
     from .kernels.distorted import STATE, WORK_ROWS, distorted_line, work_columns
 
     dimension = _check_dimension(dimension)
-    v = as_float_array(vacancy, "vacancy")
-    w = as_float_array(widths, "widths")
-    if v.ndim != 1 or w.shape != v.shape:
-        raise ValueError(
-            f"vacancy and widths must be 1-D arrays of one length, got {v.shape} and {w.shape}"
-        )
-    check_unit_interval(v, "vacancy")
-    if (w < 0).any():
-        raise ValueError("widths must be >= 0 (metres)")
+    v, w = check_beam_cells(vacancy, widths)
     dtheta = check_positive(dtheta, "dtheta")
     noise = _check_noise(noise)
     step = noise.default_step if step is None else check_positive(step, "step")
@@ -462,8 +446,17 @@ def distorted_beam_mutual_information(
         st = np.zeros(STATE)
         work = np.zeros((WORK_ROWS, work_columns(tables.K)))
         distorted_line(
-            rate, width, v.size, dimension, dtheta * unit ** (dimension - 1), tables.kern,
-            tables.wallv, tables.params, st, work, out,
+            rate,
+            width,
+            v.size,
+            dimension,
+            dtheta * unit ** (dimension - 1),
+            tables.kern,
+            tables.wallv,
+            tables.params,
+            st,
+            work,
+            out,
         )
     return out
 
@@ -530,10 +523,22 @@ def distorted_mutual_information(
         ones = np.ones(n)
         fwd = np.empty(n)
         back = np.empty(n)
-        distorted_line(rate, ones, n, 1, 1.0, tables.kern, tables.wallv, tables.params, st,
-                       work, fwd)
-        distorted_line(rate[::-1].copy(), ones, n, 1, 1.0, tables.kern, tables.wallv,
-                       tables.params, st, work, back)
+        distorted_line(
+            rate, ones, n, 1, 1.0, tables.kern, tables.wallv, tables.params, st, work, fwd
+        )
+        distorted_line(
+            rate[::-1].copy(),
+            ones,
+            n,
+            1,
+            1.0,
+            tables.kern,
+            tables.wallv,
+            tables.params,
+            st,
+            work,
+            back,
+        )
         return (fwd + back[::-1]).reshape(grid.shape)
     dimension = ndim if volume_element else 1
     scale = h ** (ndim - 1) if volume_element else 1.0
@@ -551,12 +556,42 @@ def distorted_mutual_information(
         d = np.ascontiguousarray(dirs[start : start + batch])
         wt = np.ascontiguousarray(weights[start : start + batch])
         if ndim == 2:
-            sweep2d_distorted(rate, rate_t, ny, nx, d, wt, scale, out, out_t, idx, wid,
-                              tables.kern, tables.wallv, tables.params, cols, dimension)
+            sweep2d_distorted(
+                rate,
+                rate_t,
+                ny,
+                nx,
+                d,
+                wt,
+                scale,
+                out,
+                out_t,
+                idx,
+                wid,
+                tables.kern,
+                tables.wallv,
+                tables.params,
+                cols,
+                dimension,
+            )
         else:
             nz, ny, nx = grid.shape
-            sweep3d_distorted(rate, nz, ny, nx, d, wt, scale, min(chunks, d.shape[0]), out,
-                              tables.kern, tables.wallv, tables.params, cols, dimension)
+            sweep3d_distorted(
+                rate,
+                nz,
+                ny,
+                nx,
+                d,
+                wt,
+                scale,
+                min(chunks, d.shape[0]),
+                out,
+                tables.kern,
+                tables.wallv,
+                tables.params,
+                cols,
+                dimension,
+            )
         if progress is not None:
             progress(min(start + batch, beams), beams)
     if ndim == 2:

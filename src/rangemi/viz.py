@@ -23,6 +23,7 @@ __all__ = [
     "plot_map",
     "plot_surface",
     "save_figure",
+    "surfaces_row",
 ]
 
 #: How occupied cells are drawn over a surface.
@@ -235,6 +236,40 @@ def map_and_surface(
     fig, (left, right) = new_figure(2, width=width, height=height)
     plot_map(grid, left, title=map_title)
     plot_surface(values, grid, right, title=surface_title, label=label)
+    return fig
+
+
+def surfaces_row(
+    grid,
+    surfaces,
+    titles,
+    *,
+    label: str = "mutual information (nats·m)",
+):
+    """A figure with several surfaces over one map side by side, each its own colour scale.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        The 2-D map.
+    surfaces : sequence of array_like
+        One per panel, shaped like the grid.
+    titles : sequence of str
+        One per panel.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    _check_2d(grid)
+    if len(surfaces) != len(titles) or not surfaces:
+        raise ValueError(f"give one title per surface, got {len(surfaces)} and {len(titles)}")
+    ny, nx = grid.shape
+    height = 3.6
+    width = height * min(max(nx / ny, 0.6), 2.5) + 0.9
+    fig, axes = new_figure(len(surfaces), width=width, height=height)
+    for ax, values, title in zip(np.atleast_1d(axes), surfaces, titles, strict=True):
+        plot_surface(values, grid, ax, title=title, label=label)
     return fig
 
 

@@ -34,11 +34,13 @@ def _ln_array(x, out):
 
 def test_fast_ln_against_numpy():
     rng = np.random.default_rng(0)
-    x = np.concatenate([
-        10.0 ** rng.uniform(-300, 300, 20000),
-        1.0 + rng.uniform(-1e-6, 1e-6, 1000),
-        [1.0, 2.0, 0.5, math.sqrt(0.5), math.sqrt(2.0), 2.2250738585072014e-308, 1e308],
-    ])
+    x = np.concatenate(
+        [
+            10.0 ** rng.uniform(-300, 300, 20000),
+            1.0 + rng.uniform(-1e-6, 1e-6, 1000),
+            [1.0, 2.0, 0.5, math.sqrt(0.5), math.sqrt(2.0), 2.2250738585072014e-308, 1e308],
+        ]
+    )
     out = np.empty_like(x)
     _ln_array(x, out)
     ref = np.log(x)
@@ -75,8 +77,19 @@ def _run_line(rates, widths, noise, dimension, backward=False):
     r = np.ascontiguousarray(rates, dtype=float)
     w = np.ascontiguousarray(widths, dtype=float)
     if backward:
-        distorted_line_backward(r[::-1].copy(), w[::-1].copy(), r.size, dimension, 1.0, t.kern,
-                                t.wallv, t.params, st, work, out)
+        distorted_line_backward(
+            r[::-1].copy(),
+            w[::-1].copy(),
+            r.size,
+            dimension,
+            1.0,
+            t.kern,
+            t.wallv,
+            t.params,
+            st,
+            work,
+            out,
+        )
         return out[::-1], st, work, t
     distorted_line(r, w, r.size, dimension, 1.0, t.kern, t.wallv, t.params, st, work, out)
     return out, st, work, t

@@ -22,6 +22,7 @@ Plain numpy: ``rates`` per metre (``inf`` = occupied), ``widths`` metres,
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -80,7 +81,7 @@ def _range_moments(pieces, wall, wall_mass, top, nodes=64):
             continue
         # a steep exponential: split near the start
         cuts = [0.0, w] if lam * w < 20 else [0.0, *[c / lam for c in (1, 5, 20) if c / lam < w], w]
-        for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+        for a, b in itertools.pairwise(cuts):
             half = 0.5 * (b - a)
             rho = s + 0.5 * (a + b) + half * x
             f = np.exp(log_t - lam * (rho - s)) * lam
@@ -106,8 +107,7 @@ def _noise_info_moments(pdf, delta, top, nodes=200):
     return J
 
 
-def brute_force_mi(rates, widths, pdf, half_width, dimension, nodes=32, conv_nodes=32,
-                   parts=False):
+def brute_force_mi(rates, widths, pdf, half_width, dimension, nodes=32, conv_nodes=32, parts=False):
     """``h(Z) − h(Z|M)`` (per unit dθ) of a beam starting at the first cell.
 
     ``parts=True`` returns ``(h(Z), h(Z|M))`` instead.
@@ -123,13 +123,13 @@ def brute_force_mi(rates, widths, pdf, half_width, dimension, nodes=32, conv_nod
     pts = np.array(sorted(p for p in pts if -delta <= p <= wall + delta))
     x, wq = _gl(nodes)
     h_z = 0.0
-    for a, b in zip(pts[:-1], pts[1:], strict=True):
+    for a, b in itertools.pairwise(pts):
         if b - a <= 1e-15:
             continue
         # subdivide long intervals so Gauss-Legendre sees smooth, short pieces
         k = max(1, math.ceil((b - a) / (0.5 * delta)))
         grid = np.linspace(a, b, k + 1)
-        for lo, hi in zip(grid[:-1], grid[1:], strict=True):
+        for lo, hi in itertools.pairwise(grid):
             half = 0.5 * (hi - lo)
             r = 0.5 * (lo + hi) + half * x
             f = density_z(r, pieces, wall, wall_mass, pdf, delta, conv_nodes)
@@ -157,8 +157,9 @@ def brute_force_line(rates, widths, pdf, half_width, dimension, *, entropy=False
     out = np.empty(len(rates))
     size = np.empty(len(rates))
     for i in range(len(rates)):
-        h_z, h_given = brute_force_mi(rates[i:], widths[i:], pdf, half_width, dimension,
-                                      parts=True, **kw)
+        h_z, h_given = brute_force_mi(
+            rates[i:], widths[i:], pdf, half_width, dimension, parts=True, **kw
+        )
         out[i] = h_z - h_given
         size[i] = abs(h_z) + abs(h_given)
     if entropy:

@@ -71,10 +71,10 @@ from .fastlog import fast_ln
 
 __all__ = [
     "PARAMS",
-    "Q",
     "STATE",
     "SUB_BINS",
     "WORK_ROWS",
+    "Q",
     "distorted_line",
     "distorted_line_backward",
     "distorted_start",
@@ -107,9 +107,8 @@ _F, _LF, _E, _KC = range(WORK_ROWS)
 # series of G_r(x)/x = Σ_k (-x)^k / (k! (k + r + 1)), used below x = 0.1
 _SERIES_X = 0.1
 _NSER = 9
-_SER = np.array(
-    [[1.0 / (math.factorial(k) * (k + r + 1)) for k in range(_NSER)] for r in range(4)]
-)
+_SER = np.array([[1.0 / (math.factorial(k) * (k + r + 1)) for k in range(_NSER)] for r in range(4)])
+
 
 def work_columns(K, sub_bins=SUB_BINS):
     """Columns of the ``work`` scratch for ``K = Δ/dr`` (a ring of windows)."""
@@ -312,13 +311,13 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
     """Advance the state over one piece (rate ``lam`` finite > 0, width ``w``)."""
     dr = params[0]
     K = int(params[1])
-    EN2 = params[3]
+    params[3]
     n2 = 2 * K
     cap = work.shape[1]
     if st[_OPEN] == 0.0:
         _write_wall(st, work, wallv, K)
         st[_OPEN] = 1.0
-    h = 0.5 * dr
+    0.5 * dr
     inv_dr = params[5]
     inv_h = 2.0 * inv_dr
     u_lo = st[_U]  # far boundary of the piece (distance before the wall)
@@ -384,9 +383,9 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
         m0, m1, m2, m3, rho = _bin_moments(lam * dr, 2.0, 1.0)
         for d in range(n2):
             du = np.uint64(d)
-            work[_KC, du] = m0 * kern[0, du] + m1 * kern[1, du] + m2 * kern[2, du] + m3 * kern[
-                3, du
-            ]
+            work[_KC, du] = (
+                m0 * kern[0, du] + m1 * kern[1, du] + m2 * kern[2, du] + m3 * kern[3, du]
+            )
         for _ in range(nfull):
             s = np.uint64(j - K + 1 - mlo)
             for d in range(n2):
@@ -400,8 +399,9 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
         if L > 0.0:
             c = (j + 0.5) * dr
             m0, m1, m2, m3, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h)
-            _add_bin(work, j - K + 1 - mlo, kern, n2, scale * m0, scale * m1, scale * m2,
-                     scale * m3)
+            _add_bin(
+                work, j - K + 1 - mlo, kern, n2, scale * m0, scale * m1, scale * m2, scale * m3
+            )
             scale *= pb
     p = scale  # e^{-λw}, the product of the bins' factors
     # ---- f_Z of a = E + p f_Z of b, its log, and the window integrand Δφ
@@ -459,7 +459,18 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
     V0 = e0 * dr
     V1 = (z0 * e0 - dr * e1) * dr
     V2 = (z0 * z0 * e0 - 2.0 * z0 * dr * e1 + dr * dr * e2) * dr
-    # ---- the recursion (Lemma 3.6 and Corollary 3.3 on node sums)
+    _advance(st, w, p, x, W0, W1, W2, V0, V1, V2, dimension)
+    st[_U] = u_hi
+
+
+@jit(inline="always")
+def _advance(st, w, p, x, W0, W1, W2, V0, V1, V2, dimension):
+    """The recursion over one piece (Lemma 3.6 and Corollary 3.3 on node sums).
+
+    ``A_k ← p Σ_i C(k,i) w^{k-i} (A_i + λw M_i) + W_k`` and
+    ``M_k ← p Σ_i C(k,i) w^{k-i} M_i + V_k``, with ``W``/``V`` the window's
+    node sums of ``Δφ z^k`` and ``E z^k``.
+    """
     A0 = st[_A0]
     A1 = st[_A1]
     A2 = st[_A2]
@@ -477,23 +488,12 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
         st[_M1] = p * Z1 + V1
     st[_A0] = p * (A0 + x * M0) + W0
     st[_M0] = p * M0 + V0
-    st[_U] = u_hi
 
 
 @jit
 def _free(st, w, dimension):
     """Advance over a free piece (λ = 0): shift the moments, f_Z unchanged."""
-    A0 = st[_A0]
-    A1 = st[_A1]
-    A2 = st[_A2]
-    M0 = st[_M0]
-    M1 = st[_M1]
-    M2 = st[_M2]
-    ww = w * w
-    st[_A2] = A2 + 2.0 * w * A1 + ww * A0
-    st[_M2] = M2 + 2.0 * w * M1 + ww * M0
-    st[_A1] = A1 + w * A0
-    st[_M1] = M1 + w * M0
+    _advance(st, w, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, dimension)
     st[_U] = st[_U] + w
 
 
@@ -556,31 +556,33 @@ def distorted_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, w
     starts where the line enters cell ``i``. Allocation-free: ``st`` and
     ``work`` are caller scratch (see :func:`distorted_step`).
     """
+    _line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work, out, False)
+
+
+@jit
+def _line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work, out, backward):
     distorted_start(st, work, wallv, params)
-    for i in range(n - 1, -1, -1):
+    for k in range(n):
+        i = k if backward else n - 1 - k
         out[i] = dtheta * distorted_step(
             st, work, kern, wallv, params, rate[i], width[i], dimension
         )
 
 
 @jit
-def distorted_line_backward(rate, width, n, dimension, dtheta, kern, wallv, params, st, work,
-                            out):
+def distorted_line_backward(rate, width, n, dimension, dtheta, kern, wallv, params, st, work, out):
     """As :func:`distorted_line` with the cells in backward order (farthest first).
 
     Suits sweeps that trace each line from its far end, like
-    :mod:`rangemi.kernels.sweep`.
+    :mod:`rangemi.kernels.sweep`: ``out[i]`` belongs to ``rate[i]``.
     """
-    distorted_start(st, work, wallv, params)
-    for i in range(n):
-        out[i] = dtheta * distorted_step(
-            st, work, kern, wallv, params, rate[i], width[i], dimension
-        )
+    _line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work, out, True)
 
 
 @jit
-def distorted_trace_line_2d(rate, ny, nx, ux, uy, x0, y0, wt, out, idx, wid, kern, wallv, params,
-                            st, work, dimension):
+def distorted_trace_line_2d(
+    rate, ny, nx, ux, uy, x0, y0, wt, out, idx, wid, kern, wallv, params, st, work, dimension
+):
     """Trace one 2-D line backwards from ``(x0, y0)`` and add ``wt`` × its MI to its cells.
 
     The Algorithm 2 twin of the Algorithm 1 sweep's line step

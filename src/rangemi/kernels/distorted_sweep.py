@@ -31,8 +31,24 @@ __all__ = ["sweep2d_distorted", "sweep3d_distorted"]
 
 
 @pjit
-def sweep2d_distorted(rate, rate_t, ny, nx, dirs, weights, scale, out, out_t, idx_scratch,
-                      w_scratch, kern, wallv, params, work_cols, dimension):
+def sweep2d_distorted(
+    rate,
+    rate_t,
+    ny,
+    nx,
+    dirs,
+    weights,
+    scale,
+    out,
+    out_t,
+    idx_scratch,
+    w_scratch,
+    kern,
+    wallv,
+    params,
+    work_cols,
+    dimension,
+):
     """Add ``Σ_d weights[d] scale I_d(x)`` (Algorithm 2) to ``out`` / ``out_t`` (2-D).
 
     ``rate_t``/``out_t`` are the transposed (flat ``[x, y]``) arrays for
@@ -55,21 +71,37 @@ def sweep2d_distorted(rate, rate_t, ny, nx, dirs, weights, scale, out, out_t, id
             wid = w_scratch[c]
             st = np.zeros(STATE)
             work = np.zeros((WORK_ROWS, work_cols))
+            r = rate_t if transposed else rate
+            o = out_t if transposed else out
             for k in range(c, count, chunks):
                 s = s_first + k * spacing
                 x0 = cx - s * uy + far * ux
                 y0 = cy + s * ux + far * uy
-                if transposed:
-                    distorted_trace_line_2d(rate_t, my, mx, ux, uy, x0, y0, wt, out_t, idx, wid,
-                                            kern, wallv, params, st, work, dimension)
-                else:
-                    distorted_trace_line_2d(rate, my, mx, ux, uy, x0, y0, wt, out, idx, wid,
-                                            kern, wallv, params, st, work, dimension)
+                distorted_trace_line_2d(
+                    r,
+                    my,
+                    mx,
+                    ux,
+                    uy,
+                    x0,
+                    y0,
+                    wt,
+                    o,
+                    idx,
+                    wid,
+                    kern,
+                    wallv,
+                    params,
+                    st,
+                    work,
+                    dimension,
+                )
 
 
 @pjit
-def sweep3d_distorted(rate, nz, ny, nx, dirs, weights, scale, chunks, out, kern, wallv, params,
-                      work_cols, dimension):
+def sweep3d_distorted(
+    rate, nz, ny, nx, dirs, weights, scale, chunks, out, kern, wallv, params, work_cols, dimension
+):
     """Add ``Σ_d weights[d] scale I_d(x)`` (Algorithm 2) to ``out`` for every voxel (3-D).
 
     Directions are shared among ``chunks`` workers with private accumulators.
