@@ -335,12 +335,12 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
     step : float, optional
         Requested integration step in metres; rounded **down** to ``Δ/K``
         with ``K`` whole. Default :attr:`NoiseModel.default_step` (``Δ/16``,
-        ``σ/4`` for the default Gaussian). Cost per cell and beam grows like
-        ``(w + 2Δ)/step``; the error falls fast with the step: for a 4σ
-        Gaussian about 1e-6 (relative) at ``σ/4``, 1e-5 at ``σ/2``, a few
-        1e-4 at ``σ`` (see docs/noise.md). Uniform noise has kinks that the
-        node sum resolves only to ``O(step²)``: halve the step per extra
-        digit-and-a-bit.
+        ``σ/4`` for the default Gaussian; ``Δ/64`` for uniform noise). Cost per
+        partly free cell and beam grows like ``(w + 2Δ)/step`` on top of a
+        fixed part; the error falls fast with the step: for a 4σ Gaussian on
+        map-like lines at most ~5e-5 of the MI at ``σ/4``, 3e-4 at ``σ/2``,
+        4e-3 at ``σ`` (docs/noise.md). Uniform noise has kinks that the node
+        sum resolves only to ``O(step²)``.
     unit : float
         Length unit of the returned tables in metres (e.g. the cell side
         when the caller works in cells); everything is divided by it.

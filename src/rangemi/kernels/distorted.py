@@ -10,7 +10,7 @@ What is carried
 Walking a beam backwards from the wall beyond its last cell, for the beam that
 starts where it enters the current cell ``a`` (the cell behind is ``b``):
 
-* ``A_k = E[Z^k I(Z)]`` and ``B_k = E[R^k]`` for ``k < n`` (``B_0 = 1``);
+* ``A_k ≈ E[Z^k I(Z)]`` and ``M_k ≈ E[Z^k]`` for ``k < n``;
 * the density ``f_Z`` itself, sampled on a grid of step ``dr`` that is fixed
   along the line (nodes at distances ``m dr`` before the wall), only on the
   few nodes a later cell can still touch: ``[U - Δ, U + Δ]`` around the
@@ -24,15 +24,19 @@ plus ``p f_{R_b}(ρ - w)``; convolving with the noise,
 convolved with ``f_N``) vanishes outside ``[-Δ, w + Δ]`` (Lemma 3.6). Hence,
 with ``φ(f) = f ln f``,
 
-    A_k(a) = p Σ_i C(k,i) w^{k-i} (A_i(b) + λw E[Z_b^i])
+    A_k(a) = p Σ_i C(k,i) w^{k-i} (A_i(b) + λw M_i(b))
              + ∫_{-Δ}^{w+Δ} z^k [φ(p f_{Z_b}(z - w)) − φ(f_{Z_a}(z))] dz
+    M_k(a) = p Σ_i C(k,i) w^{k-i} M_i(b) + ∫_{-Δ}^{w+Δ} z^k E(z) dz
 
 exactly: the first line is ``-∫ φ(p f_{Z_b}(z-w)) z^k dz`` in closed form,
 the second the correction inside the constant-size window. (The thesis's
-lines 15-16 are the two halves of this one integral.) ``E[Z_b^i]`` comes
-from Lemma 3.5 (``B_i``, plus ``E[N²]`` for ``i = 2``) and ``B`` from the
-exact Algorithm 1 recursion. The MI of the beam is
-``A_{n-1} − E[I(N)] B_{n-1}`` (``− E[N² I(N)]`` in 3-D), Lemma 3.4.
+lines 15-16 are the two halves of this one integral.) The MI of the beam is
+Lemma 3.4 with Lemma 3.5: ``A_{n-1} − E[I(N)] M_{n-1}`` in 1-D/2-D and
+``A_2 − E[I(N)] (M_2 − E[N²]) − E[N² I(N)]`` in 3-D. The moments start at a
+wall from the exact constants and are then updated by node sums only, so the
+result scales exactly with the length unit (the ``ln`` of the unit enters
+``A`` and ``E[I(N)] M`` alike) and the quadrature errors of ``A`` and ``M``
+partly cancel.
 
 Numerics
 --------
@@ -50,7 +54,9 @@ Numerics
 * **Quadrature.** The window integrand vanishes at both ends and is smooth
   between (Gaussian smoothing), so the plain node sum ``dr Σ`` (trapezoid) is
   spectrally accurate; the remaining error comes from the ``e^{-Δ²/2σ²}``
-  jumps of the truncated density.
+  jumps of the truncated density seen through point-like features. Steep
+  cells (``λ dr >= STEEP``) that hide what lies behind them move the node
+  grid to suit their entry (:func:`_ramp_offset`, :func:`_resample`).
 * **Logarithms.** One new ``ln f_Z`` per node and cell dominates the cost; it
   is computed by a branch-free vectorisable ``ln`` (exponent bits + odd
   series, |error| < 1e-15) over the window at once.
