@@ -32,6 +32,9 @@ _EXPORTS = {
     "conditional_mutual_information": "conditional",
     "ConditionalBounds": "conditional",
     "unmeasured_probability": "conditional",
+    "GaussianNoise": "noise",
+    "UniformNoise": "noise",
+    "NoiseModel": "noise",
 }
 
 __all__ = sorted([*_EXPORTS, "__version__"])
