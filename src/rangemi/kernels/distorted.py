@@ -140,7 +140,7 @@ def _write_wall(st, work, wallv, K):
     st[_HI] = K  # highest node written
 
 
-@jit
+@jit(inline="always")
 def distorted_start(st, work, wallv, params):
     """Reset ``st`` to a beam aimed into a wall (the line's far end): ``Z = N``.
 
@@ -496,14 +496,14 @@ def _advance(st, w, p, x, W0, W1, W2, V0, V1, V2, dimension):
     st[_M0] = p * M0 + V0
 
 
-@jit
+@jit(inline="always")
 def _free(st, w, dimension):
     """Advance over a free piece (λ = 0): shift the moments, f_Z unchanged."""
     _advance(st, w, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, dimension)
     st[_U] = st[_U] + w
 
 
-@jit
+@jit(inline="always")
 def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
     """Advance the state over one cell and return the MI of a beam entering it.
 
