@@ -24,6 +24,7 @@ __all__ = [
     "plot_map",
     "plot_surface",
     "save_figure",
+    "surfaces_row",
 ]
 
 #: How occupied cells are drawn over a surface.
@@ -270,6 +271,40 @@ def bounds_side_by_side(
             ax.plot(pts[:, 0], pts[:, 1], "r*", markersize=10, label="given scans")
     if title:
         fig.suptitle(title)
+    return fig
+
+
+def surfaces_row(
+    grid,
+    surfaces,
+    titles,
+    *,
+    label: str = "mutual information (nats·m)",
+):
+    """A figure with several surfaces over one map side by side, each its own colour scale.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        The 2-D map.
+    surfaces : sequence of array_like
+        One per panel, shaped like the grid.
+    titles : sequence of str
+        One per panel.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    _check_2d(grid)
+    if len(surfaces) != len(titles) or not surfaces:
+        raise ValueError(f"give one title per surface, got {len(surfaces)} and {len(titles)}")
+    ny, nx = grid.shape
+    height = 3.6
+    width = height * min(max(nx / ny, 0.6), 2.5) + 0.9
+    fig, axes = new_figure(len(surfaces), width=width, height=height)
+    for ax, values, title in zip(np.atleast_1d(axes), surfaces, titles, strict=True):
+        plot_surface(values, grid, ax, title=title, label=label)
     return fig
 
 
