@@ -78,11 +78,12 @@ def test_surface_finite_and_nonnegative(p, beams):
 def test_rotation_by_90_degrees_rotates_the_surface(p, k, beams):
     grid = OccupancyGrid.from_occupancy(p, 0.2)
     rotated = OccupancyGrid.from_occupancy(np.rot90(p, k), 0.2)
+    expected = np.rot90(mutual_information(grid, beams, noise_rate=MODERATE), k)
     np.testing.assert_allclose(
         mutual_information(rotated, beams, noise_rate=MODERATE),
-        np.rot90(mutual_information(grid, beams, noise_rate=MODERATE), k),
+        expected,
         rtol=SYMMETRY_RTOL,
-        atol=1e-12,
+        atol=SYMMETRY_RTOL * expected.max(),  # rounding relative to the surface's scale
     )
 
 
