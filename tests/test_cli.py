@@ -308,3 +308,17 @@ def test_mi_given_scans_write_both_bounds(capsys, small_map, tmp_path):
 def test_mi_bad_given_is_one_line(capsys, small_map, tmp_path, given, contains):
     status, _, err = run(capsys, "mi", small_map, "-o", tmp_path / "x.npy", "--given", given)
     assert_one_line_error(status, err, contains=contains)
+
+
+def test_mi_noise_option_reaches_algorithm_2(capsys, small_map, tmp_path):
+    from rangemi import GaussianNoise
+
+    out = tmp_path / "noisy.npy"
+    status, _, _ = run(
+        capsys, "mi", small_map, "-o", out, "--beams", "8", "--noise", "gaussian:0.2"
+    )
+    assert status == 0
+    expected = mutual_information(load_map(small_map), beams=8, noise=GaussianNoise(0.2))
+    np.testing.assert_allclose(np.load(out), expected, rtol=1e-12)
+    status, _, err = run(capsys, "mi", small_map, "-o", tmp_path / "x.npy", "--noise", "cauchy:1")
+    assert_one_line_error(status, err)

@@ -559,3 +559,19 @@ def test_map_small_noise_approaches_algorithm_1(shape):
     assert errs[1] < errs[0] / 2
     assert errs[2] < errs[1] / 2
     assert errs[2] < 2 * SMALL_NOISE_RTOL
+
+
+def test_noise_works_with_fields_of_view_and_refuses_conditionals():
+    import math
+
+    from rangemi import OccupancyGrid, conditional_mutual_information, mutual_information
+
+    p = np.full((12, 15), np.nan)
+    p[2:10, 2:10] = 0.0
+    grid = OccupancyGrid.from_occupancy(p, 0.1, unknown=1.0)
+    noise = GaussianNoise(0.05)
+    full = mutual_information(grid, 24, noise=noise)
+    quarters = mutual_information(grid, 24, noise=noise, fov=math.pi / 2, orientations=4)
+    np.testing.assert_allclose(quarters.sum(axis=0), full, rtol=1e-10)
+    with pytest.raises(ValueError, match="noise"):
+        conditional_mutual_information(grid, [(0.5, 0.5)], 24, noise=noise)

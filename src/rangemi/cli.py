@@ -28,6 +28,7 @@ COMMANDS = {
     "info": "info",
     "mi": "mi",
     "demo": "demo",
+    "bench": "bench",
 }
 
 

@@ -205,6 +205,7 @@ def conditional_mutual_information(
     given_yaws=None,
     given_fov=None,
     noise_rate=DEFAULT_NOISE_RATE,
+    noise=None,
     progress=None,
 ) -> ConditionalBounds:
     """Bounds on the MI of a scan at every cell given scans at ``given`` (SPEC §6).
@@ -223,6 +224,9 @@ def conditional_mutual_information(
     given_fov : float, optional
         Field of view of the given scans (radians); default ``fov`` (the
         same sensor), else the full circle.
+    noise : None
+        Bounds for noisy sensors (Algorithm 2) are not implemented: passing
+        a noise model raises ``ValueError``.
 
     Returns
     -------
@@ -248,7 +252,9 @@ def conditional_mutual_information(
         q_lo = np.clip(1.0 - (1.0 - unseen).sum(axis=0), 0.0, 1.0)
         q_hi = qs.min(axis=0)
     dirs, weights, windows = _directions_and_windows(2, beams, fov, orientations)
-    sweeper = _Sweeper(grid, noise_rate, True, q=(q_lo.ravel().copy(), q_hi.ravel().copy()))
+    sweeper = _Sweeper(
+        grid, noise_rate, True, q=(q_lo.ravel().copy(), q_hi.ravel().copy()), noise=noise
+    )
     lower, upper = _sweep_all(sweeper, dirs, weights, windows, progress)
     if windows is not None and orientations is None:
         lower, upper = lower[0], upper[0]

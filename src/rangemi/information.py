@@ -52,7 +52,14 @@ def _cell_terms(rate, noise_rate):
 
 
 def beam_mutual_information(
-    vacancy, widths, *, dimension=2, dtheta=1.0, noise_rate=DEFAULT_NOISE_RATE
+    vacancy,
+    widths,
+    *,
+    dimension=2,
+    dtheta=1.0,
+    noise_rate=DEFAULT_NOISE_RATE,
+    noise=None,
+    step=None,
 ) -> np.ndarray:
     """Algorithm 1 along one beam that the caller traced itself.
 
@@ -69,6 +76,12 @@ def beam_mutual_information(
         Angular width of the beam (radians in 2-D, steradians in 3-D).
     noise_rate : float
         Λ per metre of the barely distorted noise (SPEC §2).
+    noise : NoiseModel, optional
+        Symmetric bounded range noise (:class:`rangemi.GaussianNoise`,
+        :class:`rangemi.UniformNoise`, ...): Algorithm 2 instead of Algorithm 1
+        (``noise_rate`` is then unused).
+    step : float, optional
+        Algorithm 2's integration step in metres (default: the noise's).
 
     Returns
     -------
@@ -127,7 +140,7 @@ class _Sweeper:
     kernels use (2-D: direct and transposed) and read with :meth:`total`.
     """
 
-    def __init__(self, grid, noise_rate, volume_element, q=None):
+    def __init__(self, grid, noise_rate, volume_element, q=None, noise=None, step=None):
         import numba
 
         self.shape = grid.shape
@@ -140,6 +153,24 @@ class _Sweeper:
         self.q = q
         self.count = 1 if q is None else 2
         self.chunks = numba.get_num_threads()
+        self.noise = None
+        if noise is not None:
+            if q is not None:
+                raise ValueError(
+                    "conditional bounds are implemented for the barely distorted sensor "
+                    "(Algorithm 1) only; drop noise= or given="
+                )
+            from .kernels.distorted import work_columns
+            from .noise import _check_noise, noise_tables
+
+            self.noise = noise_tables(_check_noise(noise), step, unit=h)  # cell units
+            self.noise_cols = work_columns(self.noise.K)
+            self.rate = np.ascontiguousarray(grid.rate.ravel() * h)
+            if self.ndim == 2:
+                ny, nx = self.shape
+                self.rate_t = self._transpose(self.rate)
+                self.idx = np.empty((self.chunks, nx + ny + 4), dtype=np.int64)
+                self.wid = np.empty((self.chunks, nx + ny + 4))
         self.out = [np.zeros(grid.size) for _ in range(self.count)]
         if self.ndim == 2:
             self.out_t = [np.zeros(grid.size) for _ in range(self.count)]
@@ -160,7 +191,9 @@ class _Sweeper:
         weights = np.ascontiguousarray(weights, dtype=np.float64)
         if dirs.shape[0] == 0:
             return
-        if self.ndim == 2:
+        if self.noise is not None:
+            self._run_distorted(dirs, weights)
+        elif self.ndim == 2:
             ny, nx = self.shape
             if self.q is None:
                 sweep.sweep2d(
@@ -218,6 +251,50 @@ class _Sweeper:
                 min(self.chunks, dirs.shape[0]),
                 self.out[0],
                 self.volume,
+            )
+
+    def _run_distorted(self, dirs, weights):
+        from .kernels.distorted_sweep import sweep2d_distorted, sweep3d_distorted
+
+        t = self.noise
+        dimension = self.ndim if self.volume else 1
+        if self.ndim == 2:
+            ny, nx = self.shape
+            sweep2d_distorted(
+                self.rate,
+                self.rate_t,
+                ny,
+                nx,
+                dirs,
+                weights,
+                self.scale,
+                self.out[0],
+                self.out_t[0],
+                self.idx,
+                self.wid,
+                t.kern,
+                t.wallv,
+                t.params,
+                self.noise_cols,
+                dimension,
+            )
+        else:
+            nz, ny, nx = self.shape
+            sweep3d_distorted(
+                self.rate,
+                nz,
+                ny,
+                nx,
+                dirs,
+                weights,
+                self.scale,
+                min(self.chunks, dirs.shape[0]),
+                self.out[0],
+                t.kern,
+                t.wallv,
+                t.params,
+                self.noise_cols,
+                dimension,
             )
 
     def total(self, i=0):
@@ -287,10 +364,12 @@ def mutual_information(
     fov=None,
     orientations=None,
     noise_rate=DEFAULT_NOISE_RATE,
+    noise=None,
+    step=None,
     volume_element=True,
     progress=None,
 ) -> np.ndarray:
-    """MI between the map and a scan taken at every cell (Algorithm 1).
+    """MI between the map and a scan taken at every cell (Algorithm 1 or 2).
 
     Parameters
     ----------
@@ -315,6 +394,13 @@ def mutual_information(
     noise_rate : float
         Λ per metre of the barely distorted range noise (SPEC §2). The MI of
         beams that may end in partly free space grows like ``ln Λ``.
+    noise : NoiseModel, optional
+        Symmetric bounded range noise (e.g. ``rangemi.GaussianNoise(0.05)``,
+        σ in metres): Algorithm 2 (SPEC §5) instead of Algorithm 1;
+        ``noise_rate`` is then unused.
+    step : float, optional
+        Algorithm 2's integration step in metres (default: the noise's own,
+        σ/4 for a Gaussian); smaller is slower and more accurate.
     volume_element : bool
         ``False`` sums the beams as 1-D measurements, without the radial
         volume element (how earlier works sum a scan, Remark 3.1); for
@@ -358,6 +444,10 @@ def mutual_information(
     if ndim == 1:
         if fov is not None or orientations is not None:
             raise ValueError("fov/orientations need a 2-D or 3-D map")
+        if noise is not None:
+            from .noise import _distorted_line_map
+
+            return _distorted_line_map(grid, noise, step)
         from .kernels import sweep
 
         h = grid.resolution
@@ -366,7 +456,7 @@ def mutual_information(
         sweep.sweep1d(lam, logr, grid.shape[0], noise_rate * h, 1.0, out)
         return out.reshape(grid.shape)
     dirs, weights, windows = _directions_and_windows(ndim, beams, fov, orientations)
-    sweeper = _Sweeper(grid, noise_rate, volume_element)
+    sweeper = _Sweeper(grid, noise_rate, volume_element, noise=noise, step=step)
     result = _sweep_all(sweeper, dirs, weights, windows, progress)[0]
     if windows is not None and orientations is None:
         return result[0]

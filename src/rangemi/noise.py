@@ -496,107 +496,38 @@ def distorted_mutual_information(
     Cost per cell and beam: O(n²) for free and occupied cells, O((w + 2Δ)/dr)
     for partly free ones (a window of the sampled ``f_Z``).
     """
-    import numba
+    from .information import mutual_information
 
-    from .geometry import beam_directions
-    from .information import _check_beams, _check_grid
+    return mutual_information(
+        grid,
+        beams,
+        noise=_check_noise(noise),
+        step=step,
+        volume_element=volume_element,
+        progress=progress,
+    )
+
+
+def _distorted_line_map(grid, noise, step):
+    """Algorithm 2 on a 1-D map: the two beams (+x, -x) of every cell."""
     from .kernels.distorted import STATE, WORK_ROWS, distorted_line, work_columns
-    from .kernels.distorted_sweep import sweep2d_distorted, sweep3d_distorted
 
-    _check_grid(grid)
     noise = _check_noise(noise)
-    ndim = grid.ndim
-    beams = _check_beams(beams, ndim)
-    if not isinstance(volume_element, bool):
-        raise ValueError(f"volume_element must be True or False, got {volume_element!r}")
-    if not volume_element and ndim == 1:
-        raise ValueError("volume_element=False needs a 2-D or 3-D map (1-D has none)")
     h = grid.resolution
     tables = noise_tables(noise, step, unit=h)  # cell units
     cols = work_columns(tables.K)
     rate = np.ascontiguousarray(grid.rate.ravel() * h)
-    out = np.zeros(grid.size)
-    if ndim == 1:
-        n = grid.shape[0]
-        st = np.zeros(STATE)
-        work = np.zeros((WORK_ROWS, cols))
-        ones = np.ones(n)
-        fwd = np.empty(n)
-        back = np.empty(n)
-        distorted_line(
-            rate, ones, n, 1, 1.0, tables.kern, tables.wallv, tables.params, st, work, fwd
-        )
-        distorted_line(
-            rate[::-1].copy(),
-            ones,
-            n,
-            1,
-            1.0,
-            tables.kern,
-            tables.wallv,
-            tables.params,
-            st,
-            work,
-            back,
-        )
-        return (fwd + back[::-1]).reshape(grid.shape)
-    dimension = ndim if volume_element else 1
-    scale = h ** (ndim - 1) if volume_element else 1.0
-    dirs, weights = beam_directions(ndim, beams)
-    chunks = numba.get_num_threads()
-    batch = max(1, beams // 20) if progress is not None else beams
-    if ndim == 2:
-        ny, nx = grid.shape
-        rate_t = np.ascontiguousarray(grid.rate.T.ravel() * h)
-        out_t = np.zeros(grid.size)
-        room = nx + ny + 4
-        idx = np.empty((chunks, room), dtype=np.int64)
-        wid = np.empty((chunks, room))
-    for start in range(0, beams, batch):
-        d = np.ascontiguousarray(dirs[start : start + batch])
-        wt = np.ascontiguousarray(weights[start : start + batch])
-        if ndim == 2:
-            sweep2d_distorted(
-                rate,
-                rate_t,
-                ny,
-                nx,
-                d,
-                wt,
-                scale,
-                out,
-                out_t,
-                idx,
-                wid,
-                tables.kern,
-                tables.wallv,
-                tables.params,
-                cols,
-                dimension,
-            )
-        else:
-            nz, ny, nx = grid.shape
-            sweep3d_distorted(
-                rate,
-                nz,
-                ny,
-                nx,
-                d,
-                wt,
-                scale,
-                min(chunks, d.shape[0]),
-                out,
-                tables.kern,
-                tables.wallv,
-                tables.params,
-                cols,
-                dimension,
-            )
-        if progress is not None:
-            progress(min(start + batch, beams), beams)
-    if ndim == 2:
-        out += out_t.reshape(nx, ny).T.ravel()
-    return out.reshape(grid.shape)
+    n = grid.shape[0]
+    st = np.zeros(STATE)
+    work = np.zeros((WORK_ROWS, cols))
+    ones = np.ones(n)
+    fwd = np.empty(n)
+    back = np.empty(n)
+    distorted_line(rate, ones, n, 1, 1.0, tables.kern, tables.wallv, tables.params, st, work, fwd)
+    distorted_line(
+        rate[::-1].copy(), ones, n, 1, 1.0, tables.kern, tables.wallv, tables.params, st, work, back
+    )
+    return (fwd + back[::-1]).reshape(grid.shape)
 
 
 _NOISE_KINDS = {"gaussian": GaussianNoise, "uniform": UniformNoise}

@@ -36,6 +36,13 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
     help="Rate Λ (per metre) of the barely distorted range noise (default: the library's, 9e100).",
 )
 @click.option(
+    "--noise",
+    default=None,
+    metavar="KIND:WIDTH",
+    help="Symmetric range noise, lengths in metres: gaussian:SIGMA[:TRUNCATE] or "
+    "uniform:HALF_WIDTH (Algorithm 2). Default: the barely distorted sensor (Algorithm 1).",
+)
+@click.option(
     "--fov",
     type=click.FloatRange(min=0.0, max=360.0, min_open=True),
     default=None,
@@ -66,11 +73,19 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
     "nats·m^(n-1), i.e. nats·m for 2-D maps) or .png/.pdf/.svg (a heatmap).",
 )
 @force_option
-def command(map_path, beams, values, unknown, noise_rate, fov, orientations, given, output, force):
+def command(
+    map_path, beams, values, unknown, noise_rate, noise, fov, orientations, given, output, force
+):
     """Compute the mutual information of a range scan at every cell of MAP."""
     from pathlib import Path
 
     positions = [_parse_position(text) for text in given]
+    if noise is not None:
+        from rangemi.noise import parse_noise
+
+        noise = parse_noise(noise)
+        if noise_rate is not None:
+            raise ValueError("--noise-rate is the barely distorted sensor's; drop it with --noise")
 
     output = check_output(Path(output), force, ARRAY_SUFFIXES + PICTURE_SUFFIXES)
     grid = load_grid(map_path, values, unknown)
@@ -91,6 +106,8 @@ def command(map_path, beams, values, unknown, noise_rate, fov, orientations, giv
     if beams is None:
         beams = 2 if grid.ndim == 1 else 200
     options = {} if noise_rate is None else {"noise_rate": noise_rate}
+    if noise is not None:
+        options["noise"] = noise
     if fov is not None:
         if grid.ndim != 2:
             raise ValueError("--fov is in degrees for 2-D maps; use the Python API for 3-D")
