@@ -27,7 +27,7 @@ def _g_ref(k, x):
 )
 def test_gamma_terms_match_mpmath(x):
     p, g0, g1, g2 = gamma_terms(x)
-    assert p == pytest.approx(math.exp(-x), rel=GAMMA_RTOL, abs=0)
+    assert p == pytest.approx(math.exp(-x), rel=GAMMA_RTOL, abs=1e-300)  # 0 past WALL_X
     for k, got in enumerate((g0, g1, g2)):
         assert got == pytest.approx(_g_ref(k, x), rel=GAMMA_RTOL, abs=1e-300)
 
@@ -123,3 +123,15 @@ def test_cell_terms2_match_mpmath(x):
         assert e == pytest.approx(float(mp.expm1(-mp.mpf(x))), rel=GAMMA_RTOL)
         assert p == pytest.approx(float(mp.exp(-mp.mpf(x))), rel=GAMMA_RTOL, abs=1e-320)
     assert g1 == pytest.approx(_g_ref(1, x), rel=GAMMA_RTOL)
+
+
+def test_inlined_exponential_against_mpmath():
+    """exp_neg over its whole range, including the ends of each reduction interval."""
+    from rangemi.kernels.recursion import WALL_X, exp_neg
+
+    xs = np.concatenate([np.linspace(0.0, 3.0, 301), np.geomspace(0.2, WALL_X, 400),
+                         np.arange(1, 1000) * math.log(2) / 2])
+    for x in xs[xs <= WALL_X]:
+        with mp.workdps(30):
+            ref = float(mp.exp(-mp.mpf(float(x))))
+        assert exp_neg(float(x)) == pytest.approx(ref, rel=2e-16 * 4, abs=1e-307)

@@ -45,6 +45,7 @@ import math
 import numpy as np
 
 from .._numba import jit
+from .fastlog import bits_to_float
 
 __all__ = [
     "SERIES_2D",
@@ -77,9 +78,12 @@ _Q_COEF = np.array([(-1.0) ** m / math.factorial(m + 2) for m in range(_Q_TERMS)
 #: Below this x, eight terms of Q reach full precision.
 TINY_X = 0.05
 _Q0, _Q1, _Q2, _Q3, _Q4, _Q5, _Q6, _Q7 = (float(c) for c in _Q_COEF[:8])
-#: Above this x, e^{-x} underflows to 0: the cell is opaque.
-WALL_X = 746.0
-_LN2 = math.log(2.0)
+#: Above this x, e^{-x} < 1e-307 is taken as 0: the cell is opaque.
+WALL_X = 708.0
+_INV_LN2 = 1.0 / math.log(2.0)
+_LN2_HI = 0.6931471803691238  # ln 2 to 32 bits (exact products k * _LN2_HI)
+_LN2_LO = 1.9082149292705877e-10
+_EXP_C = np.array([(-1.0) ** m / math.factorial(m) for m in range(14)])
 
 # series coefficients (-1)^m / (m! (m + k + 1)) of g_k / x, rows k = 1, 2
 _TERMS = 16
@@ -99,17 +103,30 @@ def g_series(k, x, terms):
 
 
 @jit(inline="always")
+def exp_neg(x):
+    """``e^{-x}`` for ``0 <= x <= WALL_X``, inlined (no libm call), ~1 ulp.
+
+    ``x = k ln 2 + r`` with ``|r| <= ln 2 / 2`` (Cody–Waite, two-part ln 2),
+    ``e^{-r}`` by its Taylor polynomial to ``r^13``, ``2^{-k}`` built from the
+    exponent bits.
+    """
+    k = int(x * _INV_LN2 + 0.5)
+    r = (x - k * _LN2_HI) - k * _LN2_LO
+    s = _EXP_C[13]
+    for m in range(12, -1, -1):
+        s = s * r + _EXP_C[m]
+    return s * bits_to_float(np.int64(1023 - k) << 52)
+
+
+@jit(inline="always")
 def exp_pair(x):
     """``(e^{-x} − 1, e^{-x})`` for ``x >= 0``, both to full relative precision."""
     if x < SMALL_X:
         e = x * (x * q_poly(x) - 1.0)
         return e, 1.0 + e
-    if x < _LN2:
-        e = math.expm1(-x)
-        return e, 1.0 + e
     if x > WALL_X:
         return -1.0, 0.0
-    p = math.exp(-x)
+    p = exp_neg(x)  # x >= 0.25: p <= 0.78, so p - 1 loses nothing
     return p - 1.0, p
 
 

@@ -1,0 +1,68 @@
+"""Fields of view and conditional bounds: cost relative to one full-circle surface.
+
+Run:  python benchmarks/bench_views.py [--maps ../shared/maps] [--repeat 3]
+
+Targets (issue 4): all 64 orientations of a 90° sensor on building_31 (200
+beams over the full circle) cost <= 2.5x one full-circle surface; conditioning
+on 5 given scans adds <= 30 % to one surface. Times are the best of
+``--repeat`` runs, CPU time of the process on one numba thread (robust on a
+shared machine), and wall time on all threads.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+import rangemi
+
+
+def best(fn, repeat, clock):
+    out = np.inf
+    for _ in range(repeat):
+        t0 = clock()
+        fn()
+        out = min(out, clock() - t0)
+    return out
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--maps", type=Path,
+                        default=Path(__file__).resolve().parents[1] / ".." / "shared" / "maps")
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args()
+    grid = rangemi.OccupancyGrid.load(args.maps / "building_31_incomplete.yaml", values="metre")
+    free = np.argwhere(grid.vacancy.ravel().reshape(grid.shape) == 1.0)
+    rng = np.random.default_rng(0)
+    given = grid.cell_to_world(free[rng.choice(len(free), 5, replace=False)])
+    cases = {
+        "one full-circle surface": lambda: rangemi.mutual_information(grid, 200),
+        "64 orientations, 90° fov": lambda: rangemi.mutual_information(
+            grid, 200, fov=math.pi / 2, orientations=64),
+        "conditional bounds, 5 given scans": lambda: rangemi.conditional_mutual_information(
+            grid, given, 200),
+    }
+    for fn in cases.values():  # compile / load caches
+        fn()
+    threads = numba.config.NUMBA_NUM_THREADS
+    print(f"building_31_incomplete {grid.shape[0]} x {grid.shape[1]}, 200 beams")
+    base = {}
+    for label, fn in cases.items():
+        numba.set_num_threads(1)
+        one = best(fn, args.repeat, time.process_time)
+        numba.set_num_threads(threads)
+        many = best(fn, args.repeat, time.perf_counter)
+        base.setdefault("one", one)
+        base.setdefault("many", many)
+        print(f"  {label:36s} 1 thread {one:6.3f} s ({one / base['one']:.2f}x)   "
+              f"{threads} threads {many:6.3f} s ({many / base['many']:.2f}x)")
+
+
+if __name__ == "__main__":
+    main()
