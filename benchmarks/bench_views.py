@@ -33,8 +33,9 @@ def best(fn, repeat, clock):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--maps", type=Path,
-                        default=Path(__file__).resolve().parents[1] / ".." / "shared" / "maps")
+    parser.add_argument(
+        "--maps", type=Path, default=Path(__file__).resolve().parents[1] / ".." / "shared" / "maps"
+    )
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
     grid = rangemi.OccupancyGrid.load(args.maps / "building_31_incomplete.yaml", values="metre")
@@ -44,9 +45,11 @@ def main():
     cases = {
         "one full-circle surface": lambda: rangemi.mutual_information(grid, 200),
         "64 orientations, 90° fov": lambda: rangemi.mutual_information(
-            grid, 200, fov=math.pi / 2, orientations=64),
+            grid, 200, fov=math.pi / 2, orientations=64
+        ),
         "conditional bounds, 5 given scans": lambda: rangemi.conditional_mutual_information(
-            grid, given, 200),
+            grid, given, 200
+        ),
     }
     for fn in cases.values():  # compile / load caches
         fn()
@@ -60,8 +63,10 @@ def main():
         many = best(fn, args.repeat, time.perf_counter)
         base.setdefault("one", one)
         base.setdefault("many", many)
-        print(f"  {label:36s} 1 thread {one:6.3f} s ({one / base['one']:.2f}x)   "
-              f"{threads} threads {many:6.3f} s ({many / base['many']:.2f}x)")
+        print(
+            f"  {label:36s} 1 thread {one:6.3f} s ({one / base['one']:.2f}x)   "
+            f"{threads} threads {many:6.3f} s ({many / base['many']:.2f}x)"
+        )
 
 
 if __name__ == "__main__":

@@ -129,8 +129,13 @@ def test_inlined_exponential_against_mpmath():
     """exp_neg over its whole range, including the ends of each reduction interval."""
     from rangemi.kernels.recursion import WALL_X, exp_neg
 
-    xs = np.concatenate([np.linspace(0.0, 3.0, 301), np.geomspace(0.2, WALL_X, 400),
-                         np.arange(1, 1000) * math.log(2) / 2])
+    xs = np.concatenate(
+        [
+            np.linspace(0.0, 3.0, 301),
+            np.geomspace(0.2, WALL_X, 400),
+            np.arange(1, 1000) * math.log(2) / 2,
+        ]
+    )
     for x in xs[xs <= WALL_X]:
         with mp.workdps(30):
             ref = float(mp.exp(-mp.mpf(float(x))))

@@ -59,6 +59,7 @@ __all__ = [
     "line_mi_3d",
     "step1",
     "step2",
+    "step2_pair",
     "step2_weighted",
     "step3",
     "wall1",
@@ -236,6 +237,27 @@ def step2_weighted(a0, a1, b1, lam, w, logr, q):
     n1 = p * a1 + (p * w * a0 + q * (p * x * b1 + wg * (1.0 - logr)))
     m1 = p * b1 + (p * w + wg)
     return n0, n1, m1
+
+
+@jit(inline="always")
+def step2_pair(lo0, lo1, hi0, hi1, b1, lam, w, logr, q_lo, q_hi):
+    """:func:`step2_weighted` for two weightings at once (conditional bounds):
+    the cell's terms are computed once and shared by both states."""
+    x = lam * w
+    if x == 0.0:
+        return lo0, lo1 + w * lo0, hi0, hi1 + w * hi0, b1 + w
+    e, p, g1 = cell_terms2(x)
+    wg = w * g1
+    stop = e * logr
+    info = p * x * b1 + wg * (1.0 - logr)
+    pw = p * w
+    return (
+        p * lo0 + q_lo * stop,
+        p * lo1 + (pw * lo0 + q_lo * info),
+        p * hi0 + q_hi * stop,
+        p * hi1 + (pw * hi0 + q_hi * info),
+        p * b1 + (pw + wg),
+    )
 
 
 @jit(inline="always")

@@ -27,7 +27,7 @@ from numba import prange
 
 from .._numba import jit, pjit
 from ..geometry.raycast import trace3d
-from .recursion import step1, step2, step2_weighted, step3, wall1, wall2, wall3
+from .recursion import step1, step2, step2_pair, step3, wall1, wall2, wall3
 
 __all__ = [
     "LATTICE_3D",
@@ -254,8 +254,9 @@ def _sweep_line_weighted(
         w = tn - t
         t = tn
         c = np.uint64(j)
-        lo0, lo1, _ = step2_weighted(lo0, lo1, b1, lam[c], w, logr[c], q_lo[c])
-        hi0, hi1, b1 = step2_weighted(hi0, hi1, b1, lam[c], w, logr[c], q_hi[c])
+        lo0, lo1, hi0, hi1, b1 = step2_pair(
+            lo0, lo1, hi0, hi1, b1, lam[c], w, logr[c], q_lo[c], q_hi[c]
+        )
         out_lo[c] += lo1 * wt
         out_hi[c] += hi1 * wt
         if ystep:
