@@ -69,3 +69,17 @@ KERNEL_FIT_ATOL = 1e-5
 #: Algorithm 2 (σ -> 0) against Algorithm 1 with the noise rate of equal
 #: entropy, at σ = 3 mm on ~0.7 m cells: the difference shrinks like σ.
 SMALL_NOISE_RTOL = 4e-3
+
+# ---- exploration (tests/explore)
+#: Ranges (metres) from the grid walk vs the slab-test reference: sums of a few
+#: hundred cell widths in float64, then scaled by the resolution.
+RANGE_ATOL = 1e-9
+#: Segment lengths (cells) below which the slab-test reference calls a crossing a
+#: corner touch (the kernels use 1e-9; random poses never come this close).
+CROSSING_EPS = 1e-7
+#: Geodesic distances (metres) from the numba Dijkstra vs scipy's: sums of up
+#: to a few hundred steps of 1 and sqrt(2).
+DISTANCE_ATOL = 1e-9
+#: Relative spread allowed for the sample standard deviation of 4000 Gaussian
+#: range errors (its standard error is 1.1 %; 5 % is > 4 standard errors).
+NOISE_STD_RTOL = 0.05

@@ -1,0 +1,387 @@
+"""Next-best-path heuristics (SPEC §8, thesis chapter 4).
+
+Each planner looks at a :class:`PlanningContext` — the map, where the robot
+may stand, geodesic distances from it, and the mutual information of a scan
+at every orientation and cell, ``information[k, y, x]`` — and returns a
+:class:`Goal` (a cell and a yaw) or ``None`` when nothing informative is
+reachable. Planners never compute MI themselves (the loop does, or a test
+passes any array), so each is testable on its own.
+
+Candidates are cells the robot can reach over known free space (finite
+distance) that the loop has not dropped (``ctx.excluded``). A cell is
+*informative* when the MI of its best view (the largest over the
+orientations) is at least ``ctx.min_information``; planners that weigh
+distance take each cell's best view, since the distance does not depend on
+the yaw.
+
+* :class:`GonzalezBanosLatombe`: ``argmax exp(-η d) I`` (η per metre).
+* :class:`NextBestView`: the same with η = 0, ``argmax I``.
+* :class:`ConditionalPlanner`: the thesis's heuristic (§4.3). Key states
+  chosen greedily, the next one maximising the MI *conditioned* on scans at
+  the ones already chosen (bounds from ``ctx.conditional``), until the best
+  falls below ``e^-η`` times the first one's MI; then go to the nearest key
+  state.
+* :class:`NearestFrontier`: Yamauchi (1997): the nearest place next to a
+  frontier (a known free cell with an unknown 4-neighbour).
+* :class:`RandomGoal`: a uniformly random informative candidate (seeded).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import ndimage
+
+from ..grid import OccupancyGrid
+from .paths import DistanceField, free_space
+from .planner_kernels import best_over_orientations
+
+__all__ = [
+    "PLANNERS",
+    "ConditionalPlanner",
+    "Goal",
+    "GonzalezBanosLatombe",
+    "NearestFrontier",
+    "NextBestView",
+    "PlanningContext",
+    "RandomGoal",
+    "make_planner",
+]
+
+#: ``conditional(given) -> (lower, upper, q)``: conditional MI bounds, each
+#: ``(K, H, W)`` (or ``(H, W)`` for one orientation), of a scan at every state
+#: given scans at the states ``given`` (rows ``(x, y, yaw)``, metres, radians).
+ConditionalFn = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+@dataclass
+class PlanningContext:
+    """What a planner may look at.
+
+    Attributes
+    ----------
+    grid : OccupancyGrid
+        The robot's map.
+    distances : DistanceField
+        Geodesic distances (metres) from the robot's cell over traversable cells.
+    information : ndarray, shape (K, H, W), or None
+        MI (nats·m) of a scan at each orientation and cell; ``None`` for
+        planners that do not need it.
+    yaws : ndarray, shape (K,)
+        Yaw (radians) of each orientation; ``[0.0]`` for a full-circle sensor.
+    pose : (float, float, float)
+        The robot's ``(x, y, yaw)``.
+    rng : numpy.random.Generator
+        Randomness (seeded by the caller).
+    excluded : ndarray of bool, shape (H, W)
+        Cells the loop dropped as goals.
+    min_information : float
+        MI below which a state is not worth visiting (nats·m).
+    radius : float
+        Robot radius in metres.
+    conditional : callable, optional
+        Conditional MI bounds, see :data:`ConditionalFn`.
+    """
+
+    grid: OccupancyGrid
+    distances: DistanceField
+    information: np.ndarray | None
+    yaws: np.ndarray
+    pose: tuple[float, float, float]
+    rng: np.random.Generator
+    excluded: np.ndarray
+    min_information: float = 0.0
+    radius: float = 0.0
+    conditional: ConditionalFn | None = None
+
+    _best: tuple | None = field(default=None, init=False, repr=False)
+
+    def __post_init__(self):
+        if self.information is not None:
+            info = np.asarray(self.information, dtype=np.float64)
+            if info.ndim == 2:
+                info = info[None]
+            if info.shape[1:] != self.grid.shape or info.shape[0] != len(self.yaws):
+                raise ValueError(
+                    f"information has shape {info.shape}; expected ({len(self.yaws)}, "
+                    f"{self.grid.shape[0]}, {self.grid.shape[1]}) (orientations, y, x)"
+                )
+            if np.isnan(info).any():
+                raise ValueError("information holds NaN")
+            self.information = info
+
+    @property
+    def candidates(self) -> np.ndarray:
+        """Cells the robot may go to: reachable and not dropped, shape (H, W)."""
+        return self.distances.reachable & ~self.excluded
+
+    def best_view(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per cell: the largest MI over the orientations and its orientation index."""
+        if self._best is None:
+            self._best = _best_view(self.information)
+        return self._best
+
+    def informative(self) -> np.ndarray:
+        """Candidate cells whose best view has MI >= ``min_information`` (and > 0), (H, W)."""
+        best, _ = self.best_view()
+        return (best >= self.min_information) & (best > 0.0) & self.candidates
+
+
+@dataclass(frozen=True)
+class Goal:
+    """Where to go: cell ``(iy, ix)``, the yaw to scan at, and why.
+
+    ``key_states`` (conditional planner) lists the chosen key states as rows
+    ``(iy, ix, k)``; ``information`` is the MI of the goal state.
+    """
+
+    cell: tuple[int, int]
+    yaw: float
+    information: float = float("nan")
+    score: float = float("nan")
+    key_states: tuple = field(default=())
+
+
+def _best_view(info: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(max_k info[k], argmax_k info[k])`` per cell (first orientation on ties)."""
+    if info.shape[0] == 1:
+        return info[0], np.zeros(info.shape[1:], dtype=np.int64)
+    best = np.empty(info.shape[1:])
+    k = np.empty(info.shape[1:], dtype=np.int64)
+    best_over_orientations(np.ascontiguousarray(info, dtype=np.float64), best, k)
+    return best, k
+
+
+def _argmax_cell(score: np.ndarray, valid: np.ndarray) -> tuple[int, int] | None:
+    """The valid cell of largest score (ties: first in row-major order)."""
+    if not valid.any():
+        return None
+    iy, ix = np.unravel_index(int(np.argmax(np.where(valid, score, -np.inf))), score.shape)
+    return int(iy), int(ix)
+
+
+class GonzalezBanosLatombe:
+    """``argmax exp(-η d(x)) I(x, yaw)`` over reachable states (thesis eq. 4.1).
+
+    Parameters
+    ----------
+    eta : float
+        Distance penalty η per metre, ``>= 0``.
+    """
+
+    name = "gbl"
+    needs_information = True
+
+    def __init__(self, eta: float = 0.5):
+        if not (math.isfinite(eta) and eta >= 0):
+            raise ValueError(f"eta must be a finite rate >= 0 per metre, got {eta!r}")
+        self.eta = float(eta)
+
+    def choose(self, ctx: PlanningContext) -> Goal | None:
+        # exp(-η d) is the same for every yaw of a cell: take each cell's best view
+        valid = ctx.informative()
+        best, kbest = ctx.best_view()
+        d = np.where(ctx.candidates, ctx.distances.distance, 0.0)  # others are not valid
+        # log-score avoids exp underflow at large η d
+        with np.errstate(divide="ignore"):
+            score = np.log(np.maximum(best, 0.0)) - self.eta * d
+        cell = _argmax_cell(score, valid)
+        if cell is None:
+            return None
+        iy, ix = cell
+        k = int(kbest[iy, ix])
+        info = float(best[iy, ix])
+        return Goal((iy, ix), float(ctx.yaws[k]), info, float(np.exp(score[iy, ix])))
+
+
+class NextBestView(GonzalezBanosLatombe):
+    """The most informative reachable state, whatever the distance (η = 0)."""
+
+    name = "nbv"
+
+    def __init__(self):
+        super().__init__(eta=0.0)
+
+
+class ConditionalPlanner:
+    """The thesis's conditional heuristic (§4.3).
+
+    Key states: the next best view ``s_1``, then ``s_j = argmax I(x | s_1..s_{j-1})``
+    with the conditional MI taken from ``ctx.conditional`` (bound ``bound``),
+    stopping when that maximum falls below ``e^-η I(s_1)`` or after
+    ``max_key_states``. The goal is the key state nearest to the robot.
+
+    Parameters
+    ----------
+    eta : float
+        The threshold ``e^-η`` on the conditional MI, ``>= 0``.
+    bound : {"upper", "lower", "mean"}
+        Which conditional MI bound ranks the states. The default, the upper
+        bound of :func:`rangemi.conditional_mutual_information`, weights each
+        cell by the chance that no given scan measured it as if the scans
+        were independent; its lower bound only keeps the cells no given scan
+        can see at all, which is too pessimistic to rank states by.
+    max_key_states : int
+        Cap on the key states per decision (each costs one MI surface).
+    """
+
+    name = "conditional"
+    needs_information = True
+
+    def __init__(self, eta: float = 0.5, bound: str = "upper", max_key_states: int = 8):
+        if not (math.isfinite(eta) and eta >= 0):
+            raise ValueError(f"eta must be a finite number >= 0, got {eta!r}")
+        if bound not in ("lower", "upper", "mean"):
+            raise ValueError(f"bound must be 'lower', 'upper' or 'mean', got {bound!r}")
+        if max_key_states < 1:
+            raise ValueError(f"max_key_states must be >= 1, got {max_key_states!r}")
+        self.eta = float(eta)
+        self.bound = bound
+        self.max_key_states = int(max_key_states)
+
+    def _pick(self, lower, upper):
+        if self.bound == "lower":
+            return lower
+        if self.bound == "upper":
+            return upper
+        return 0.5 * (lower + upper)
+
+    def key_states(self, ctx: PlanningContext) -> list[tuple[int, int, int]]:
+        """The key states ``(k, iy, ix)`` in the order they were chosen."""
+        if ctx.conditional is None:
+            raise ValueError("the conditional planner needs ctx.conditional (MI bounds)")
+        valid = ctx.informative()
+        best, kbest = ctx.best_view()
+        cell = _argmax_cell(best, valid)
+        if cell is None:
+            return []
+        keys = [(int(kbest[cell]), *cell)]
+        threshold = math.exp(-self.eta) * float(best[cell])
+        while len(keys) < self.max_key_states:
+            given = np.array(
+                [(*ctx.grid.cell_to_world([iy, ix]), float(ctx.yaws[k])) for k, iy, ix in keys]
+            )
+            lower, upper, _ = ctx.conditional(given)
+            cond = np.array(self._pick(np.asarray(lower), np.asarray(upper)), dtype=np.float64)
+            if cond.ndim == 2:
+                cond = cond[None]
+            for k, iy, ix in keys:  # a key state is never chosen twice
+                cond[k, iy, ix] = -np.inf
+            cbest, ck = _best_view(cond)
+            cell = _argmax_cell(cbest, valid)
+            if cell is None or not cbest[cell] >= threshold:
+                break
+            keys.append((int(ck[cell]), *cell))
+        return keys
+
+    def choose(self, ctx: PlanningContext) -> Goal | None:
+        keys = self.key_states(ctx)
+        if not keys:
+            return None
+        d = ctx.distances.distance
+        k, iy, ix = min(keys, key=lambda s: (d[s[1], s[2]], s))
+        return Goal(
+            (iy, ix),
+            float(ctx.yaws[k]),
+            float(ctx.information[k, iy, ix]),
+            float(ctx.information[k, iy, ix]),
+            key_states=tuple(keys),
+        )
+
+
+def frontier_cells(grid: OccupancyGrid, threshold: float = 0.5) -> np.ndarray:
+    """Known free cells with at least one unknown 4-neighbour (the frontier)."""
+    free = free_space(grid, threshold)
+    unknown = ~grid.known
+    near = np.zeros_like(unknown)
+    near[1:] |= unknown[:-1]
+    near[:-1] |= unknown[1:]
+    near[:, 1:] |= unknown[:, :-1]
+    near[:, :-1] |= unknown[:, 1:]
+    return free & near
+
+
+class NearestFrontier:
+    """Go to the nearest reachable place next to the frontier (Yamauchi 1997).
+
+    The robot's centre cannot stand on a frontier cell (it is inflated
+    against the unknown space beside it), so a goal is a reachable cell
+    within ``radius + 1.5`` cells of a frontier cell; frontier regions of
+    fewer than ``min_size`` cells (8-connected) are ignored. The yaw faces
+    the nearest frontier cell.
+
+    Parameters
+    ----------
+    min_size : int
+        Smallest frontier region worth visiting, in cells.
+    """
+
+    name = "frontier"
+    needs_information = False
+
+    def __init__(self, min_size: int = 1):
+        if min_size < 1:
+            raise ValueError(f"min_size must be >= 1 cell, got {min_size!r}")
+        self.min_size = int(min_size)
+
+    def choose(self, ctx: PlanningContext) -> Goal | None:
+        front = frontier_cells(ctx.grid)
+        if self.min_size > 1 and front.any():
+            labels, n = ndimage.label(front, structure=np.ones((3, 3)))
+            sizes = np.bincount(labels.ravel(), minlength=n + 1)
+            front = front & (sizes[labels] >= self.min_size)
+        if not front.any():
+            return None
+        h = ctx.grid.resolution
+        dist, (ny_idx, nx_idx) = ndimage.distance_transform_edt(~front, return_indices=True)
+        near = dist <= ctx.radius / h + 1.5
+        valid = ctx.candidates & near
+        if not valid.any():
+            return None
+        d = np.where(valid, ctx.distances.distance, np.inf)
+        iy, ix = np.unravel_index(int(np.argmin(d)), d.shape)
+        fy, fx = ny_idx[iy, ix], nx_idx[iy, ix]
+        yaw = math.atan2(fy - iy, fx - ix) if (fy, fx) != (iy, ix) else ctx.pose[2]
+        return Goal((int(iy), int(ix)), float(yaw), score=float(d[iy, ix]))
+
+
+class RandomGoal:
+    """A uniformly random informative reachable cell, at its best yaw (a baseline)."""
+
+    name = "random"
+    needs_information = True
+
+    def choose(self, ctx: PlanningContext) -> Goal | None:
+        cells = np.argwhere(ctx.informative())
+        if cells.size == 0:
+            return None
+        iy, ix = (int(v) for v in cells[ctx.rng.integers(len(cells))])
+        best, kbest = ctx.best_view()
+        info = float(best[iy, ix])
+        return Goal((iy, ix), float(ctx.yaws[kbest[iy, ix]]), info, info)
+
+
+PLANNERS = ("nbv", "gbl", "conditional", "frontier", "random")
+
+
+def make_planner(name: str, eta: float = 0.5, **options):
+    """A planner by name: ``nbv``, ``gbl``, ``conditional``, ``frontier`` or ``random``.
+
+    ``eta`` applies to ``gbl`` and ``conditional``; ``options`` go to the
+    planner's constructor (``bound``, ``max_key_states`` for conditional,
+    ``min_size`` for frontier).
+    """
+    if name == "nbv":
+        return NextBestView(**options)
+    if name == "gbl":
+        return GonzalezBanosLatombe(eta=eta, **options)
+    if name == "conditional":
+        return ConditionalPlanner(eta=eta, **options)
+    if name == "frontier":
+        return NearestFrontier(**options)
+    if name == "random":
+        return RandomGoal(**options)
+    raise ValueError(f"unknown planner {name!r}; choose one of {', '.join(PLANNERS)}")
