@@ -29,6 +29,8 @@ COMMANDS = {
     "mi": "mi",
     "demo": "demo",
     "bench": "bench",
+    "explore": "explore",
+    "compare": "compare",
 }
 
 
