@@ -28,6 +28,9 @@ COMMANDS = {
     "info": "info",
     "mi": "mi",
     "demo": "demo",
+    "bench": "bench",
+    "explore": "explore",
+    "compare": "compare",
 }
 
 

@@ -18,11 +18,13 @@ import numpy as np
 __all__ = [
     "OCCUPIED_COLOUR",
     "UNKNOWN_COLOUR",
+    "bounds_side_by_side",
     "map_and_surface",
     "new_figure",
     "plot_map",
     "plot_surface",
     "save_figure",
+    "surfaces_row",
 ]
 
 #: How occupied cells are drawn over a surface.
@@ -235,6 +237,74 @@ def map_and_surface(
     fig, (left, right) = new_figure(2, width=width, height=height)
     plot_map(grid, left, title=map_title)
     plot_surface(values, grid, right, title=surface_title, label=label)
+    return fig
+
+
+def bounds_side_by_side(
+    lower,
+    upper,
+    grid,
+    given=(),
+    *,
+    title: str | None = None,
+    label: str = "mutual information (nats·m)",
+):
+    """Lower and upper bounds of the conditional MI side by side, on one colour scale,
+    with the given scan positions (world metres) marked.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    _check_2d(grid)
+    ny, nx = grid.shape
+    height = 4.0
+    width = height * min(max(nx / ny, 0.6), 2.5) + 0.8
+    fig, (left, right) = new_figure(2, width=width, height=height)
+    for ax, values, name in ((left, lower, "lower bound"), (right, upper, "upper bound")):
+        plot_surface(values, grid, ax, title=name, label=label)
+        for image in ax.get_images()[:1]:
+            finite = np.asarray(upper)[np.isfinite(upper)]
+            image.set_clim(0.0, float(finite.max()) if finite.size else 1.0)
+        if len(given):
+            pts = np.asarray(given, dtype=float).reshape(-1, 2)
+            ax.plot(pts[:, 0], pts[:, 1], "r*", markersize=10, label="given scans")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def surfaces_row(
+    grid,
+    surfaces,
+    titles,
+    *,
+    label: str = "mutual information (nats·m)",
+):
+    """A figure with several surfaces over one map side by side, each its own colour scale.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+        The 2-D map.
+    surfaces : sequence of array_like
+        One per panel, shaped like the grid.
+    titles : sequence of str
+        One per panel.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    _check_2d(grid)
+    if len(surfaces) != len(titles) or not surfaces:
+        raise ValueError(f"give one title per surface, got {len(surfaces)} and {len(titles)}")
+    ny, nx = grid.shape
+    height = 3.6
+    width = height * min(max(nx / ny, 0.6), 2.5) + 0.9
+    fig, axes = new_figure(len(surfaces), width=width, height=height)
+    for ax, values, title in zip(np.atleast_1d(axes), surfaces, titles, strict=True):
+        plot_surface(values, grid, ax, title=title, label=label)
     return fig
 
 

@@ -27,7 +27,7 @@ def _g_ref(k, x):
 )
 def test_gamma_terms_match_mpmath(x):
     p, g0, g1, g2 = gamma_terms(x)
-    assert p == pytest.approx(math.exp(-x), rel=GAMMA_RTOL, abs=0)
+    assert p == pytest.approx(math.exp(-x), rel=GAMMA_RTOL, abs=1e-300)  # 0 past WALL_X
     for k, got in enumerate((g0, g1, g2)):
         assert got == pytest.approx(_g_ref(k, x), rel=GAMMA_RTOL, abs=1e-300)
 
@@ -109,3 +109,34 @@ def test_empty_beam():
 def test_bad_input(kwargs, message):
     with pytest.raises(ValueError, match=message):
         beam_mutual_information(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "x", [1e-300, 1e-9, 0.01, 0.0499, 0.05, 0.12, 0.2499, 0.25, 0.6, 0.7, 2.0, 50.0, 800.0]
+)
+def test_cell_terms2_match_mpmath(x):
+    """The 2-D fast path: e^{-x} - 1, e^{-x} and g_1 in every tier of x."""
+    from rangemi.kernels.recursion import cell_terms2
+
+    e, p, g1 = cell_terms2(x)
+    with mp.workdps(50):
+        assert e == pytest.approx(float(mp.expm1(-mp.mpf(x))), rel=GAMMA_RTOL)
+        assert p == pytest.approx(float(mp.exp(-mp.mpf(x))), rel=GAMMA_RTOL, abs=1e-320)
+    assert g1 == pytest.approx(_g_ref(1, x), rel=GAMMA_RTOL)
+
+
+def test_inlined_exponential_against_mpmath():
+    """exp_neg over its whole range, including the ends of each reduction interval."""
+    from rangemi.kernels.recursion import WALL_X, exp_neg
+
+    xs = np.concatenate(
+        [
+            np.linspace(0.0, 3.0, 301),
+            np.geomspace(0.2, WALL_X, 400),
+            np.arange(1, 1000) * math.log(2) / 2,
+        ]
+    )
+    for x in xs[xs <= WALL_X]:
+        with mp.workdps(30):
+            ref = float(mp.exp(-mp.mpf(float(x))))
+        assert exp_neg(float(x)) == pytest.approx(ref, rel=2e-16 * 4, abs=1e-307)

@@ -45,6 +45,7 @@ import math
 import numpy as np
 
 from .._numba import jit
+from .fastlog import bits_to_float
 
 __all__ = [
     "SERIES_2D",
@@ -58,6 +59,7 @@ __all__ = [
     "line_mi_3d",
     "step1",
     "step2",
+    "step2_pair",
     "step2_weighted",
     "step3",
     "wall1",
@@ -71,12 +73,18 @@ SERIES_2D = 0.01
 SERIES_3D = 0.5
 
 #: Below this x, e^{-x} and g_1 (2-D) come from one short polynomial, no libm.
-SMALL_X = 0.1
-_Q_TERMS = 11
+SMALL_X = 0.25
+_Q_TERMS = 12
 _Q_COEF = np.array([(-1.0) ** m / math.factorial(m + 2) for m in range(_Q_TERMS)])
-#: Above this x, e^{-x} underflows to 0: the cell is opaque.
-WALL_X = 746.0
-_LN2 = math.log(2.0)
+#: Below this x, eight terms of Q reach full precision.
+TINY_X = 0.05
+_Q0, _Q1, _Q2, _Q3, _Q4, _Q5, _Q6, _Q7 = (float(c) for c in _Q_COEF[:8])
+#: Above this x, e^{-x} < 1e-307 is taken as 0: the cell is opaque.
+WALL_X = 708.0
+_INV_LN2 = 1.0 / math.log(2.0)
+_LN2_HI = 0.6931471803691238  # ln 2 to 32 bits (exact products k * _LN2_HI)
+_LN2_LO = 1.9082149292705877e-10
+_EXP_C = np.array([(-1.0) ** m / math.factorial(m) for m in range(14)])
 
 # series coefficients (-1)^m / (m! (m + k + 1)) of g_k / x, rows k = 1, 2
 _TERMS = 16
@@ -86,7 +94,7 @@ for _k in (1, 2):
         _COEF[_k, _m] = (-1.0) ** _m / (math.factorial(_m) * (_m + _k + 1))
 
 
-@jit
+@jit(inline="always")
 def g_series(k, x, terms):
     """``g_k(x) = γ(k+1, x)/x^k`` from its power series (``terms`` terms, small ``x``)."""
     s = 0.0
@@ -95,22 +103,35 @@ def g_series(k, x, terms):
     return s * x
 
 
-@jit
+@jit(inline="always")
+def exp_neg(x):
+    """``e^{-x}`` for ``0 <= x <= WALL_X``, inlined (no libm call), ~1 ulp.
+
+    ``x = k ln 2 + r`` with ``|r| <= ln 2 / 2`` (Cody–Waite, two-part ln 2),
+    ``e^{-r}`` by its Taylor polynomial to ``r^13``, ``2^{-k}`` built from the
+    exponent bits.
+    """
+    k = int(x * _INV_LN2 + 0.5)
+    r = (x - k * _LN2_HI) - k * _LN2_LO
+    s = _EXP_C[13]
+    for m in range(12, -1, -1):
+        s = s * r + _EXP_C[m]
+    return s * bits_to_float(np.int64(1023 - k) << 52)
+
+
+@jit(inline="always")
 def exp_pair(x):
     """``(e^{-x} − 1, e^{-x})`` for ``x >= 0``, both to full relative precision."""
     if x < SMALL_X:
         e = x * (x * q_poly(x) - 1.0)
         return e, 1.0 + e
-    if x < _LN2:
-        e = math.expm1(-x)
-        return e, 1.0 + e
     if x > WALL_X:
         return -1.0, 0.0
-    p = math.exp(-x)
+    p = exp_neg(x)  # x >= 0.25: p <= 0.78, so p - 1 loses nothing
     return p - 1.0, p
 
 
-@jit
+@jit(inline="always")
 def gamma_terms(x):
     """``(p, g_0, g_1, g_2)`` at ``x = λw >= 0``, each to full double precision.
 
@@ -127,36 +148,45 @@ def gamma_terms(x):
     return p, g0, g1, g2
 
 
-@jit
+@jit(inline="always")
 def wall1(lam_max):
     """State ``a_0`` of a 1-D beam aimed into the wall."""
     return 0.0
 
 
-@jit
+@jit(inline="always")
 def step1(a0, lam, w, logr):
     """One cell (rate ``lam``, width ``w``, ``logr = ln(λ/Λ)``) of the 1-D recursion."""
     e, p = exp_pair(lam * w)
     return p * a0 + e * logr
 
 
-@jit
+@jit(inline="always")
 def wall2(lam_max):
     """State ``(a_0, a_1, b_1)`` of a 2-D beam aimed into the wall."""
     inv = 1.0 / lam_max
     return 0.0, inv, inv
 
 
-@jit
+@jit(inline="always")
 def q_poly(x):
-    """``Q(x) = (e^{-x} − 1 + x) / x²`` for ``0 <= x < SMALL_X`` (Taylor, 1 ulp)."""
+    """``Q(x) = (e^{-x} − 1 + x) / x²`` for ``0 <= x < SMALL_X`` (Taylor, 1 ulp).
+
+    Below :data:`TINY_X` (free and lightly occupied cells: the common case)
+    eight terms in Estrin's scheme suffice; above, the full series.
+    """
+    if x < TINY_X:
+        x2 = x * x
+        low = (_Q0 + _Q1 * x) + x2 * (_Q2 + _Q3 * x)
+        high = (_Q4 + _Q5 * x) + x2 * (_Q6 + _Q7 * x)
+        return low + (x2 * x2) * high
     s = 0.0
     for m in range(_Q_TERMS - 1, -1, -1):
         s = s * x + _Q_COEF[m]
     return s
 
 
-@jit
+@jit(inline="always")
 def cell_terms2(x):
     """``(e, p, g_1)`` of one crossing at ``x = λw > 0``: ``e = e^{-x} − 1``, ``p = e^{-x}``.
 
@@ -171,7 +201,7 @@ def cell_terms2(x):
     return e, p, (-e - x * p) / x
 
 
-@jit
+@jit(inline="always")
 def step2(a0, a1, b1, lam, w, logr):
     """One cell of the recursion with the 2-D volume element.
 
@@ -189,7 +219,7 @@ def step2(a0, a1, b1, lam, w, logr):
     return n0, n1, m1
 
 
-@jit
+@jit(inline="always")
 def step2_weighted(a0, a1, b1, lam, w, logr, q):
     """:func:`step2` with the cell's information-bearing terms weighted by ``q``.
 
@@ -209,14 +239,35 @@ def step2_weighted(a0, a1, b1, lam, w, logr, q):
     return n0, n1, m1
 
 
-@jit
+@jit(inline="always")
+def step2_pair(lo0, lo1, hi0, hi1, b1, lam, w, logr, q_lo, q_hi):
+    """:func:`step2_weighted` for two weightings at once (conditional bounds):
+    the cell's terms are computed once and shared by both states."""
+    x = lam * w
+    if x == 0.0:
+        return lo0, lo1 + w * lo0, hi0, hi1 + w * hi0, b1 + w
+    e, p, g1 = cell_terms2(x)
+    wg = w * g1
+    stop = e * logr
+    info = p * x * b1 + wg * (1.0 - logr)
+    pw = p * w
+    return (
+        p * lo0 + q_lo * stop,
+        p * lo1 + (pw * lo0 + q_lo * info),
+        p * hi0 + q_hi * stop,
+        p * hi1 + (pw * hi0 + q_hi * info),
+        p * b1 + (pw + wg),
+    )
+
+
+@jit(inline="always")
 def wall3(lam_max):
     """State ``(a_0, a_1, a_2, b_1, b_2)`` of a 3-D beam aimed into the wall."""
     inv = 1.0 / lam_max
     return 0.0, inv, 4.0 * inv * inv, inv, 2.0 * inv * inv
 
 
-@jit
+@jit(inline="always")
 def step3(a0, a1, a2, b1, b2, lam, w, logr):
     """One cell of the recursion with the 3-D volume element."""
     x = lam * w

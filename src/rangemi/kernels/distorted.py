@@ -1,0 +1,604 @@
+"""Algorithm 2 (seed §3.5): the per-beam recursion for symmetric bounded noise.
+
+Only arrays and scalars in, arrays out; :mod:`rangemi.noise` builds the
+tables and validates input. Lengths are in any one unit (the API uses metres,
+the map sweeps cell sides): rates ``lam`` per that unit, widths, the step
+``dr`` and the noise all in it.
+
+What is carried
+---------------
+Walking a beam backwards from the wall beyond its last cell, for the beam that
+starts where it enters the current cell ``a`` (the cell behind is ``b``):
+
+* ``A_k ≈ E[Z^k I(Z)]`` and ``M_k ≈ E[Z^k]`` for ``k < n``;
+* the density ``f_Z`` itself, sampled on a grid of step ``dr`` that is fixed
+  along the line (nodes at distances ``m dr`` before the wall), only on the
+  few nodes a later cell can still touch: ``[U - Δ, U + Δ]`` around the
+  current cell entry ``U``, with its logarithm.
+
+The update
+----------
+With ``p = e^{-λw}``, the range density of ``a`` is ``λe^{-λρ}`` on the cell
+plus ``p f_{R_b}(ρ - w)``; convolving with the noise,
+``f_{Z_a}(z) = E(z) + p f_{Z_b}(z - w)``, where ``E`` (the cell's own piece
+convolved with ``f_N``) vanishes outside ``[-Δ, w + Δ]`` (Lemma 3.6). Hence,
+with ``φ(f) = f ln f``,
+
+    A_k(a) = p Σ_i C(k,i) w^{k-i} (A_i(b) + λw M_i(b))
+             + ∫_{-Δ}^{w+Δ} z^k [φ(p f_{Z_b}(z - w)) − φ(f_{Z_a}(z))] dz
+    M_k(a) = p Σ_i C(k,i) w^{k-i} M_i(b) + ∫_{-Δ}^{w+Δ} z^k E(z) dz
+
+exactly: the first line is ``-∫ φ(p f_{Z_b}(z-w)) z^k dz`` in closed form,
+the second the correction inside the constant-size window. (The thesis's
+lines 15-16 are the two halves of this one integral.) The MI of the beam is
+Lemma 3.4 with Lemma 3.5: ``A_{n-1} − E[I(N)] M_{n-1}`` in 1-D/2-D and
+``A_2 − E[I(N)] (M_2 − E[N²]) − E[N² I(N)]`` in 3-D. The moments start at a
+wall from the exact constants and are then updated by node sums only, so the
+result scales exactly with the length unit (the ``ln`` of the unit enters
+``A`` and ``E[I(N)] M`` alike) and the quadrature errors of ``A`` and ``M``
+partly cancel.
+
+Numerics
+--------
+* **Convolution.** ``E`` at the nodes is computed from a cached kernel: the
+  cell is cut at the grid nodes into bins; on each bin the noise density
+  ``f_N(u - u_m)`` is replaced by its cubic Chebyshev interpolant (tables
+  built once per noise model and step), so the bin enters only through four
+  moments of ``λe^{-λρ}`` on it, in closed form (incomplete gammas, shared by
+  all full bins of a cell). Because ``Δ`` is a whole number of steps, the
+  truncation points of ``f_N`` fall on bin edges and every interpolated piece
+  is smooth: for a Gaussian with ``dr = σ/4`` the kernel error is ~4e-6 of the
+  peak. An occupied wall (a point mass) is placed half a step off the node
+  grid and uses the exact node values of ``f_N``: its jumps at ``±Δ`` then
+  fall midway between nodes, where the node sum is exact to first order.
+* **Quadrature.** The window integrand vanishes at both ends and is smooth
+  between (Gaussian smoothing), so the plain node sum ``dr Σ`` (trapezoid) is
+  spectrally accurate; the remaining error comes from the ``e^{-Δ²/2σ²}``
+  jumps of the truncated density seen through point-like features. Steep
+  cells (``λ dr >= STEEP``) that hide what lies behind them move the node
+  grid to suit their entry (:func:`_ramp_offset`, :func:`_resample`).
+* **Logarithms.** One new ``ln f_Z`` per node and cell dominates the cost; it
+  is computed by a branch-free vectorisable ``ln`` (exponent bits + odd
+  series, |error| < 1e-15) over the window at once.
+* Free cells (``λ = 0``) cost O(n²): ``f_Z`` does not change along the line.
+  Occupied cells (``λ = ∞``) restart the line at a new wall. Cells wider
+  than ``SUB_BINS`` steps are processed as equal pieces of the same rate.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._numba import jit
+from ..geometry.raycast import trace2d
+from .fastlog import fast_ln
+
+__all__ = [
+    "PARAMS",
+    "STATE",
+    "SUB_BINS",
+    "WORK_ROWS",
+    "Q",
+    "distorted_line",
+    "distorted_line_backward",
+    "distorted_start",
+    "distorted_step",
+    "distorted_trace_line_2d",
+    "work_columns",
+]
+
+#: Number of Chebyshev coefficients per kernel bin (cubic interpolant).
+Q = 4
+#: Cells wider than this many integration steps are cut into equal pieces.
+SUB_BINS = 64
+#: A piece is steep when ``λ dr`` reaches this: nearly a point mass on the grid.
+STEEP = 0.5
+#: ...and then, if ``λ w`` reaches this (what lies behind is seen through
+#: ``e^{-λw} <= 0.6``), the node grid is moved to suit its entry.
+REGRID_X = 0.5
+#: Rows of the ``work`` scratch array (see :func:`work_columns`).
+WORK_ROWS = 4
+#: Length of the ``state`` array.
+STATE = 10
+#: Length of the ``params`` array: ``[dr, K, E[I(N)], E[N²], E[N² I(N)], 1/dr]``.
+PARAMS = 6
+
+# state slots
+_A0, _A1, _A2, _M0, _M1, _M2, _U, _OFF, _HI, _OPEN = range(STATE)
+# work rows
+_F, _LF, _E, _KC = range(WORK_ROWS)
+
+# series of G_r(x)/x = Σ_k (-x)^k / (k! (k + r + 1)), used below x = 0.1
+_SERIES_X = 0.1
+_NSER = 9
+_SER = np.array([[1.0 / (math.factorial(k) * (k + r + 1)) for k in range(_NSER)] for r in range(4)])
+
+
+def work_columns(K, sub_bins=SUB_BINS):
+    """Columns of the ``work`` scratch for ``K = Δ/dr`` (a ring of windows)."""
+    window = sub_bins + 2 * K + 4
+    return 4 * window
+
+
+@jit
+def _write_wall(st, work, wallv, K):
+    """Put ``f_Z = f_N`` of a beam into a wall into the buffers.
+
+    The wall sits half a step above node 0 (``U = dr/2``), so the jumps of
+    ``f_Z`` at the wall ``± Δ`` fall midway between nodes, where the node
+    sum is exact to first order; ``wallv`` holds ``f_N`` at nodes
+    ``-K+1 .. K``.
+    """
+    for j in range(2 * K):
+        ju = np.uint64(j)
+        v = wallv[ju]
+        work[_F, ju] = v
+        work[_LF, ju] = fast_ln(v)
+    st[_OFF] = -K + 1  # node index stored at F[0]
+    st[_HI] = K  # highest node written
+
+
+@jit(inline="always")
+def distorted_start(st, work, wallv, params):
+    """Reset ``st`` to a beam aimed into a wall (the line's far end): ``Z = N``.
+
+    ``A = (E[I(N)], 0, E[N² I(N)])``, ``M = (1, 0, E[N²])``. The wall's
+    ``f_Z`` is written to ``work`` when the first piece needs it.
+    """
+    K = int(params[1])
+    st[_A0] = params[2]
+    st[_A1] = 0.0
+    st[_A2] = params[4]
+    st[_M0] = 1.0
+    st[_M1] = 0.0
+    st[_M2] = params[3]
+    st[_OPEN] = 0.0
+    st[_OFF] = -K + 1
+    st[_HI] = K
+    st[_U] = 0.5 * params[0]  # the wall, half a step above node 0
+
+
+@jit(inline="always")
+def _exp_moments(x):
+    """``(e^{-x}, G_0..G_3)`` with ``G_r = γ(r+1, x)/x^r = x ∫_0^1 e^{-xs} s^r ds``.
+
+    A short alternating series below ``x = 0.1`` (9 terms, relative error
+    < 1e-13), the upward recurrence ``G_r = r G_{r-1}/x - e^{-x}`` above
+    (error amplification ``r!/x^r`` <= 6e3 there). Cheaper than
+    :func:`.recursion.gamma_terms`, which the MI itself needs to full
+    precision; bin moments only feed the kernel, good to ~1e-12.
+    """
+    p = math.exp(-x)
+    if x < _SERIES_X:
+        y = -x
+        s0 = _SER[0, _NSER - 1]
+        s1 = _SER[1, _NSER - 1]
+        s2 = _SER[2, _NSER - 1]
+        s3 = _SER[3, _NSER - 1]
+        for k in range(_NSER - 2, -1, -1):
+            s0 = s0 * y + _SER[0, k]
+            s1 = s1 * y + _SER[1, k]
+            s2 = s2 * y + _SER[2, k]
+            s3 = s3 * y + _SER[3, k]
+        return p, x * s0, x * s1, x * s2, x * s3
+    ix = 1.0 / x
+    g0 = 1.0 - p
+    g1 = g0 * ix - p
+    g2 = 2.0 * g1 * ix - p
+    g3 = 3.0 * g2 * ix - p
+    return p, g0, g1, g2, g3
+
+
+@jit(inline="always")
+def _bin_moments(x, L_over_h, delta_hat):
+    """Scaled moments ``∫ λe^{-λv} ((δ - v)/h)^q dv`` over ``v ∈ [0, L]``, q < 4.
+
+    ``x = λL``; ``L_over_h = L/h`` and ``delta_hat = δ/h`` with ``h = dr/2``.
+    Returns ``(m0, m1, m2, m3, e^{-x})``.
+    """
+    p, g0, g1, g2, g3 = _exp_moments(x)
+    c0 = g0
+    c1 = L_over_h * g1
+    lh2 = L_over_h * L_over_h
+    c2 = lh2 * g2
+    c3 = lh2 * L_over_h * g3
+    d = delta_hat
+    d2 = d * d
+    m0 = c0
+    m1 = d * c0 - c1
+    m2 = d2 * c0 - 2.0 * d * c1 + c2
+    m3 = d2 * d * c0 - 3.0 * d2 * c1 + 3.0 * d * c2 - c3
+    return m0, m1, m2, m3, p
+
+
+@jit(inline="always")
+def _add_bin(work, start, kern, n2, a0, a1, a2, a3):
+    """``E[start + d] += Σ_q a_q kern[q, d]`` for the 2K taps of one bin."""
+    s = np.uint64(start)
+    for d in range(n2):
+        du = np.uint64(d)
+        work[_E, s + du] += (
+            a0 * kern[0, du] + a1 * kern[1, du] + a2 * kern[2, du] + a3 * kern[3, du]
+        )
+
+
+@jit
+def _ramp_offset(a):
+    """Where a steep piece's entry should sit between nodes, in steps.
+
+    Seen through the truncation jumps of ``f_N``, a piece of rate λ makes
+    ``f_Z`` ramp like ``1 - e^{-λs}`` away from its entry ``± Δ``. The node
+    sum of a ramp whose start lies ``θ`` steps above the next node errs by
+    ``J dr (1/2 - θ + 1/a - e^{-aθ}/(1 - e^{-a}))`` (``a = λ dr``); this returns
+    the ``θ`` that zeroes it (``1/2`` for a sharp jump, ``1/2 + 1/a`` for
+    large ``a``), by Newton's method.
+    """
+    if a > 40.0:
+        return 0.5 + 1.0 / a
+    q = 1.0 / -math.expm1(-a)
+    th = 0.5 + 1.0 / a
+    if th > 1.0:
+        th = 1.0
+    for _ in range(30):
+        e = math.exp(-a * th) * q
+        f = 0.5 - th + 1.0 / a - e
+        df = -1.0 + a * e
+        step = f / df
+        th -= step
+        if abs(step) < 1e-13:
+            break
+    return th
+
+
+@jit
+def _resample(work, phi, m_from, m_to, off, hi):
+    """Re-sample the buffered ``f_Z`` on nodes shifted by ``phi`` steps.
+
+    Node ``m`` of the new grid sits where the old grid had ``m + phi``; the
+    value comes from 6-point (quintic) Lagrange interpolation of the old
+    nodes (zero above ``hi``, clamped below ``off``), for
+    ``m_from <= m <= m_to``.
+
+    Why: a steep cell (``λ dr >= STEEP``) is nearly a point mass, and the
+    truncation jumps of ``f_N`` then make ``f_Z`` ramp steeply at its entry
+    ``± Δ``; the node sum errs to first order in ``dr`` unless the ramps sit
+    at the right place between nodes (:func:`_ramp_offset`), as walls do.
+    Moving the grid costs the interpolation error of the buffer, which
+    enters multiplied by ``e^{-λw} <= e^{-REGRID_X}``.
+    """
+    if m_to < m_from:
+        return
+    base = int(math.floor(phi))
+    t = phi - base
+    # Lagrange weights on the nodes -2..3 around t in [0, 1)
+    tm2 = t + 2.0
+    tm1 = t + 1.0
+    tp1 = t - 1.0
+    tp2 = t - 2.0
+    tp3 = t - 3.0
+    c0 = -tm1 * t * tp1 * tp2 * tp3 / 120.0
+    c1 = tm2 * t * tp1 * tp2 * tp3 / 24.0
+    c2 = -tm2 * tm1 * tp1 * tp2 * tp3 / 12.0
+    c3 = tm2 * tm1 * t * tp2 * tp3 / 12.0
+    c4 = -tm2 * tm1 * t * tp1 * tp3 / 24.0
+    c5 = tm2 * tm1 * t * tp1 * tp2 / 120.0
+    lo = m_from + base - 2
+    n_old = m_to + base + 3 - lo + 1
+    # copy the old values the stencils need into the KC row
+    for q in range(n_old):
+        i = lo + q
+        if i > hi:
+            v = 0.0
+        elif i < off:
+            v = work[_F, 0]
+        else:
+            v = work[_F, np.uint64(i - off)]
+        work[_KC, np.uint64(q)] = v
+    for m in range(m_from, m_to + 1):
+        q = np.uint64(m + base - 2 - lo)
+        v = (
+            c0 * work[_KC, q]
+            + c1 * work[_KC, q + np.uint64(1)]
+            + c2 * work[_KC, q + np.uint64(2)]
+            + c3 * work[_KC, q + np.uint64(3)]
+            + c4 * work[_KC, q + np.uint64(4)]
+            + c5 * work[_KC, q + np.uint64(5)]
+        )
+        v = v if v > 0.0 else 0.0
+        mu = np.uint64(m - off)
+        work[_F, mu] = v
+        work[_LF, mu] = fast_ln(v)
+
+
+@jit(inline="always")
+def _piece(st, work, kern, wallv, params, lam, w, dimension):
+    """Advance the state over one piece (rate ``lam`` finite > 0, width ``w``)."""
+    dr = params[0]
+    K = int(params[1])
+    params[3]
+    n2 = 2 * K
+    cap = work.shape[1]
+    if st[_OPEN] == 0.0:
+        _write_wall(st, work, wallv, K)
+        st[_OPEN] = 1.0
+    0.5 * dr
+    inv_dr = params[5]
+    inv_h = 2.0 * inv_dr
+    u_lo = st[_U]  # far boundary of the piece (distance before the wall)
+    u_hi = u_lo + w  # where the beam enters the piece
+    x = lam * w
+    phi = 0.0
+    if lam * dr >= STEEP and x >= REGRID_X:
+        # a steep piece hiding what lies behind it: move the node grid so that
+        # its entry sits half a step off a node (see _resample)
+        t0 = u_hi * inv_dr - _ramp_offset(lam * dr)
+        phi = t0 - math.floor(t0 + 0.5)  # in [-1/2, 1/2)
+        u_lo -= phi * dr
+        u_hi = u_lo + w
+        st[_U] = u_lo
+    j_lo = int(math.floor(u_lo * inv_dr))
+    j_hi = int(math.ceil(u_hi * inv_dr)) - 1
+    if j_hi < j_lo:
+        j_hi = j_lo
+    mlo = j_lo - K + 1
+    mhi = j_hi + K
+    nn = mhi - mlo + 1
+    # ---- ring buffer: make room for nodes mlo..mhi
+    off = int(st[_OFF])
+    hi = int(st[_HI])
+    if hi < mlo - 1:
+        hi = mlo - 1  # nothing valid is left inside the window
+    if mhi - off >= cap:
+        src = np.uint64(mlo - off)
+        for t in range(hi - mlo + 1):
+            tu = np.uint64(t)
+            work[_F, tu] = work[_F, src + tu]
+            work[_LF, tu] = work[_LF, src + tu]
+        off = mlo
+        st[_OFF] = off
+    hi_old = hi
+    if mhi > hi:
+        z0u = np.uint64(hi + 1 - off)
+        for t in range(mhi - hi):
+            tu = np.uint64(t)
+            work[_F, z0u + tu] = 0.0
+            work[_LF, z0u + tu] = 0.0
+        hi = mhi
+        st[_HI] = hi
+    if phi != 0.0:
+        _resample(work, phi, mlo, min(hi_old + 1, mhi), off, hi_old)
+    # ---- E: the piece's own density convolved with the noise, at nodes mlo..mhi
+    for t in range(nn):
+        work[_E, np.uint64(t)] = 0.0
+    # bins from the entry (top, u_hi) downwards; scale = e^{-λ (u_hi - β)}
+    scale = 1.0
+    j = j_hi
+    beta = u_hi
+    alpha = max(u_lo, j * dr)
+    L = beta - alpha
+    if L > 0.0:
+        c = (j + 0.5) * dr
+        m0, m1, m2, m3, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h)
+        _add_bin(work, j - K + 1 - mlo, kern, n2, m0, m1, m2, m3)
+        scale = pb
+    j -= 1
+    nfull = j - j_lo  # full bins j_hi-1 .. j_lo+1
+    if nfull > 0:
+        m0, m1, m2, m3, rho = _bin_moments(lam * dr, 2.0, 1.0)
+        for d in range(n2):
+            du = np.uint64(d)
+            work[_KC, du] = (
+                m0 * kern[0, du] + m1 * kern[1, du] + m2 * kern[2, du] + m3 * kern[3, du]
+            )
+        for _ in range(nfull):
+            s = np.uint64(j - K + 1 - mlo)
+            for d in range(n2):
+                du = np.uint64(d)
+                work[_E, s + du] += scale * work[_KC, du]
+            scale *= rho
+            j -= 1
+    if j >= j_lo:  # bottom bin: [u_lo, (j_lo + 1) dr]
+        beta = (j + 1) * dr
+        L = beta - u_lo
+        if L > 0.0:
+            c = (j + 0.5) * dr
+            m0, m1, m2, m3, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h)
+            _add_bin(
+                work, j - K + 1 - mlo, kern, n2, scale * m0, scale * m1, scale * m2, scale * m3
+            )
+            scale *= pb
+    p = scale  # e^{-λw}, the product of the bins' factors
+    # ---- f_Z of a = E + p f_Z of b, its log, and the window integrand Δφ
+    o = np.uint64(mlo - off)
+    for t in range(nn):
+        tu = np.uint64(t)
+        fb = work[_F, o + tu]
+        ev = work[_E, tu]
+        work[_KC, tu] = ev  # keep E for its moments
+        v = ev + p * fb
+        v = v if v > 0.0 else 0.0
+        lv = fast_ln(v)
+        # φ(p f_b) - φ(f_a), φ(f) = f ln f, ln(p f_b) = ln f_b - λw
+        work[_E, tu] = p * fb * (work[_LF, o + tu] - x) - v * lv
+        work[_F, o + tu] = v
+        work[_LF, o + tu] = lv
+    # node sums of Δφ z^k (s) and E z^k (e), with node t at z = z0 - t dr
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    e0 = 0.0
+    e1 = 0.0
+    e2 = 0.0
+    if dimension == 1:
+        for t in range(nn):
+            tu = np.uint64(t)
+            s0 += work[_E, tu]
+            e0 += work[_KC, tu]
+    elif dimension == 2:
+        for t in range(nn):
+            tu = np.uint64(t)
+            dlt = work[_E, tu]
+            ev = work[_KC, tu]
+            s0 += dlt
+            s1 += dlt * t
+            e0 += ev
+            e1 += ev * t
+    else:
+        for t in range(nn):
+            tu = np.uint64(t)
+            dlt = work[_E, tu]
+            ev = work[_KC, tu]
+            q = dlt * t
+            r = ev * t
+            s0 += dlt
+            s1 += q
+            s2 += q * t
+            e0 += ev
+            e1 += r
+            e2 += r * t
+    z0 = u_hi - mlo * dr
+    W0 = s0 * dr
+    W1 = (z0 * s0 - dr * s1) * dr
+    W2 = (z0 * z0 * s0 - 2.0 * z0 * dr * s1 + dr * dr * s2) * dr
+    V0 = e0 * dr
+    V1 = (z0 * e0 - dr * e1) * dr
+    V2 = (z0 * z0 * e0 - 2.0 * z0 * dr * e1 + dr * dr * e2) * dr
+    _advance(st, w, p, x, W0, W1, W2, V0, V1, V2, dimension)
+    st[_U] = u_hi
+
+
+@jit(inline="always")
+def _advance(st, w, p, x, W0, W1, W2, V0, V1, V2, dimension):
+    """The recursion over one piece (Lemma 3.6 and Corollary 3.3 on node sums).
+
+    ``A_k ← p Σ_i C(k,i) w^{k-i} (A_i + λw M_i) + W_k`` and
+    ``M_k ← p Σ_i C(k,i) w^{k-i} M_i + V_k``, with ``W``/``V`` the window's
+    node sums of ``Δφ z^k`` and ``E z^k``.
+    """
+    A0 = st[_A0]
+    A1 = st[_A1]
+    A2 = st[_A2]
+    M0 = st[_M0]
+    M1 = st[_M1]
+    M2 = st[_M2]
+    ww = w * w
+    if dimension >= 3:
+        Z2 = M2 + 2.0 * w * M1 + ww * M0
+        st[_A2] = p * (A2 + 2.0 * w * A1 + ww * A0 + x * Z2) + W2
+        st[_M2] = p * Z2 + V2
+    if dimension >= 2:
+        Z1 = M1 + w * M0
+        st[_A1] = p * (A1 + w * A0 + x * Z1) + W1
+        st[_M1] = p * Z1 + V1
+    st[_A0] = p * (A0 + x * M0) + W0
+    st[_M0] = p * M0 + V0
+
+
+@jit(inline="always")
+def _free(st, w, dimension):
+    """Advance over a free piece (λ = 0): shift the moments, f_Z unchanged."""
+    _advance(st, w, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, dimension)
+    st[_U] = st[_U] + w
+
+
+@jit(inline="always")
+def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
+    """Advance the state over one cell and return the MI of a beam entering it.
+
+    Parameters
+    ----------
+    st, work : float64 arrays
+        State (length :data:`STATE`) and scratch (``(WORK_ROWS, cols)``, see
+        :func:`work_columns`), initialised by :func:`distorted_start`.
+    kern : float64 array, shape (Q, 2K)
+        Chebyshev kernel tables of the noise (built by :mod:`rangemi.noise`).
+    wallv : float64 array, shape (2K,)
+        ``f_N`` at the nodes ``-K+1..K`` seen from a wall half a step above
+        node 0: ``f_N((m - 1/2) dr)``.
+    params : float64 array
+        See :data:`PARAMS` (built by :func:`rangemi.noise.noise_tables`).
+    lam, w : float
+        Rate (``inf`` = occupied) and width of the beam in the cell.
+    dimension : int
+        1, 2 or 3 (volume element ``r^(n-1)``).
+
+    Returns
+    -------
+    float
+        ``h(Z) − h(Z|M)`` (per unit dθ) of a beam starting at the cell entry.
+    """
+    if lam == math.inf:
+        distorted_start(st, work, wallv, params)
+        return 0.0
+    if w > 0.0:
+        if lam == 0.0:
+            _free(st, w, dimension)
+        else:
+            sub = SUB_BINS * params[0]
+            pieces = 1
+            if w > sub:
+                pieces = int(math.ceil(w / sub))
+            ws = w / pieces
+            for _ in range(pieces):
+                _piece(st, work, kern, wallv, params, lam, ws, dimension)
+    # Lemma 3.4 with E[R^k] = E[Z^k] (- E[N²] for k = 2) from the node sums
+    EI = params[2]
+    if dimension == 1:
+        return st[_A0] - EI * st[_M0]
+    if dimension == 2:
+        return st[_A1] - EI * st[_M1]
+    return st[_A2] - EI * (st[_M2] - params[3] * st[_M0]) - params[4] * st[_M0]
+
+
+@jit
+def distorted_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work, out):
+    """Algorithm 2 along one line of cells given in beam order.
+
+    ``rate[i]``/``width[i]`` describe the i-th cell from the sensor outward
+    (``inf`` = occupied); beyond cell ``n-1`` lies an occupied wall. Cells are
+    processed from ``n-1`` down to 0; ``out[i] = dtheta * MI`` of a beam that
+    starts where the line enters cell ``i``. Allocation-free: ``st`` and
+    ``work`` are caller scratch (see :func:`distorted_step`).
+    """
+    _line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work, out, False)
+
+
+@jit
+def _line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work, out, backward):
+    distorted_start(st, work, wallv, params)
+    for k in range(n):
+        i = k if backward else n - 1 - k
+        out[i] = dtheta * distorted_step(
+            st, work, kern, wallv, params, rate[i], width[i], dimension
+        )
+
+
+@jit
+def distorted_line_backward(rate, width, n, dimension, dtheta, kern, wallv, params, st, work, out):
+    """As :func:`distorted_line` with the cells in backward order (farthest first).
+
+    Suits sweeps that trace each line from its far end, like
+    :mod:`rangemi.kernels.sweep`: ``out[i]`` belongs to ``rate[i]``.
+    """
+    _line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work, out, True)
+
+
+@jit
+def distorted_trace_line_2d(
+    rate, ny, nx, ux, uy, x0, y0, wt, out, idx, wid, kern, wallv, params, st, work, dimension
+):
+    """Trace one 2-D line backwards from ``(x0, y0)`` and add ``wt`` × its MI to its cells.
+
+    The Algorithm 2 twin of the Algorithm 1 sweep's line step
+    (:func:`rangemi.kernels.sweep._sweep_line`): ``rate`` is flat ``[y, x]``
+    in cell units, ``idx``/``wid`` the traversal scratch, ``st``/``work``
+    the kernel scratch of one worker. ``dimension`` 2 (volume element) or 1
+    (none, Remark 3.1).
+    """
+    m = trace2d(ny, nx, x0, y0, -ux, -uy, np.inf, idx, wid)
+    distorted_start(st, work, wallv, params)
+    for i in range(m):
+        j = idx[i]
+        out[j] += wt * distorted_step(st, work, kern, wallv, params, rate[j], wid[i], dimension)
