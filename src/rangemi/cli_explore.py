@@ -46,94 +46,46 @@ def _start(text):
     return (x, y)
 
 
+_POSITIVE = click.FloatRange(0, min_open=True)
+
+#: (flag, type, default, help) of the options explore and compare share.
+_SHARED_OPTIONS = (
+    ("--eta", float, 0.5, "Distance penalty of gbl (per metre) / threshold e^-eta of conditional."),
+    ("--beams", click.IntRange(1), 100, "Beams of the sensor over its field of view."),
+    ("--fov", click.FloatRange(0, 360, min_open=True), 360.0, "Field of view in degrees."),
+    (
+        "--max-range",
+        _POSITIVE,
+        8.0,
+        "Maximum range in metres. The MI has no range limit: in open worlds a range that "
+        "covers the world keeps the MI planners from chasing space the sensor cannot reach.",
+    ),
+    ("--noise", click.FloatRange(0), 0.0, "Range noise sigma in metres (0: exact)."),
+    ("--radius", click.FloatRange(0), 0.2, "Robot radius in metres."),
+    ("--spacing", _POSITIVE, 0.25, "Metres travelled between scans."),
+    (
+        "--coverage",
+        click.FloatRange(0, 1, min_open=True),
+        0.95,
+        "Stop at this known fraction of reachable space.",
+    ),
+    ("--budget", _POSITIVE, None, "Distance budget in metres (default: none)."),
+    ("--orientations", click.IntRange(1), 36, "Yaws evaluated per cell for a limited fov."),
+    ("--unknown", _POSITIVE, 3.0, "Prior of unknown space: mean free path (m)."),
+    (
+        "--coarsen",
+        click.IntRange(1),
+        1,
+        "Merge NxN cells of the world (a cell with any wall is a wall).",
+    ),
+)
+
+
 def _sensor_options(f):
-    options = [
-        click.option(
-            "--eta",
-            type=float,
-            default=0.5,
-            show_default=True,
-            help="Distance penalty of gbl (per metre) / threshold e^-eta of conditional.",
-        ),
-        click.option(
-            "--beams",
-            type=click.IntRange(1),
-            default=100,
-            show_default=True,
-            help="Beams of the sensor over its field of view.",
-        ),
-        click.option(
-            "--fov",
-            type=click.FloatRange(0, 360, min_open=True),
-            default=360.0,
-            show_default=True,
-            help="Field of view in degrees.",
-        ),
-        click.option(
-            "--max-range",
-            type=click.FloatRange(0, min_open=True),
-            default=8.0,
-            show_default=True,
-            help="Maximum range in metres.",
-        ),
-        click.option(
-            "--noise",
-            type=click.FloatRange(0),
-            default=0.0,
-            show_default=True,
-            help="Range noise sigma in metres (0: exact).",
-        ),
-        click.option(
-            "--radius",
-            type=click.FloatRange(0),
-            default=0.2,
-            show_default=True,
-            help="Robot radius in metres.",
-        ),
-        click.option(
-            "--spacing",
-            type=click.FloatRange(0, min_open=True),
-            default=0.25,
-            show_default=True,
-            help="Metres travelled between scans.",
-        ),
-        click.option(
-            "--coverage",
-            type=click.FloatRange(0, 1, min_open=True),
-            default=0.95,
-            show_default=True,
-            help="Stop at this known fraction of reachable space.",
-        ),
-        click.option(
-            "--budget",
-            type=click.FloatRange(0, min_open=True),
-            default=None,
-            help="Distance budget in metres (default: none).",
-        ),
-        click.option(
-            "--orientations",
-            type=click.IntRange(1),
-            default=36,
-            show_default=True,
-            help="Yaws evaluated per cell for a limited field of view.",
-        ),
-        click.option(
-            "--unknown",
-            type=click.FloatRange(0, min_open=True),
-            default=3.0,
-            show_default=True,
-            help="Prior of unknown space: mean free path (m).",
-        ),
-        click.option(
-            "--coarsen",
-            type=click.IntRange(1),
-            default=1,
-            show_default=True,
-            help="Merge NxN cells of the world (a cell with any wall is a wall).",
-        ),
-    ]
-    for option in reversed(options):
-        f = option(f)
+    for flag, kind, default, text in reversed(_SHARED_OPTIONS):
+        f = click.option(
+            flag, type=kind, default=default, show_default=default is not None, help=text
+        )(f)
     return f
 
 
