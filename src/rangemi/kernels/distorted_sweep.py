@@ -73,7 +73,8 @@ def sweep2d_distorted(
             work = np.zeros((WORK_ROWS, work_cols))
             r = rate_t if transposed else rate
             o = out_t if transposed else out
-            for k in range(c, count, chunks):
+            # contiguous blocks of lines per worker (no cache lines shared)
+            for k in range(c * count // chunks, (c + 1) * count // chunks):
                 s = s_first + k * spacing
                 x0 = cx - s * uy + far * ux
                 y0 = cy + s * ux + far * uy

@@ -228,7 +228,9 @@ def sweep2d(
         transposed, ux, uy, my, mx, off = _direction_frame(ny, nx, dirs[d, 0], dirs[d, 1])
         count, s_first, spacing, cx, cy, far = line_layout_2d(my, mx, ux, uy, off)
         for c in prange(chunks):
-            for k in range(c, count, chunks):
+            # a contiguous block of lines per worker: neighbouring lines write
+            # neighbouring cells, so interleaving them would share cache lines
+            for k in range(c * count // chunks, (c + 1) * count // chunks):
                 s = s_first + k * spacing
                 x0 = cx - s * uy + far * ux
                 y0 = cy + s * ux + far * uy
@@ -302,7 +304,9 @@ def sweep2d_weighted(
         transposed, ux, uy, my, mx, off = _direction_frame(ny, nx, dirs[d, 0], dirs[d, 1])
         count, s_first, spacing, cx, cy, far = line_layout_2d(my, mx, ux, uy, off)
         for c in prange(chunks):
-            for k in range(c, count, chunks):
+            # a contiguous block of lines per worker: neighbouring lines write
+            # neighbouring cells, so interleaving them would share cache lines
+            for k in range(c * count // chunks, (c + 1) * count // chunks):
                 s = s_first + k * spacing
                 x0 = cx - s * uy + far * ux
                 y0 = cy + s * ux + far * uy
