@@ -158,6 +158,20 @@ def _enter_x_major(ny, nx, x0, y0, dx, dy):
     return t, t_end, iy * nx + ix, sx, sy, tdx, tdy, tmx, tmy, cols, rows
 
 
+@jit(inline="always")
+def _advance(ystep, j, sx, sy, tdx, tdy, tmx, tmy, cols, rows):
+    """One step of the walk set up by :func:`_enter_x_major`: into the next row
+    (``ystep``) or column. Returns ``(done, j, tmx, tmy, cols, rows)``; ``done``
+    when that step would leave the grid."""
+    if ystep:
+        if rows == 0:
+            return True, j, tmx, tmy, cols, rows
+        return False, j + sy, tmx, tmy + tdy, cols, rows - 1
+    if cols == 0:
+        return True, j, tmx, tmy, cols, rows
+    return False, j + sx, tmx + tdx, tmy, cols - 1, rows
+
+
 @jit
 def _sweep_line(lam, logr, ny, nx, ux, uy, x0, y0, lam_max, wt, out, volume):
     """Walk one x-major line backwards from ``(x0, y0)``, adding its MI to its cells.
@@ -184,18 +198,9 @@ def _sweep_line(lam, logr, ny, nx, ux, uy, x0, y0, lam_max, wt, out, volume):
         else:
             a0 = step1(a0, lam[c], w, logr[c])
             out[c] += a0 * wt
-        if ystep:
-            if rows == 0:
-                return
-            rows -= 1
-            j += sy
-            tmy += tdy
-        else:
-            if cols == 0:
-                return
-            cols -= 1
-            j += sx
-            tmx += tdx
+        done, j, tmx, tmy, cols, rows = _advance(ystep, j, sx, sy, tdx, tdy, tmx, tmy, cols, rows)
+        if done:
+            return
 
 
 @jit(inline="always")
@@ -261,18 +266,9 @@ def _sweep_line_weighted(
         )
         out_lo[c] += lo1 * wt
         out_hi[c] += hi1 * wt
-        if ystep:
-            if rows == 0:
-                return
-            rows -= 1
-            j += sy
-            tmy += tdy
-        else:
-            if cols == 0:
-                return
-            cols -= 1
-            j += sx
-            tmx += tdx
+        done, j, tmx, tmy, cols, rows = _advance(ystep, j, sx, sy, tdx, tdy, tmx, tmy, cols, rows)
+        if done:
+            return
 
 
 @pjit
