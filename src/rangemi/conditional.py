@@ -33,7 +33,7 @@ the cell, ``λ^{-k}(γ_{k+1} − γ_k(1 + ln(λ/Λ)))``, and the surprise ``λw`
 beam passing through it, ``e^{-λw} λw E[Z^k]``. Where the cell is known both
 vanish (assumption 2); the transport stays. Weighting each cell's
 information terms by a factor ``ω(c) ∈ [0, 1]``
-(:func:`rangemi.kernels.recursion.step2_weighted`) replaces, in the MI of a
+(:func:`rangemi.kernels.recursion.step2_pair`) replaces, in the MI of a
 beam from ``x``, the probability ``P(A)`` that the beam reaches ``c`` by
 ``P(A) ω(c)``, where the exact conditional needs ``P(A ∧ B)``, ``B`` = "``c``
 is unmeasured by every given scan". Every information term is ``>= 0``, so

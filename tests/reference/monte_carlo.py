@@ -16,8 +16,11 @@ import numpy as np
 
 
 @numba.njit(cache=True)
-def _walk(nx, ny, nz, x, y, z, dx, dy, dz, occupied, cell_h, stamp, mark, known):
-    """Entropy of the not-yet-counted cells revealed by one ray (3-D walk; nz = 1 in 2-D)."""
+def _walk(nx, ny, nz, x, y, z, dx, dy, dz, occupied, cell_h, stamp, mark, known, reveal):
+    """Entropy of the not-yet-counted cells revealed by one ray (3-D walk; nz = 1 in 2-D).
+
+    With ``reveal`` the ray only marks the cells it reveals in ``known``.
+    """
     ix, iy, iz = int(math.floor(x)), int(math.floor(y)), int(math.floor(z))
     sx, sy, sz = (1 if dx > 0 else -1), (1 if dy > 0 else -1), (1 if dz > 0 else -1)
     inf = np.inf
@@ -30,7 +33,9 @@ def _walk(nx, ny, nz, x, y, z, dx, dy, dz, occupied, cell_h, stamp, mark, known)
     gain = 0.0
     while True:
         flat = (iz * ny + iy) * nx + ix
-        if stamp[flat] != mark:
+        if reveal:
+            known[flat] = True
+        elif stamp[flat] != mark:
             stamp[flat] = mark
             if not known[flat]:
                 gain += cell_h[flat]
@@ -77,51 +82,18 @@ def _scan_gains(nx, ny, nz, dirs, occupied, cell_h, stamp, counter, gains, known
                 stamp,
                 counter,
                 known,
+                False,
             )
         gains[flat] += g
     return counter
 
 
 @numba.njit(cache=True)
-def _walk_mark(nx, ny, nz, x, y, z, dx, dy, dz, occupied, known):
-    """Mark the cells one ray reveals (up to and including the first occupied one)."""
-    ix, iy, iz = int(math.floor(x)), int(math.floor(y)), int(math.floor(z))
-    sx, sy, sz = (1 if dx > 0 else -1), (1 if dy > 0 else -1), (1 if dz > 0 else -1)
-    inf = np.inf
-    tdx = abs(1.0 / dx) if dx != 0 else inf
-    tdy = abs(1.0 / dy) if dy != 0 else inf
-    tdz = abs(1.0 / dz) if dz != 0 else inf
-    tx = ((ix + (dx > 0)) - x) / dx if dx != 0 else inf
-    ty = ((iy + (dy > 0)) - y) / dy if dy != 0 else inf
-    tz = ((iz + (dz > 0)) - z) / dz if dz != 0 else inf
-    while True:
-        flat = (iz * ny + iy) * nx + ix
-        known[flat] = True
-        if occupied[flat]:
-            return
-        if tx <= ty and tx <= tz:
-            ix += sx
-            tx += tdx
-            if ix < 0 or ix >= nx:
-                return
-        elif ty <= tz:
-            iy += sy
-            ty += tdy
-            if iy < 0 or iy >= ny:
-                return
-        else:
-            iz += sz
-            tz += tdz
-            if iz < 0 or iz >= nz:
-                return
-
-
-@numba.njit(cache=True)
-def _reveal(nx, ny, nz, points, dirs, occupied, known):
+def _reveal(nx, ny, nz, points, dirs, occupied, cell_h, stamp, known):
     """Mark in ``known`` every cell the scans at ``points`` reveal in this sample."""
     for s in range(points.shape[0]):
         for r in range(dirs.shape[0]):
-            _walk_mark(
+            _walk(
                 nx,
                 ny,
                 nz,
@@ -132,7 +104,11 @@ def _reveal(nx, ny, nz, points, dirs, occupied, known):
                 dirs[r, 1],
                 dirs[r, 2],
                 occupied,
+                cell_h,
+                stamp,
+                0,
                 known,
+                True,
             )
 
 
@@ -167,6 +143,6 @@ def expected_entropy_reduction(
         sample = rng.random(occ.size) < flat_occ
         known = np.zeros(occ.size, np.bool_)
         if len(given):
-            _reveal(nx, ny, nz, pts, gdirs, sample, known)
+            _reveal(nx, ny, nz, pts, gdirs, sample, hb, stamp, known)
         counter = _scan_gains(nx, ny, nz, dirs, sample, hb, stamp, counter, gains, known)
     return (gains / samples).reshape(occ.shape)

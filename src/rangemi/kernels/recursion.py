@@ -48,7 +48,6 @@ from .._numba import jit
 from .fastlog import bits_to_float
 
 __all__ = [
-    "SERIES_2D",
     "SERIES_3D",
     "cell_terms2",
     "g_series",
@@ -60,15 +59,12 @@ __all__ = [
     "step1",
     "step2",
     "step2_pair",
-    "step2_weighted",
     "step3",
     "wall1",
     "wall2",
     "wall3",
 ]
 
-#: Below this x = λw, g_1 (2-D) comes from its series (7 terms).
-SERIES_2D = 0.01
 #: Below this x = λw, g_1 and g_2 (3-D) come from their series (16 terms).
 SERIES_3D = 0.5
 
@@ -220,29 +216,15 @@ def step2(a0, a1, b1, lam, w, logr):
 
 
 @jit(inline="always")
-def step2_weighted(a0, a1, b1, lam, w, logr, q):
-    """:func:`step2` with the cell's information-bearing terms weighted by ``q``.
-
-    ``q`` is the probability that the cell is still unmeasured (conditional
-    MI, :mod:`rangemi.conditional`): with probability ``1 − q`` the cell is
-    known and a beam stopping in or passing through it carries no
-    information beyond the noise; the moments ``b`` are unchanged.
-    """
-    x = lam * w
-    if x == 0.0:
-        return a0, a1 + w * a0, b1 + w
-    e, p, g1 = cell_terms2(x)
-    wg = w * g1
-    n0 = p * a0 + q * (e * logr)
-    n1 = p * a1 + (p * w * a0 + q * (p * x * b1 + wg * (1.0 - logr)))
-    m1 = p * b1 + (p * w + wg)
-    return n0, n1, m1
-
-
-@jit(inline="always")
 def step2_pair(lo0, lo1, hi0, hi1, b1, lam, w, logr, q_lo, q_hi):
-    """:func:`step2_weighted` for two weightings at once (conditional bounds):
-    the cell's terms are computed once and shared by both states."""
+    """:func:`step2` for two states whose cells' information-bearing terms are
+    weighted by ``q_lo`` and ``q_hi`` (conditional bounds, :mod:`rangemi.conditional`).
+
+    With probability ``1 − q`` the cell is known: a beam stopping in or passing
+    through it carries no information beyond the noise, while the transport
+    (``p``, the shift by ``w``) and the moment ``b_1`` are unchanged. The cell's
+    terms are computed once and shared by both states.
+    """
     x = lam * w
     if x == 0.0:
         return lo0, lo1 + w * lo0, hi0, hi1 + w * hi0, b1 + w
