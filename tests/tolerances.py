@@ -83,3 +83,8 @@ DISTANCE_ATOL = 1e-9
 #: Relative spread allowed for the sample standard deviation of 4000 Gaussian
 #: range errors (its standard error is 1.1 %; 5 % is > 4 standard errors).
 NOISE_STD_RTOL = 0.05
+
+# --- line tables (rangemi.kernels.lines) --------------------------------------------
+#: Widths of a line's cells from the shared table vs a fresh walk of that line:
+#: both exact intersections, differing by the rounding of the crossing parameters.
+TABLE_WIDTH_ATOL = 1e-9

@@ -132,12 +132,32 @@ def _check_grid(grid):
     return grid
 
 
+def _layouts(flat, shape):
+    """``(4, size)``: a 2-D grid's cells in the four memory layouts of the sweeps
+    (:mod:`rangemi.kernels.layouts`)."""
+    from .kernels.layouts import fill_layouts
+
+    out = np.empty((4, flat.size))
+    fill_layouts(np.ascontiguousarray(flat, dtype=np.float64), shape[0], shape[1], out)
+    return out
+
+
+def _merge_layouts(out, shape):
+    """The sum of the four layouts of :func:`_layouts`, flat in the grid's layout."""
+    from .kernels.layouts import merge_layouts
+
+    total = np.empty(out.shape[1])
+    merge_layouts(out, shape[0], shape[1], total)
+    return total
+
+
 class _Sweeper:
     """Runs the direction sweeps of one map, accumulating one or two surfaces.
 
     ``weights`` (``q_lo``, ``q_hi``, flat) switch to the conditional kernel,
     which yields two surfaces. Surfaces are accumulated in the layouts the
-    kernels use (2-D: direct and transposed) and read with :meth:`total`.
+    kernels use (2-D: four, :mod:`rangemi.kernels.layouts`) and read with
+    :meth:`total`.
     """
 
     def __init__(self, grid, noise_rate, volume_element, q=None, noise=None, step=None):
@@ -147,7 +167,17 @@ class _Sweeper:
         self.ndim = grid.ndim
         h = grid.resolution
         self.lam_max = noise_rate * h
-        self.lam, self.logr = _cell_terms(grid.rate.ravel() * h, self.lam_max)
+        if self.ndim == 2:
+            from .kernels.layouts import cell_layouts
+
+            # the 2-D kernels read and write the grid in four memory layouts
+            self.lam_l = np.empty((4, grid.size))
+            self.logr_l = np.empty((4, grid.size))
+            rate = np.ascontiguousarray(grid.rate, dtype=np.float64).ravel()
+            cell_layouts(rate, h, *self.shape, self.lam_max, self.lam_l, self.logr_l)
+            self.lam, self.logr = self.lam_l[0], self.logr_l[0]
+        else:
+            self.lam, self.logr = _cell_terms(grid.rate.ravel() * h, self.lam_max)
         self.scale = h ** (self.ndim - 1) if volume_element else 1.0
         self.volume = volume_element
         self.q = q
@@ -168,20 +198,15 @@ class _Sweeper:
             self.rate = np.ascontiguousarray(grid.rate.ravel() * h)
             if self.ndim == 2:
                 ny, nx = self.shape
-                self.rate_t = self._transpose(self.rate)
+                self.rate_t = np.ascontiguousarray(self.rate.reshape(ny, nx).T).ravel()
                 self.idx = np.empty((self.chunks, nx + ny + 4), dtype=np.int64)
                 self.wid = np.empty((self.chunks, nx + ny + 4))
-        self.out = [np.zeros(grid.size) for _ in range(self.count)]
         if self.ndim == 2:
-            self.out_t = [np.zeros(grid.size) for _ in range(self.count)]
-            self.lam_t = self._transpose(self.lam)
-            self.logr_t = self._transpose(self.logr)
+            self.out = np.zeros((self.count, 4, grid.size))
             if q is not None:
-                self.q_t = [self._transpose(a) for a in q]
-
-    def _transpose(self, flat):
-        ny, nx = self.shape
-        return np.ascontiguousarray(flat.reshape(ny, nx).T).ravel()
+                self.q_l = [_layouts(a, self.shape) for a in q]
+        else:
+            self.out = np.zeros((self.count, grid.size))
 
     def run(self, dirs, weights):
         """Add the directions ``dirs`` (weights ``dθ``) to the surfaces."""
@@ -197,10 +222,8 @@ class _Sweeper:
             ny, nx = self.shape
             if self.q is None:
                 sweep.sweep2d(
-                    self.lam,
-                    self.logr,
-                    self.lam_t,
-                    self.logr_t,
+                    self.lam_l,
+                    self.logr_l,
                     ny,
                     nx,
                     dirs,
@@ -208,20 +231,15 @@ class _Sweeper:
                     self.lam_max,
                     self.scale,
                     self.out[0],
-                    self.out_t[0],
                     self.chunks,
                     self.volume,
                 )
             else:
                 sweep.sweep2d_weighted(
-                    self.lam,
-                    self.logr,
-                    self.q[0],
-                    self.q[1],
-                    self.lam_t,
-                    self.logr_t,
-                    self.q_t[0],
-                    self.q_t[1],
+                    self.lam_l,
+                    self.logr_l,
+                    self.q_l[0],
+                    self.q_l[1],
                     ny,
                     nx,
                     dirs,
@@ -230,8 +248,6 @@ class _Sweeper:
                     self.scale,
                     self.out[0],
                     self.out[1],
-                    self.out_t[0],
-                    self.out_t[1],
                     self.chunks,
                 )
         else:
@@ -268,8 +284,8 @@ class _Sweeper:
                 dirs,
                 weights,
                 self.scale,
-                self.out[0],
-                self.out_t[0],
+                self.out[0, 0],
+                self.out[0, 2],
                 self.idx,
                 self.wid,
                 t.kern,
@@ -300,8 +316,7 @@ class _Sweeper:
     def total(self, i=0):
         """Surface ``i`` so far, flat, in the grid's layout."""
         if self.ndim == 2:
-            ny, nx = self.shape
-            return self.out[i] + self.out_t[i].reshape(nx, ny).T.ravel()
+            return _merge_layouts(self.out[i], self.shape)
         return self.out[i].copy()
 
 

@@ -27,6 +27,16 @@ from numba import prange
 
 from .._numba import jit, pjit
 from ..geometry.raycast import trace3d
+from .lines import (
+    LINE_OFFSET,
+    band_count,
+    band_window,
+    direction_frame,
+    line_layout_2d,
+    line_table,
+    line_window,
+    y_major,
+)
 from .recursion import step1, step2, step2_pair, step3, wall1, wall2, wall3
 
 __all__ = [
@@ -40,50 +50,8 @@ __all__ = [
     "y_major",
 ]
 
-#: 45° lines are shifted by this fraction of their spacing so that none runs
-#: exactly through the grid's vertices (other slopes never meet them).
-LINE_OFFSET = 1e-6
 #: Lattice spacing (cells) of the 3-D lines across a direction.
 LATTICE_3D = 0.7
-
-
-@jit
-def line_layout_2d(ny, nx, ux, uy, offset):
-    """Parallel lines of an x-major direction ``(ux, uy)`` covering an ``ny x nx`` grid.
-
-    Returns ``(count, s_first, spacing, cx, cy, far)``: line ``k`` is the set
-    of points ``c + (s_first + k spacing) n + t u`` with ``c = (cx, cy)`` the
-    grid centre, ``n = (-uy, ux)``; ``far`` is a distance along ``u`` beyond
-    the grid from which the line can be traced backwards.
-
-    The lines sit at ``(m + φ)`` spacings from the centre with ``φ = 1/2`` for
-    an even number of rows and 0 for an odd one: then an axis-parallel line
-    runs through cell centres, no line of an irrational slope meets a grid
-    vertex, and the layout is its own mirror image and maps onto the layout
-    of the rotated grid (so surfaces rotate and mirror with the map). Only
-    45° lines can meet vertices; the tiny ``offset`` (in spacings) breaks
-    those ties.
-    """
-    spacing = abs(ux) + abs(uy)
-    half = 0.5 * (nx * abs(uy) + ny * abs(ux))  # perpendicular half-extent of the grid
-    phi = 0.5 if ny % 2 == 0 else 0.0
-    m = int(math.ceil(half / spacing)) + 1
-    count = 2 * m + 1
-    s_first = (-m + phi + offset) * spacing
-    return count, s_first, spacing, 0.5 * nx, 0.5 * ny, float(nx + ny + 2)
-
-
-@jit
-def y_major(ux, uy):
-    """Whether direction ``(ux, uy)`` is swept in the transposed frame.
-
-    Closer to the y axis than to the x axis; at exactly 45° the diagonals
-    with ``ux * uy < 0`` count as y-major, so that a 90° rotation always
-    swaps the classes (the surfaces then rotate exactly with the map).
-    """
-    ax = abs(ux)
-    ay = abs(uy)
-    return ax < ay or (ax == ay and ux * uy < 0.0)
 
 
 @jit
@@ -99,234 +67,163 @@ def sweep1d(lam, logr, nx, lam_max, scale, out):
         out[i] += a0 * scale
 
 
-@jit(inline="always")
-def _enter_x_major(ny, nx, x0, y0, dx, dy):
-    """Set up an exact grid walk from ``(x0, y0)`` along ``(dx, dy)``, ``|dx| >= |dy|``.
-
-    Returns ``(t, t_end, j, sx, sy, tdx, tdy, tmx, tmy, cols, rows)``: the
-    entry and exit parameters, the flat index of the entry cell, the index
-    steps along x and y, the parameter spacing of vertical / horizontal grid
-    lines and the next crossing of each, and how many columns / rows remain.
-    ``t > t_end`` when the line misses the grid.
-    """
-    t = 0.0
-    t_end = np.inf
-    ta = (0.0 - x0) / dx
-    tb = (nx - x0) / dx
-    if ta > tb:
-        ta, tb = tb, ta
-    t = max(t, ta)
-    t_end = min(t_end, tb)
-    if dy != 0.0:
-        ta = (0.0 - y0) / dy
-        tb = (ny - y0) / dy
-        if ta > tb:
-            ta, tb = tb, ta
-        t = max(t, ta)
-        t_end = min(t_end, tb)
-    elif y0 < 0.0 or y0 >= ny:
-        t = 1.0
-        t_end = 0.0
-    tm = t + 1e-9 * min(1.0, max(t_end - t, 0.0))
-    ix = min(max(int(math.floor(x0 + tm * dx)), 0), nx - 1)
-    iy = min(max(int(math.floor(y0 + tm * dy)), 0), ny - 1)
-    if dx > 0.0:
-        sx = 1
-        tdx = 1.0 / dx
-        tmx = (ix + 1 - x0) / dx
-        cols = nx - 1 - ix
-    else:
-        sx = -1
-        tdx = -1.0 / dx
-        tmx = (ix - x0) / dx
-        cols = ix
-    if dy > 0.0:
-        sy = nx
-        tdy = 1.0 / dy
-        tmy = (iy + 1 - y0) / dy
-        rows = ny - 1 - iy
-    elif dy < 0.0:
-        sy = -nx
-        tdy = -1.0 / dy
-        tmy = (iy - y0) / dy
-        rows = iy
-    else:
-        sy = 0
-        tdy = np.inf
-        tmy = np.inf
-        rows = 0
-    return t, t_end, iy * nx + ix, sx, sy, tdx, tdy, tmx, tmy, cols, rows
+#: Rows of a band: lines are swept band by band (:func:`.lines.band_window`).
+BAND_ROWS = 16
 
 
 @jit(inline="always")
-def _advance(ystep, j, sx, sy, tdx, tdy, tmx, tmy, cols, rows):
-    """One step of the walk set up by :func:`_enter_x_major`: into the next row
-    (``ystep``) or column. Returns ``(done, j, tmx, tmy, cols, rows)``; ``done``
-    when that step would leave the grid."""
-    if ystep:
-        if rows == 0:
-            return True, j, tmx, tmy, cols, rows
-        return False, j + sy, tmx, tmy + tdy, cols, rows - 1
-    if cols == 0:
-        return True, j, tmx, tmy, cols, rows
-    return False, j + sx, tmx + tdx, tmy, cols - 1, rows
+def _direction_plan(ny, nx, ux, uy):
+    """Frame, line table and band count of one direction (see :mod:`.lines`):
+    ``(layout, rows, cols, rel, width, col_starts, row_starts, geometry, bands)``."""
+    layout, fx, fy, my, mx, off = direction_frame(ny, nx, ux, uy)
+    rel, width, cols, rows, geometry = line_table(my, mx, fx, fy, off)
+    return layout, my, mx, rel, width, cols, rows, geometry, band_count(my, BAND_ROWS, geometry)
+
+
+@jit(inline="always")
+def _segment(k, b, my, mx, cols, rows, geometry):
+    """Walk indices ``[j0, j1)`` and cell offset of line ``k`` in band ``b``."""
+    i0, i1, o = line_window(k, my, mx, cols, rows, geometry)
+    j0, j1 = band_window(k, b, my, BAND_ROWS, rows, geometry, i0, i1)
+    return j0, j1, o
 
 
 @jit
-def _sweep_line(lam, logr, ny, nx, ux, uy, x0, y0, lam_max, wt, out, volume):
-    """Walk one x-major line backwards from ``(x0, y0)``, adding its MI to its cells.
+def _sweep_segment(lam, logr, rel, width, i0, i1, off, wt, out, state, volume):
+    """Run the recursion over walk entries ``[i0, i1)`` of a line table from
+    ``state`` (updated in place), adding each cell's MI to ``out`` (cells
+    ``rel[i] + off``).
 
-    The exact grid walk is fused with the recursion (no per-cell scratch).
     ``volume=False`` drops the volume element (each beam summed as a 1-D
     measurement, Remark 3.1) for comparisons with earlier work.
     """
-    t, t_end, j, sx, sy, tdx, tdy, tmx, tmy, cols, rows = _enter_x_major(ny, nx, x0, y0, -ux, -uy)
-    if t >= t_end:
-        return
-    a0, a1, b1 = wall2(lam_max)
-    if not volume:
-        a0 = wall1(lam_max)
-    while True:
-        ystep = tmy < tmx
-        tn = min(tmy if ystep else tmx, t_end)
-        w = tn - t
-        t = tn
-        c = np.uint64(j)  # unsigned: no negative-index wrap-around code
-        if volume:
-            a0, a1, b1 = step2(a0, a1, b1, lam[c], w, logr[c])
+    if volume:
+        a0 = state[0]
+        a1 = state[1]
+        b1 = state[2]
+        for i in range(i0, i1):
+            c = np.uint64(rel[i] + off)  # unsigned: no negative-index wrap-around code
+            a0, a1, b1 = step2(a0, a1, b1, lam[c], width[i], logr[c])
             out[c] += a1 * wt
-        else:
-            a0 = step1(a0, lam[c], w, logr[c])
+        state[0] = a0
+        state[1] = a1
+        state[2] = b1
+    else:
+        a0 = state[0]
+        for i in range(i0, i1):
+            c = np.uint64(rel[i] + off)
+            a0 = step1(a0, lam[c], width[i], logr[c])
             out[c] += a0 * wt
-        done, j, tmx, tmy, cols, rows = _advance(ystep, j, sx, sy, tdx, tdy, tmx, tmy, cols, rows)
-        if done:
-            return
-
-
-@jit(inline="always")
-def _direction_frame(ny, nx, ux, uy):
-    """The frame a direction is swept in: ``(transposed, ux, uy, rows, cols, offset)``.
-
-    Directions closer to the y axis are swept on the transposed arrays so
-    that every line walks memory mostly contiguously; under the
-    transposition the perpendicular coordinate changes sign, and so does the
-    45° tie-breaking offset: the geometric lines stay the same.
-    """
-    off = LINE_OFFSET if abs(ux) == abs(uy) else 0.0
-    if y_major(ux, uy):
-        return True, uy, ux, nx, ny, -off
-    return False, ux, uy, ny, nx, off
+        state[0] = a0
 
 
 @pjit
-def sweep2d(
-    lam, logr, lam_t, logr_t, ny, nx, dirs, weights, lam_max, scale, out, out_t, chunks, volume
-):
+def sweep2d(lam, logr, ny, nx, dirs, weights, lam_max, scale, out, chunks, volume):
     """Add ``Σ_d weights[d] scale I_d(x)`` to ``out`` for every cell (2-D).
 
-    ``lam_t``, ``logr_t``, ``out_t`` are the transposed (flat ``[x, y]``)
-    arrays used for y-major directions; the caller adds ``out_t`` back.
-    Lines of a direction are shared among ``chunks`` parallel workers.
+    ``lam``, ``logr`` and ``out`` are ``(4, ny * nx)``: the grid in the four
+    memory layouts of :func:`.lines.direction_frame`; the caller adds the
+    layouts of ``out`` back together. Lines of a direction are shared among
+    ``chunks`` parallel workers; all of them read one table of the direction
+    (:func:`.lines.line_table`) and run band by band.
     """
     for d in range(dirs.shape[0]):
         wt = weights[d] * scale
-        transposed, ux, uy, my, mx, off = _direction_frame(ny, nx, dirs[d, 0], dirs[d, 1])
-        count, s_first, spacing, cx, cy, far = line_layout_2d(my, mx, ux, uy, off)
+        layout, my, mx, rel, width, cols, rows, geometry, bands = _direction_plan(
+            ny, nx, dirs[d, 0], dirs[d, 1]
+        )
+        count = geometry[0]
+        lam_l = lam[layout]
+        logr_l = logr[layout]
+        out_l = out[layout]
         for c in prange(chunks):
             # a contiguous block of lines per worker: neighbouring lines write
             # neighbouring cells, so interleaving them would share cache lines
-            for k in range(c * count // chunks, (c + 1) * count // chunks):
-                s = s_first + k * spacing
-                x0 = cx - s * uy + far * ux
-                y0 = cy + s * ux + far * uy
-                if transposed:
-                    _sweep_line(lam_t, logr_t, my, mx, ux, uy, x0, y0, lam_max, wt, out_t, volume)
-                else:
-                    _sweep_line(lam, logr, my, mx, ux, uy, x0, y0, lam_max, wt, out, volume)
+            k0 = c * count // chunks
+            k1 = (c + 1) * count // chunks
+            state = np.empty((k1 - k0, 3))
+            for k in range(k1 - k0):
+                state[k, 0], state[k, 1], state[k, 2] = wall2(lam_max)
+                if not volume:
+                    state[k, 0] = wall1(lam_max)
+            for b in range(bands):
+                for k in range(k0, k1):
+                    j0, j1, o = _segment(k, b, my, mx, cols, rows, geometry)
+                    if j0 < j1:
+                        _sweep_segment(
+                            lam_l, logr_l, rel, width, j0, j1, o, wt, out_l, state[k - k0], volume
+                        )
 
 
 @jit
-def _sweep_line_weighted(
-    lam, logr, q_lo, q_hi, ny, nx, ux, uy, x0, y0, lam_max, wt, out_lo, out_hi
-):
-    """:func:`_sweep_line` carrying two states, weighted by ``q_lo`` and ``q_hi``."""
-    t, t_end, j, sx, sy, tdx, tdy, tmx, tmy, cols, rows = _enter_x_major(ny, nx, x0, y0, -ux, -uy)
-    if t >= t_end:
-        return
-    lo0, lo1, b1 = wall2(lam_max)
-    hi0, hi1 = lo0, lo1
-    while True:
-        ystep = tmy < tmx
-        tn = min(tmy if ystep else tmx, t_end)
-        w = tn - t
-        t = tn
-        c = np.uint64(j)
+def _sweep_segment_weighted(lam, logr, q_lo, q_hi, rel, width, i0, i1, off, wt, out_lo, out_hi, st):
+    """:func:`_sweep_segment` carrying two states, weighted by ``q_lo`` and ``q_hi``
+    (``st`` = ``(lo0, lo1, hi0, hi1, b1)``)."""
+    lo0 = st[0]
+    lo1 = st[1]
+    hi0 = st[2]
+    hi1 = st[3]
+    b1 = st[4]
+    for i in range(i0, i1):
+        c = np.uint64(rel[i] + off)
         lo0, lo1, hi0, hi1, b1 = step2_pair(
-            lo0, lo1, hi0, hi1, b1, lam[c], w, logr[c], q_lo[c], q_hi[c]
+            lo0, lo1, hi0, hi1, b1, lam[c], width[i], logr[c], q_lo[c], q_hi[c]
         )
         out_lo[c] += lo1 * wt
         out_hi[c] += hi1 * wt
-        done, j, tmx, tmy, cols, rows = _advance(ystep, j, sx, sy, tdx, tdy, tmx, tmy, cols, rows)
-        if done:
-            return
+    st[0] = lo0
+    st[1] = lo1
+    st[2] = hi0
+    st[3] = hi1
+    st[4] = b1
 
 
 @pjit
 def sweep2d_weighted(
-    lam,
-    logr,
-    q_lo,
-    q_hi,
-    lam_t,
-    logr_t,
-    q_lo_t,
-    q_hi_t,
-    ny,
-    nx,
-    dirs,
-    weights,
-    lam_max,
-    scale,
-    out_lo,
-    out_hi,
-    out_lo_t,
-    out_hi_t,
-    chunks,
+    lam, logr, q_lo, q_hi, ny, nx, dirs, weights, lam_max, scale, out_lo, out_hi, chunks
 ):
     """:func:`sweep2d` for conditional bounds: two surfaces in one pass, the cells'
-    information terms weighted by ``q_lo`` (lower bound) and ``q_hi`` (upper)."""
+    information terms weighted by ``q_lo`` (lower bound) and ``q_hi`` (upper);
+    all arrays in the four layouts."""
     for d in range(dirs.shape[0]):
         wt = weights[d] * scale
-        transposed, ux, uy, my, mx, off = _direction_frame(ny, nx, dirs[d, 0], dirs[d, 1])
-        count, s_first, spacing, cx, cy, far = line_layout_2d(my, mx, ux, uy, off)
+        layout, my, mx, rel, width, cols, rows, geometry, bands = _direction_plan(
+            ny, nx, dirs[d, 0], dirs[d, 1]
+        )
+        count = geometry[0]
+        lam_l = lam[layout]
+        logr_l = logr[layout]
+        q_lo_l = q_lo[layout]
+        q_hi_l = q_hi[layout]
+        out_lo_l = out_lo[layout]
+        out_hi_l = out_hi[layout]
         for c in prange(chunks):
-            # a contiguous block of lines per worker: neighbouring lines write
-            # neighbouring cells, so interleaving them would share cache lines
-            for k in range(c * count // chunks, (c + 1) * count // chunks):
-                s = s_first + k * spacing
-                x0 = cx - s * uy + far * ux
-                y0 = cy + s * ux + far * uy
-                if transposed:
-                    _sweep_line_weighted(
-                        lam_t,
-                        logr_t,
-                        q_lo_t,
-                        q_hi_t,
-                        my,
-                        mx,
-                        ux,
-                        uy,
-                        x0,
-                        y0,
-                        lam_max,
-                        wt,
-                        out_lo_t,
-                        out_hi_t,
-                    )
-                else:
-                    _sweep_line_weighted(
-                        lam, logr, q_lo, q_hi, my, mx, ux, uy, x0, y0, lam_max, wt, out_lo, out_hi
-                    )
+            k0 = c * count // chunks
+            k1 = (c + 1) * count // chunks
+            state = np.empty((k1 - k0, 5))
+            for k in range(k1 - k0):
+                state[k, 0], state[k, 1], state[k, 4] = wall2(lam_max)
+                state[k, 2] = state[k, 0]
+                state[k, 3] = state[k, 1]
+            for b in range(bands):
+                for k in range(k0, k1):
+                    j0, j1, o = _segment(k, b, my, mx, cols, rows, geometry)
+                    if j0 < j1:
+                        _sweep_segment_weighted(
+                            lam_l,
+                            logr_l,
+                            q_lo_l,
+                            q_hi_l,
+                            rel,
+                            width,
+                            j0,
+                            j1,
+                            o,
+                            wt,
+                            out_lo_l,
+                            out_hi_l,
+                            state[k - k0],
+                        )
 
 
 @jit

@@ -1,0 +1,95 @@
+"""The four memory layouts of a 2-D grid that the sweeps walk (parallel copies).
+
+Layout 0 is the grid as given (flat ``[y, x]``), 1 has its rows reversed,
+2 is transposed (flat ``[x, y]``), 3 transposed with rows reversed; see
+:func:`.lines.direction_frame` for why. Cell ``(y, x)`` sits at
+
+* ``y * nx + x`` (0), ``(ny - 1 - y) * nx + x`` (1),
+* ``x * ny + y`` (2), ``(nx - 1 - x) * ny + y`` (3).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import prange
+
+from .._numba import jit, pjit
+
+__all__ = ["TILE", "cell_layouts", "fill_layouts", "merge_layouts"]
+
+
+#: Side of the square tiles in which the transposed layouts are written.
+TILE = 32
+
+
+@jit(inline="always")
+def _tile_count(ny, nx):
+    return ((ny + TILE - 1) // TILE) * ((nx + TILE - 1) // TILE)
+
+
+@jit(inline="always")
+def _tile(t, ny, nx):
+    """Bounds ``(y0, y1, x0, x1)`` of tile ``t`` (row-major order of tiles)."""
+    across = (nx + TILE - 1) // TILE
+    y0 = (t // across) * TILE
+    x0 = (t % across) * TILE
+    return y0, min(y0 + TILE, ny), x0, min(x0 + TILE, nx)
+
+
+@jit(inline="always")
+def _spread_tile(dst, y0, y1, x0, x1, ny, nx):
+    """Copy a tile of layout 0 of ``dst`` into layouts 1-3 (row-wise, then column-wise)."""
+    for y in range(y0, y1):
+        for x in range(x0, x1):
+            dst[1, (ny - 1 - y) * nx + x] = dst[0, y * nx + x]
+    for x in range(x0, x1):
+        for y in range(y0, y1):
+            v = dst[0, y * nx + x]
+            dst[2, x * ny + y] = v
+            dst[3, (nx - 1 - x) * ny + y] = v
+
+
+@pjit
+def fill_layouts(src, ny, nx, dst):
+    """Write the flat ``[y, x]`` array ``src`` into the ``(4, ny * nx)`` array ``dst``."""
+    for t in prange(_tile_count(ny, nx)):
+        y0, y1, x0, x1 = _tile(t, ny, nx)
+        for y in range(y0, y1):
+            for x in range(x0, x1):
+                dst[0, y * nx + x] = src[y * nx + x]
+        _spread_tile(dst, y0, y1, x0, x1, ny, nx)
+
+
+@pjit
+def cell_layouts(rate, scale, ny, nx, lam_max, lam, logr):
+    """The recursion's per-cell inputs, computed and written in the four layouts.
+
+    ``lam = min(rate * scale, Λ)`` (cell units) and ``logr = ln(λ/Λ)``, set to
+    0 where λ = 0 (its factor ``g_0`` vanishes) and where λ = Λ (exactly 0).
+    """
+    log_max = math.log(lam_max)
+    for t in prange(_tile_count(ny, nx)):
+        y0, y1, x0, x1 = _tile(t, ny, nx)
+        for y in range(y0, y1):
+            for x in range(x0, x1):
+                r = min(rate[y * nx + x] * scale, lam_max)
+                lam[0, y * nx + x] = r
+                logr[0, y * nx + x] = 0.0 if (r == 0.0 or r == lam_max) else math.log(r) - log_max
+        _spread_tile(lam, y0, y1, x0, x1, ny, nx)
+        _spread_tile(logr, y0, y1, x0, x1, ny, nx)
+
+
+@pjit
+def merge_layouts(src, ny, nx, total):
+    """``total[y * nx + x]`` = the sum of cell ``(y, x)`` over the four layouts of ``src``."""
+    for t in prange(_tile_count(ny, nx)):
+        y0, y1, x0, x1 = _tile(t, ny, nx)
+        for y in range(y0, y1):
+            for x in range(x0, x1):
+                total[y * nx + x] = (
+                    src[0, y * nx + x]
+                    + src[1, (ny - 1 - y) * nx + x]
+                    + src[2, x * ny + y]
+                    + src[3, (nx - 1 - x) * ny + y]
+                )

@@ -1,0 +1,50 @@
+"""The four memory layouts of a 2-D grid against numpy's reversals and transposes."""
+
+import numpy as np
+import pytest
+
+from rangemi.information import _cell_terms
+from rangemi.kernels.layouts import TILE, cell_layouts, fill_layouts, merge_layouts
+
+SHAPES = [(1, 1), (3, 5), (TILE, TILE + 1), (2 * TILE + 3, 7), (5, 3 * TILE - 1)]
+
+
+def _numpy_layouts(a):
+    return [a.ravel(), a[::-1].ravel(), a.T.ravel(), a.T[::-1].ravel()]
+
+
+@pytest.mark.parametrize("shape", SHAPES)
+def test_fill_and_merge_match_numpy(shape):
+    rng = np.random.default_rng(1)
+    a = rng.random(shape)
+    out = np.empty((4, a.size))
+    fill_layouts(a.ravel(), *shape, out)
+    for got, want in zip(out, _numpy_layouts(a), strict=True):
+        np.testing.assert_array_equal(got, want)
+    parts = rng.random((4, a.size))
+    total = np.empty(a.size)
+    merge_layouts(parts, *shape, total)
+    ny, nx = shape
+    want = (
+        parts[0].reshape(ny, nx)
+        + parts[1].reshape(ny, nx)[::-1]
+        + parts[2].reshape(nx, ny).T
+        + parts[3].reshape(nx, ny)[::-1].T
+    )
+    np.testing.assert_array_equal(total, want.ravel())
+
+
+@pytest.mark.parametrize("shape", SHAPES)
+def test_cell_terms_in_every_layout(shape):
+    rng = np.random.default_rng(2)
+    rate = rng.choice([0.0, np.inf, 1e-300, 0.3, 7.0, 2e5], size=shape)
+    h, lam_max = 0.05, 1e4
+    lam = np.empty((4, rate.size))
+    logr = np.empty((4, rate.size))
+    cell_layouts(rate.ravel(), h, *shape, lam_max, lam, logr)
+    want_lam, want_logr = _cell_terms(rate.ravel() * h, lam_max)
+    for k in range(4):
+        np.testing.assert_array_equal(lam[k], _numpy_layouts(want_lam.reshape(shape))[k])
+        np.testing.assert_allclose(
+            logr[k], _numpy_layouts(want_logr.reshape(shape))[k], rtol=1e-15, atol=0
+        )
