@@ -112,7 +112,24 @@ def test_bad_input(kwargs, message):
 
 
 @pytest.mark.parametrize(
-    "x", [1e-300, 1e-9, 0.01, 0.0499, 0.05, 0.12, 0.2499, 0.25, 0.6, 0.7, 2.0, 50.0, 800.0]
+    "x",
+    [
+        1e-300,
+        1e-9,
+        0.01,
+        0.0499,
+        0.0999,
+        0.1,
+        0.1004,
+        0.134,
+        0.2499,
+        0.25,
+        0.7,
+        2.0,
+        50.0,
+        708.5,
+        800.0,
+    ],
 )
 def test_cell_terms2_match_mpmath(x):
     """The 2-D fast path: e^{-x} - 1, e^{-x} and g_1 in every tier of x."""
@@ -121,7 +138,7 @@ def test_cell_terms2_match_mpmath(x):
     e, p, g1 = cell_terms2(x)
     with mp.workdps(50):
         assert e == pytest.approx(float(mp.expm1(-mp.mpf(x))), rel=GAMMA_RTOL)
-        assert p == pytest.approx(float(mp.exp(-mp.mpf(x))), rel=GAMMA_RTOL, abs=1e-320)
+        assert p == pytest.approx(float(mp.exp(-mp.mpf(x))), rel=GAMMA_RTOL, abs=1e-300)
     assert g1 == pytest.approx(_g_ref(1, x), rel=GAMMA_RTOL)
 
 

@@ -33,13 +33,17 @@ catastrophically when ``x`` is small (near-free cells). Here
 ``g_2`` come from their alternating power series
 ``g_k = x Σ_m (−x)^m / (m! (m+k+1))`` below a threshold and from the closed
 forms ``g_1 = (g_0 − x p)/x``, ``g_2 = (2 g_1 − x p)/x`` above it, where the
-cancellation costs at most a few units in the 14th digit. Free cells (λ = 0)
-take a short path; opaque cells need none (``expm1`` saturates at −1, giving
-exactly the wall values).
+cancellation costs at most a few units in the 15th digit. In 2-D (the hot
+path) cells with ``x < TINY_X`` share one polynomial for ``e = expm1(−x)``
+and ``g_1``; all others, opaque ones included, take one branch-free path
+through the parts of an inlined table exponential (:func:`exp_parts`), so
+that maps of mixed cells do not mispredict between tiers. Free cells (λ = 0)
+take a short path; opaque cells give exactly the wall values (``e = −1``).
 """
 
 from __future__ import annotations
 
+import decimal
 import math
 
 import numpy as np
@@ -66,13 +70,15 @@ __all__ = [
 ]
 
 #: Below this x = λw, g_1 and g_2 (3-D) come from their series (16 terms).
-SERIES_3D = 0.5
+SERIES_3D = 0.75
 
-#: Below this x, e^{-x} and g_1 (2-D) come from one short polynomial, no libm.
+#: Below this x, e^{-x} − 1 (1-D, 3-D) comes from the polynomial Q, no libm.
 SMALL_X = 0.25
 _Q_TERMS = 12
 _Q_COEF = np.array([(-1.0) ** m / math.factorial(m + 2) for m in range(_Q_TERMS)])
-#: Below this x, eight terms of Q reach full precision.
+#: Below this x, eight terms of Q reach full precision (x^8/10! < 1.1e-17) and
+#: give the 2-D terms; at and above it they come from the exponential's parts
+#: (measured against mpmath: <= 4e-15 relative, the worst just above TINY_X).
 TINY_X = 0.05
 _Q0, _Q1, _Q2, _Q3, _Q4, _Q5, _Q6, _Q7 = (float(c) for c in _Q_COEF[:8])
 #: Above this x, e^{-x} < 1e-307 is taken as 0: the cell is opaque.
@@ -80,7 +86,24 @@ WALL_X = 708.0
 _INV_LN2 = 1.0 / math.log(2.0)
 _LN2_HI = 0.6931471803691238  # ln 2 to 32 bits (exact products k * _LN2_HI)
 _LN2_LO = 1.9082149292705877e-10
-_EXP_C = np.array([(-1.0) ** m / math.factorial(m) for m in range(14)])
+
+
+def _exp2_table():
+    """``2^{-j/64}``, ``j < 64``, as double-doubles ``(hi, lo)`` (40 decimal digits)."""
+    with decimal.localcontext() as ctx:
+        ctx.prec = 40
+        ln2 = decimal.Decimal(2).ln()
+        exact = [(-j * ln2 / 64).exp() for j in range(64)]
+        hi = np.array([float(v) for v in exact])
+        lo = np.array([float(v - decimal.Decimal(h)) for v, h in zip(exact, hi, strict=True)])
+    return hi, lo
+
+
+#: e^{-x} = 2^{-k/64} e^{-r}: the table of 2^{-j/64} and ln 2 / 64 in two parts
+_EXP_HI, _EXP_LO = _exp2_table()
+_EXP_SCALE = 64.0 / math.log(2.0)
+_STEP_HI = _LN2_HI / 64.0
+_STEP_LO = _LN2_LO / 64.0
 
 # series coefficients (-1)^m / (m! (m + k + 1)) of g_k / x, rows k = 1, 2
 _TERMS = 16
@@ -100,19 +123,29 @@ def g_series(k, x, terms):
 
 
 @jit(inline="always")
-def exp_neg(x):
-    """``e^{-x}`` for ``0 <= x <= WALL_X``, inlined (no libm call), ~1 ulp.
+def exp_parts(x):
+    """``(s, t_hi, t_lo, u)`` with ``e^{-x} = s (t_hi + t_lo) (1 + u)``, ``0 <= x <= WALL_X``.
 
-    ``x = k ln 2 + r`` with ``|r| <= ln 2 / 2`` (Cody–Waite, two-part ln 2),
-    ``e^{-r}`` by its Taylor polynomial to ``r^13``, ``2^{-k}`` built from the
-    exponent bits.
+    ``x = k ln 2 / 64 + r`` with ``|r| <= ln 2 / 128`` (Cody–Waite, two-part
+    constant); ``t = 2^{-j/64}`` (``j = k mod 64``) from a double-double
+    table, ``s = 2^{-(k div 64)}`` from the exponent bits, ``1 + u = e^{-r}``
+    by its Taylor polynomial to ``r^6`` (error < 4e-17). Kept apart, the parts
+    give ``e^{-x} − 1`` without cancellation (``s t_hi − 1`` is exact when
+    ``s t_hi >= 1/2``).
     """
-    k = int(x * _INV_LN2 + 0.5)
-    r = (x - k * _LN2_HI) - k * _LN2_LO
-    s = _EXP_C[13]
-    for m in range(12, -1, -1):
-        s = s * r + _EXP_C[m]
-    return s * bits_to_float(np.int64(1023 - k) << 52)
+    k = int(x * _EXP_SCALE + 0.5)
+    r = (x - k * _STEP_HI) - k * _STEP_LO
+    r2 = r * r
+    tail = (0.5 - r * (1.0 / 6.0)) + r2 * ((1.0 / 24.0 - r * (1.0 / 120.0)) + r2 * (1.0 / 720.0))
+    s = bits_to_float(np.int64(1023 - (k >> 6)) << 52)
+    return s, _EXP_HI[k & 63] * s, _EXP_LO[k & 63] * s, r2 * tail - r
+
+
+@jit(inline="always")
+def exp_neg(x):
+    """``e^{-x}`` for ``0 <= x <= WALL_X``, inlined (no libm call), ~1 ulp."""
+    _, hi, lo, u = exp_parts(x)
+    return hi + (lo + hi * u)
 
 
 @jit(inline="always")
@@ -173,9 +206,10 @@ def q_poly(x):
     """
     if x < TINY_X:
         x2 = x * x
+        x4 = x2 * x2
         low = (_Q0 + _Q1 * x) + x2 * (_Q2 + _Q3 * x)
         high = (_Q4 + _Q5 * x) + x2 * (_Q6 + _Q7 * x)
-        return low + (x2 * x2) * high
+        return low + x4 * high
     s = 0.0
     for m in range(_Q_TERMS - 1, -1, -1):
         s = s * x + _Q_COEF[m]
@@ -189,11 +223,18 @@ def cell_terms2(x):
     Small ``x`` use one polynomial ``Q`` for both ``e = −x + x² Q`` and
     ``g_1 = x (1 − Q (1 + x))`` (no cancellation, no libm call).
     """
-    if x < SMALL_X:
+    if x < TINY_X:
         q = q_poly(x)
         e = x * (x * q - 1.0)
         return e, 1.0 + e, x * (1.0 - q * (1.0 + x))
-    e, p = exp_pair(x)
+    # one branch-free path for every other cell, opaque ones included (their
+    # branch would mispredict on maps of mixed cells)
+    # opaque cells evaluate e^{-0} instead: near WALL_X the parts are subnormal
+    # (a microcode assist per operation)
+    _, hi, lo, u = exp_parts(x if x <= WALL_X else 0.0)
+    tail = lo + hi * u
+    p = 0.0 if x > WALL_X else hi + tail
+    e = -1.0 if x > WALL_X else (hi - 1.0) + tail
     return e, p, (-e - x * p) / x
 
 

@@ -102,8 +102,9 @@ def _sweep_segment(lam, logr, rel, width, i0, i1, off, wt, out, state, volume):
         a1 = state[1]
         b1 = state[2]
         for i in range(i0, i1):
-            c = np.uint64(rel[i] + off)  # unsigned: no negative-index wrap-around code
-            a0, a1, b1 = step2(a0, a1, b1, lam[c], width[i], logr[c])
+            n = np.uint64(i)  # unsigned indices: no negative-index wrap-around code
+            c = np.uint64(rel[n] + off)
+            a0, a1, b1 = step2(a0, a1, b1, lam[c], width[n], logr[c])
             out[c] += a1 * wt
         state[0] = a0
         state[1] = a1
@@ -111,8 +112,9 @@ def _sweep_segment(lam, logr, rel, width, i0, i1, off, wt, out, state, volume):
     else:
         a0 = state[0]
         for i in range(i0, i1):
-            c = np.uint64(rel[i] + off)
-            a0 = step1(a0, lam[c], width[i], logr[c])
+            n = np.uint64(i)
+            c = np.uint64(rel[n] + off)
+            a0 = step1(a0, lam[c], width[n], logr[c])
             out[c] += a0 * wt
         state[0] = a0
 
@@ -165,9 +167,10 @@ def _sweep_segment_weighted(lam, logr, q_lo, q_hi, rel, width, i0, i1, off, wt, 
     hi1 = st[3]
     b1 = st[4]
     for i in range(i0, i1):
-        c = np.uint64(rel[i] + off)
+        n = np.uint64(i)
+        c = np.uint64(rel[n] + off)
         lo0, lo1, hi0, hi1, b1 = step2_pair(
-            lo0, lo1, hi0, hi1, b1, lam[c], width[i], logr[c], q_lo[c], q_hi[c]
+            lo0, lo1, hi0, hi1, b1, lam[c], width[n], logr[c], q_lo[c], q_hi[c]
         )
         out_lo[c] += lo1 * wt
         out_hi[c] += hi1 * wt
