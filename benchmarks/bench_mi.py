@@ -3,9 +3,10 @@
 Run:  python benchmarks/bench_mi.py [--maps ../shared/maps] [--repeat 3]
 
 Prints first-call time (compile or cache load), then the best of ``--repeat``
-runs on 1 thread (CPU time of the process) and on all threads (wall time),
-and their ratio. Targets (issue 3): <= 5 ns per cell·beam on one core for
-building_31 with 200 beams, and >= 1.7x faster on 2 cores.
+runs on 1 thread (CPU time of the process, robust on a busy machine, and
+wall time) and on all threads (wall time); the speed-up compares wall times.
+Targets (issue 3): <= 5 ns per cell·beam on one core for building_31 with
+200 beams, and >= 1.7x faster on 2 cores.
 """
 
 from __future__ import annotations
@@ -37,16 +38,17 @@ def report(name, grid, beams, repeat):
     threads = numba.config.NUMBA_NUM_THREADS
     numba.set_num_threads(1)
     one = best_time(lambda: rangemi.mutual_information(grid, beams), repeat, time.process_time)
+    one_wall = best_time(lambda: rangemi.mutual_information(grid, beams), repeat, time.perf_counter)
     numba.set_num_threads(threads)
     many = best_time(lambda: rangemi.mutual_information(grid, beams), repeat, time.perf_counter)
     ns1 = one / (cells * beams) * 1e9
     nsn = many / (cells * beams) * 1e9
     print(f"{name}: {' x '.join(map(str, grid.shape))} cells, {beams} beams")
     print(f"  first call (compile or cache load + run): {first:.2f} s")
-    print(f"  1 thread : {one:.3f} s  = {ns1:.2f} ns per cell·beam")
+    print(f"  1 thread : {one:.3f} s CPU = {ns1:.2f} ns per cell·beam ({one_wall:.3f} s wall)")
     print(
-        f"  {threads} threads: {many:.3f} s  = {nsn:.2f} ns per cell·beam"
-        f"  (speed-up {one / many:.2f}x)"
+        f"  {threads} threads: {many:.3f} s wall = {nsn:.2f} ns per cell·beam"
+        f"  (speed-up {one_wall / many:.2f}x, wall over wall)"
     )
 
 

@@ -71,11 +71,16 @@ def cell_layouts(rate, scale, ny, nx, lam_max, lam, logr):
     log_max = math.log(lam_max)
     for t in prange(_tile_count(ny, nx)):
         y0, y1, x0, x1 = _tile(t, ny, nx)
+        last_r = 0.0
+        last_g = 0.0
         for y in range(y0, y1):
             for x in range(x0, x1):
                 r = min(rate[y * nx + x] * scale, lam_max)
+                if r != last_r:  # maps hold runs of equal values: one log per run
+                    last_r = r
+                    last_g = 0.0 if (r == 0.0 or r == lam_max) else math.log(r) - log_max
                 lam[0, y * nx + x] = r
-                logr[0, y * nx + x] = 0.0 if (r == 0.0 or r == lam_max) else math.log(r) - log_max
+                logr[0, y * nx + x] = last_g
         _spread_tile(lam, y0, y1, x0, x1, ny, nx)
         _spread_tile(logr, y0, y1, x0, x1, ny, nx)
 
