@@ -6,7 +6,12 @@ across ``u`` — so every cell is crossed by exactly one line and the lines of
 one direction write disjoint cells: they run in parallel without atomics.
 Each line is traced backwards (from where a beam along ``u`` would leave the
 map), carrying the recursion state of :mod:`.recursion`; the state after a
-cell is the MI of a beam that enters the cell, added to it.
+cell is the MI of a beam that enters the cell, added to it. All lines of a
+direction are integer translates of one another, so they read one shared
+walk (:func:`.lines.line_table`) instead of walking the grid; they run band
+by band of :data:`BAND_ROWS` rows (cache reuse between neighbouring lines)
+on the memory layout in which the walk is monotone
+(:func:`.lines.direction_frame`, :mod:`.layouts`).
 
 3-D: lines on a square lattice of spacing :data:`LATTICE_3D` < 1/√2 across
 ``u`` (so every voxel's inscribed ball, hence the voxel, is crossed); each
