@@ -57,7 +57,7 @@ def main():
     parser.add_argument(
         "--maps", type=Path, default=Path(__file__).resolve().parents[1] / ".." / "shared" / "maps"
     )
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--skip-3d", action="store_true")
     args = parser.parse_args()
     b31 = args.maps / "building_31_incomplete.yaml"
