@@ -5,8 +5,10 @@ Run:  python benchmarks/bench_mi.py [--maps ../shared/maps] [--repeat 3]
 Prints first-call time (compile or cache load), then the best of ``--repeat``
 runs on 1 thread (CPU time of the process, robust on a busy machine, and
 wall time) and on all threads (wall time); the speed-up compares wall times.
-Targets (issue 3): <= 5 ns per cell·beam on one core for building_31 with
-200 beams, and >= 1.7x faster on 2 cores.
+Both a fresh ``mutual_information`` call and a reused ``SurfacePlan`` (the
+directions and work arrays kept between maps of one shape, as an exploration
+loop uses it) are timed. Targets (issue 3): <= 5 ns per cell·beam on one core
+for building_31 with 200 beams, and >= 1.7x faster on 2 cores.
 """
 
 from __future__ import annotations
@@ -36,20 +38,33 @@ def report(name, grid, beams, repeat):
     rangemi.mutual_information(grid, beams)
     first = time.perf_counter() - t0
     threads = numba.config.NUMBA_NUM_THREADS
-    numba.set_num_threads(1)
-    one = best_time(lambda: rangemi.mutual_information(grid, beams), repeat, time.process_time)
-    one_wall = best_time(lambda: rangemi.mutual_information(grid, beams), repeat, time.perf_counter)
-    numba.set_num_threads(threads)
-    many = best_time(lambda: rangemi.mutual_information(grid, beams), repeat, time.perf_counter)
-    ns1 = one / (cells * beams) * 1e9
-    nsn = many / (cells * beams) * 1e9
+    plan = rangemi.SurfacePlan(grid.shape, beams)
+    plan(grid)
     print(f"{name}: {' x '.join(map(str, grid.shape))} cells, {beams} beams")
     print(f"  first call (compile or cache load + run): {first:.2f} s")
-    print(f"  1 thread : {one:.3f} s CPU = {ns1:.2f} ns per cell·beam ({one_wall:.3f} s wall)")
-    print(
-        f"  {threads} threads: {many:.3f} s wall = {nsn:.2f} ns per cell·beam"
-        f"  (speed-up {one_wall / many:.2f}x, wall over wall)"
-    )
+    for label, run in (
+        ("mutual_information", lambda: rangemi.mutual_information(grid, beams)),
+        ("SurfacePlan, reused", lambda: plan(grid)),
+    ):
+        one = one_wall = many = np.inf
+        # 1-thread and all-thread runs alternate, so that a busy spell of a
+        # shared machine does not fall on one of them only; the best is kept
+        for _ in range(repeat):
+            numba.set_num_threads(1)
+            one = min(one, best_time(run, 1, time.process_time))
+            one_wall = min(one_wall, best_time(run, 1, time.perf_counter))
+            numba.set_num_threads(threads)
+            many = min(many, best_time(run, 1, time.perf_counter))
+        ns1 = one / (cells * beams) * 1e9
+        nsn = many / (cells * beams) * 1e9
+        print(f"  {label}:")
+        print(
+            f"    1 thread : {one:.3f} s CPU = {ns1:.2f} ns per cell·beam ({one_wall:.3f} s wall)"
+        )
+        print(
+            f"    {threads} threads: {many:.3f} s wall = {nsn:.2f} ns per cell·beam"
+            f"  (speed-up {one_wall / many:.2f}x, wall over wall)"
+        )
 
 
 def main():

@@ -24,6 +24,7 @@ _EXPORTS = {
     "save_map": "io",
     "mutual_information": "information",
     "beam_mutual_information": "information",
+    "SurfacePlan": "plan",
     "beam_directions": "geometry",
     "DEFAULT_BEAMS": "information",
     "DEFAULT_NOISE_RATE": "information",

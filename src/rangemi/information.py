@@ -160,19 +160,24 @@ class _Sweeper:
     :meth:`total`.
     """
 
-    def __init__(self, grid, noise_rate, volume_element, q=None, noise=None, step=None):
+    def __init__(
+        self, grid, noise_rate, volume_element, q=None, noise=None, step=None, buffers=None
+    ):
         import numba
 
         self.shape = grid.shape
         self.ndim = grid.ndim
         h = grid.resolution
         self.lam_max = noise_rate * h
+        # ``buffers`` (a dict kept by a caller between maps of one shape) holds
+        # the large work arrays, so that repeated surfaces reuse their memory
+        self.buffers = {} if buffers is None else buffers
         if self.ndim == 2:
             from .kernels.layouts import cell_layouts
 
             # the 2-D kernels read and write the grid in four memory layouts
-            self.lam_l = np.empty((4, grid.size))
-            self.logr_l = np.empty((4, grid.size))
+            self.lam_l = self._buffer("lam", (4, grid.size))
+            self.logr_l = self._buffer("logr", (4, grid.size))
             rate = np.ascontiguousarray(grid.rate, dtype=np.float64).ravel()
             cell_layouts(rate, h, *self.shape, self.lam_max, self.lam_l, self.logr_l)
             self.lam, self.logr = self.lam_l[0], self.logr_l[0]
@@ -202,11 +207,21 @@ class _Sweeper:
                 self.idx = np.empty((self.chunks, nx + ny + 4), dtype=np.int64)
                 self.wid = np.empty((self.chunks, nx + ny + 4))
         if self.ndim == 2:
-            self.out = np.zeros((self.count, 4, grid.size))
+            self.out = self._buffer("out", (self.count, 4, grid.size), zero=True)
             if q is not None:
                 self.q_l = [_layouts(a, self.shape) for a in q]
         else:
-            self.out = np.zeros((self.count, grid.size))
+            self.out = self._buffer("out", (self.count, grid.size), zero=True)
+
+    def _buffer(self, name, shape, zero=False):
+        """A work array of ``shape`` from :attr:`buffers`, made (and kept) if missing."""
+        a = self.buffers.get(name)
+        if a is None or a.shape != shape:
+            a = np.zeros(shape) if zero else np.empty(shape)
+            self.buffers[name] = a
+        elif zero:
+            a.fill(0.0)
+        return a
 
     def run(self, dirs, weights):
         """Add the directions ``dirs`` (weights ``dθ``) to the surfaces."""
@@ -470,9 +485,16 @@ def mutual_information(
         out = np.zeros(grid.size)
         sweep.sweep1d(lam, logr, grid.shape[0], noise_rate * h, 1.0, out)
         return out.reshape(grid.shape)
-    dirs, weights, windows = _directions_and_windows(ndim, beams, fov, orientations)
-    sweeper = _Sweeper(grid, noise_rate, volume_element, noise=noise, step=step)
-    result = _sweep_all(sweeper, dirs, weights, windows, progress)[0]
-    if windows is not None and orientations is None:
-        return result[0]
-    return result
+    from .plan import SurfacePlan  # one plan, used once
+
+    plan = SurfacePlan(
+        grid.shape,
+        beams,
+        fov=fov,
+        orientations=orientations,
+        noise_rate=noise_rate,
+        noise=noise,
+        step=step,
+        volume_element=volume_element,
+    )
+    return plan(grid, progress)

@@ -249,8 +249,13 @@ def information_sources(cfg: ExplorationConfig):
         extra = {"fov": sensor.fov, "orientations": k}
         yaws = np.asarray(rangemi.orientation_yaws(beams, k), dtype=np.float64)
 
+    plans = {}  # one SurfacePlan per map shape: the run's maps share their work arrays
+
     def information(grid):
-        mi = np.asarray(rangemi.mutual_information(grid, beams, **extra), dtype=np.float64)
+        plan = plans.get(grid.shape)
+        if plan is None:
+            plan = plans[grid.shape] = rangemi.SurfacePlan(grid.shape, beams, **extra)
+        mi = np.asarray(plan(grid), dtype=np.float64)
         return mi.reshape(k, *grid.shape)
 
     def conditional_for(grid):
