@@ -36,7 +36,7 @@ def main():
     parser.add_argument(
         "--maps", type=Path, default=Path(__file__).resolve().parents[1] / ".." / "shared" / "maps"
     )
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
     grid = rangemi.OccupancyGrid.load(args.maps / "building_31_incomplete.yaml", values="metre")
     free = np.argwhere(grid.vacancy.ravel().reshape(grid.shape) == 1.0)
@@ -55,19 +55,22 @@ def main():
         fn()
     threads = numba.config.NUMBA_NUM_THREADS
     print(f"building_31_incomplete {grid.shape[0]} x {grid.shape[1]}, 200 beams")
-    base = {}
-    for label, fn in cases.items():
-        numba.set_num_threads(1)
-        one = best(fn, args.repeat, time.process_time)
-        numba.set_num_threads(threads)
-        many = best(fn, args.repeat, time.perf_counter)
-        base.setdefault("one", one)
-        base.setdefault("many", many)
+    one = dict.fromkeys(cases, np.inf)
+    many = dict.fromkeys(cases, np.inf)
+    # the cases alternate within each repeat, so that a busy spell of a shared
+    # machine does not fall on one of them only; the best of each is kept
+    for _ in range(args.repeat):
+        for label, fn in cases.items():
+            numba.set_num_threads(1)
+            one[label] = min(one[label], best(fn, 1, time.process_time))
+            numba.set_num_threads(threads)
+            many[label] = min(many[label], best(fn, 1, time.perf_counter))
+    first = next(iter(cases))
+    for label in cases:
         print(
-            f"  {label:36s} 1 thread {one:6.3f} s ({one / base['one']:.2f}x)   "
-            f"{threads} threads {many:6.3f} s ({many / base['many']:.2f}x)"
+            f"  {label:36s} 1 thread {one[label]:6.3f} s ({one[label] / one[first]:.2f}x)   "
+            f"{threads} threads {many[label]:6.3f} s ({many[label] / many[first]:.2f}x)"
         )
-
 
 if __name__ == "__main__":
     main()

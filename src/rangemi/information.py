@@ -328,6 +328,30 @@ class _Sweeper:
                 dimension,
             )
 
+    def layouts(self, dirs):
+        """The memory layouts the kernels write for directions ``dirs`` (2-D; ``{0}`` in 3-D)."""
+        if self.ndim != 2 or self.noise is not None:
+            return {0, 2} if self.ndim == 2 else {0}
+        from .kernels.lines import direction_frame
+
+        ny, nx = self.shape
+        return {int(direction_frame(ny, nx, float(u[0]), float(u[1]))[0]) for u in dirs}
+
+    def fold(self, i, touched, prefix, results, events):
+        """Add surface ``i`` swept since the last fold to ``prefix`` (emptying the
+        accumulators), then ``sign * prefix`` to ``results[k]`` for each event."""
+        from .kernels.layouts import add_layout, add_rows
+
+        if self.ndim == 2:
+            for layout in sorted(touched):
+                add_layout(self.out[i], layout, *self.shape, prefix)
+        else:
+            prefix += self.out[i]
+            self.out[i].fill(0.0)
+        rows = np.array([k for k, _ in events], dtype=np.int64)
+        signs = np.array([sign for _, sign in events], dtype=np.float64)
+        add_rows(results, rows, signs, prefix)
+
     def total(self, i=0):
         """Surface ``i`` so far, flat, in the grid's layout."""
         if self.ndim == 2:
@@ -350,6 +374,10 @@ def _sweep_all(sweeper, dirs, weights, windows=None, progress=None):
         order = windows.order
         events = windows.events()
         results = [np.zeros((windows.start.size, sweeper.lam.size)) for _ in range(sweeper.count)]
+        # running sums of the surfaces over the directions swept so far; the
+        # sweeper's accumulators are folded into them (and emptied) at events
+        prefix = [np.zeros(sweeper.lam.size) for _ in range(sweeper.count)]
+        touched = set()
     # stop at every event and every ~5 % of the directions (progress)
     stops = set(events)
     stops.add(order.size)
@@ -359,12 +387,13 @@ def _sweep_all(sweeper, dirs, weights, windows=None, progress=None):
     for stop in sorted(s for s in stops if s > 0):
         sel = order[done:stop]
         sweeper.run(dirs[sel], weights[sel])
+        if windows is not None:
+            touched |= sweeper.layouts(dirs[sel])
         done = stop
         if stop in events:
-            totals = [sweeper.total(i) for i in range(sweeper.count)]
-            for k, sign in events[stop]:
-                for i in range(sweeper.count):
-                    results[i][k] += sign * totals[i]
+            for i in range(sweeper.count):
+                sweeper.fold(i, touched, prefix[i], results[i], events[stop])
+            touched = set()
         if progress is not None:
             progress(done, order.size)
     if windows is None:

@@ -4,7 +4,14 @@ import numpy as np
 import pytest
 
 from rangemi.information import _cell_terms
-from rangemi.kernels.layouts import TILE, cell_layouts, fill_layouts, merge_layouts
+from rangemi.kernels.layouts import (
+    TILE,
+    add_layout,
+    add_rows,
+    cell_layouts,
+    fill_layouts,
+    merge_layouts,
+)
 
 SHAPES = [(1, 1), (3, 5), (TILE, TILE + 1), (2 * TILE + 3, 7), (5, 3 * TILE - 1)]
 
@@ -48,3 +55,39 @@ def test_cell_terms_in_every_layout(shape):
         np.testing.assert_allclose(
             logr[k], _numpy_layouts(want_logr.reshape(shape))[k], rtol=1e-15, atol=0
         )
+
+
+@pytest.mark.parametrize("shape", SHAPES)
+def test_add_layout_folds_one_layout_and_empties_it(shape):
+    ny, nx = shape
+    rng = np.random.default_rng(3)
+    for layout in range(4):
+        src = rng.random((4, ny * nx))
+        kept = src.copy()
+        total = rng.random(ny * nx)
+        want = total.copy()
+        inverse = [
+            lambda a: a.reshape(ny, nx),
+            lambda a: a.reshape(ny, nx)[::-1],
+            lambda a: a.reshape(nx, ny).T,
+            lambda a: a.reshape(nx, ny)[::-1].T,
+        ][layout]
+        want += inverse(src[layout]).ravel()
+        add_layout(src, layout, ny, nx, total)
+        np.testing.assert_array_equal(total, want)
+        assert np.all(src[layout] == 0.0)
+        others = [k for k in range(4) if k != layout]
+        np.testing.assert_array_equal(src[others], kept[others])
+
+
+def test_add_rows_against_numpy():
+    rng = np.random.default_rng(4)
+    results = rng.random((5, 10_000))
+    prefix = rng.random(10_000)
+    rows = np.array([3, 0, 3])
+    signs = np.array([1.0, -1.0, -1.0])
+    want = results.copy()
+    for r, s in zip(rows, signs, strict=True):
+        want[r] += s * prefix
+    add_rows(results, rows, signs, prefix)
+    np.testing.assert_allclose(results, want, rtol=1e-15, atol=1e-15)

@@ -16,7 +16,14 @@ from numba import prange
 
 from .._numba import jit, pjit
 
-__all__ = ["TILE", "cell_layouts", "fill_layouts", "merge_layouts"]
+__all__ = [
+    "TILE",
+    "add_layout",
+    "add_rows",
+    "cell_layouts",
+    "fill_layouts",
+    "merge_layouts",
+]
 
 
 #: Side of the square tiles in which the transposed layouts are written.
@@ -98,3 +105,43 @@ def merge_layouts(src, ny, nx, total):
                     + src[2, x * ny + y]
                     + src[3, (nx - 1 - x) * ny + y]
                 )
+
+
+@pjit
+def add_layout(src, layout, ny, nx, total):
+    """``total[y * nx + x] += src[layout, index of (y, x) in that layout]``, then
+    ``src[layout]`` is zeroed (flat ``[y, x]`` ``total``; tiles for the transposes)."""
+    block = src[layout]
+    for t in prange(_tile_count(ny, nx)):
+        y0, y1, x0, x1 = _tile(t, ny, nx)
+        for y in range(y0, y1):
+            if layout == 0:
+                r = y * nx
+            elif layout == 1:
+                r = (ny - 1 - y) * nx
+            else:
+                continue
+            for x in range(x0, x1):
+                total[y * nx + x] += block[r + x]
+                block[r + x] = 0.0
+        if layout >= 2:
+            for x in range(x0, x1):
+                r = (x if layout == 2 else nx - 1 - x) * ny
+                for y in range(y0, y1):
+                    total[y * nx + x] += block[r + y]
+                    block[r + y] = 0.0
+
+
+@pjit
+def add_rows(results, rows, signs, prefix):
+    """``results[rows[e]] += signs[e] * prefix`` for every ``e`` (blocks of cells in parallel)."""
+    n = prefix.size
+    block = 4096
+    for b in prange((n + block - 1) // block):
+        lo = b * block
+        hi = min(lo + block, n)
+        for e in range(rows.size):
+            row = results[rows[e]]
+            s = signs[e]
+            for c in range(lo, hi):
+                row[c] += s * prefix[c]
