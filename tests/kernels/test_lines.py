@@ -105,3 +105,17 @@ def test_frame_is_a_mirror_of_the_grid():
                 assert np.all(steps == 1)  # neighbours in the original grid
                 along = (x + 0.5) * ux + (y + 0.5) * uy
                 assert np.all(np.diff(along) < 0), (ux, uy)  # walked along -u
+
+
+def test_opposite_directions_pair_exact_negations_but_not_diagonals():
+    from rangemi.kernels.sweep import opposite_directions
+
+    dirs, _ = beam_directions(2, 16)  # includes the four 45° diagonals
+    partner = opposite_directions(dirs)
+    for i, j in enumerate(partner):
+        if abs(dirs[i, 0]) == abs(dirs[i, 1]):
+            assert j == -1
+        else:
+            assert j >= 0 and partner[j] == i
+            np.testing.assert_array_equal(dirs[j], -dirs[i])
+    assert np.all(opposite_directions(dirs[:3]) == -1)  # no opposite in the batch

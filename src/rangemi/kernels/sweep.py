@@ -48,6 +48,7 @@ __all__ = [
     "LATTICE_3D",
     "LINE_OFFSET",
     "line_layout_2d",
+    "opposite_directions",
     "sweep1d",
     "sweep2d",
     "sweep2d_weighted",
@@ -124,17 +125,60 @@ def _sweep_segment(lam, logr, rel, width, i0, i1, off, wt, out, state, volume):
         state[0] = a0
 
 
+@jit
+def _sweep_both_ways(lam, logr, rel, width, i0, i1, off, wt, wt_back, lam_max, out, volume):
+    """One line for a direction ``u`` (entries ``[i0, i1)`` in walk order) and for
+    ``-u`` (the same cells in reverse order), each from its own wall: the second
+    walk finds the line's cells in cache."""
+    state = np.empty(3)
+    for back in range(2):
+        state[0], state[1], state[2] = wall2(lam_max)
+        if not volume:
+            state[0] = wall1(lam_max)
+        if back == 0:
+            _sweep_segment(lam, logr, rel, width, i0, i1, off, wt, out, state, volume)
+        else:
+            _sweep_segment_reversed(lam, logr, rel, width, i0, i1, off, wt_back, out, state, volume)
+
+
+@jit
+def _sweep_segment_reversed(lam, logr, rel, width, i0, i1, off, wt, out, state, volume):
+    """:func:`_sweep_segment` over ``[i0, i1)`` backwards (the opposite direction)."""
+    a0 = state[0]
+    a1 = state[1]
+    b1 = state[2]
+    for i in range(i1 - 1, i0 - 1, -1):
+        n = np.uint64(i)
+        c = np.uint64(rel[n] + off)
+        if volume:
+            a0, a1, b1 = step2(a0, a1, b1, lam[c], width[n], logr[c])
+            out[c] += a1 * wt
+        else:
+            a0 = step1(a0, lam[c], width[n], logr[c])
+            out[c] += a0 * wt
+    state[0] = a0
+    state[1] = a1
+    state[2] = b1
+
+
 @pjit
-def sweep2d(lam, logr, ny, nx, dirs, weights, lam_max, scale, out, chunks, volume):
+def sweep2d(lam, logr, ny, nx, dirs, partner, weights, lam_max, scale, out, chunks, volume):
     """Add ``Σ_d weights[d] scale I_d(x)`` to ``out`` for every cell (2-D).
 
     ``lam``, ``logr`` and ``out`` are ``(4, ny * nx)``: the grid in the four
     memory layouts of :func:`.lines.direction_frame`; the caller adds the
     layouts of ``out`` back together. Lines of a direction are shared among
     ``chunks`` parallel workers; all of them read one table of the direction
-    (:func:`.lines.line_table`) and run band by band.
+    (:func:`.lines.line_table`) and run band by band. ``partner[d]`` is the
+    index of the direction opposite to ``d`` (``-1`` if none, or at 45°
+    where the tie-breaking offset makes the lines differ): the pair shares
+    one table and each line is walked both ways at once (see
+    :func:`opposite_directions`).
     """
     for d in range(dirs.shape[0]):
+        q = partner[d]
+        if 0 <= q < d:
+            continue  # swept with its partner
         wt = weights[d] * scale
         layout, my, mx, rel, width, cols, rows, geometry, bands = _direction_plan(
             ny, nx, dirs[d, 0], dirs[d, 1]
@@ -143,6 +187,27 @@ def sweep2d(lam, logr, ny, nx, dirs, weights, lam_max, scale, out, chunks, volum
         lam_l = lam[layout]
         logr_l = logr[layout]
         out_l = out[layout]
+        if q >= 0:
+            wt_back = weights[q] * scale
+            for c in prange(chunks):
+                for k in range(c * count // chunks, (c + 1) * count // chunks):
+                    i0, i1, o = line_window(k, my, mx, cols, rows, geometry)
+                    if i0 < i1:
+                        _sweep_both_ways(
+                            lam_l,
+                            logr_l,
+                            rel,
+                            width,
+                            i0,
+                            i1,
+                            o,
+                            wt,
+                            wt_back,
+                            lam_max,
+                            out_l,
+                            volume,
+                        )
+            continue
         for c in prange(chunks):
             # a contiguous block of lines per worker: neighbouring lines write
             # neighbouring cells, so interleaving them would share cache lines
@@ -160,6 +225,24 @@ def sweep2d(lam, logr, ny, nx, dirs, weights, lam_max, scale, out, chunks, volum
                         _sweep_segment(
                             lam_l, logr_l, rel, width, j0, j1, o, wt, out_l, state[k - k0], volume
                         )
+
+
+def opposite_directions(dirs):
+    """``partner[d]``: the index of the direction exactly opposite to ``dirs[d]``, or -1.
+
+    Opposite directions share their lines (the layout of lines is symmetric)
+    except at 45°, whose tie-breaking offset moves the lines of ``u`` and
+    ``-u`` apart; those stay unpaired.
+    """
+    index = {(float(x), float(y)): i for i, (x, y) in enumerate(dirs)}
+    partner = np.full(len(dirs), -1, dtype=np.int64)
+    for i, (x, y) in enumerate(dirs):
+        if abs(x) == abs(y):
+            continue
+        j = index.get((-float(x), -float(y)), -1)
+        if j >= 0 and j != i:
+            partner[i] = j
+    return partner
 
 
 @jit
