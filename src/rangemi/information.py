@@ -338,9 +338,11 @@ class _Sweeper:
         ny, nx = self.shape
         return {int(direction_frame(ny, nx, float(u[0]), float(u[1]))[0]) for u in dirs}
 
-    def fold(self, i, touched, prefix, results, events):
+    def fold(self, i, touched, prefix, results, events, written):
         """Add surface ``i`` swept since the last fold to ``prefix`` (emptying the
-        accumulators), then ``sign * prefix`` to ``results[k]`` for each event."""
+        accumulators), then ``sign * prefix`` to ``results[k]`` for each event;
+        rows not yet in the set ``written`` are assigned instead (they start
+        uninitialised: no zeroing pass, one page fault per page)."""
         from .kernels.layouts import add_layout, add_rows
 
         if self.ndim == 2:
@@ -351,7 +353,12 @@ class _Sweeper:
             self.out[i].fill(0.0)
         rows = np.array([k for k, _ in events], dtype=np.int64)
         signs = np.array([sign for _, sign in events], dtype=np.float64)
-        add_rows(results, rows, signs, prefix)
+        first = np.zeros(rows.size, dtype=np.bool_)
+        for e, k in enumerate(rows):
+            if k not in written:
+                first[e] = True
+                written.add(int(k))
+        add_rows(results, rows, signs, first, prefix)
 
     def total(self, i=0):
         """Surface ``i`` so far, flat, in the grid's layout."""
@@ -374,7 +381,10 @@ def _sweep_all(sweeper, dirs, weights, windows=None, progress=None):
     else:
         order = windows.order
         events = windows.events()
-        results = [np.zeros((windows.start.size, sweeper.lam.size)) for _ in range(sweeper.count)]
+        # every window has an end event, so every row is written (its first event
+        # assigns): the rows need no zeroing
+        results = [np.empty((windows.start.size, sweeper.lam.size)) for _ in range(sweeper.count)]
+        written = [set() for _ in range(sweeper.count)]
         # running sums of the surfaces over the directions swept so far; the
         # sweeper's accumulators are folded into them (and emptied) at events
         prefix = [np.zeros(sweeper.lam.size) for _ in range(sweeper.count)]
@@ -393,13 +403,15 @@ def _sweep_all(sweeper, dirs, weights, windows=None, progress=None):
         done = stop
         if stop in events:
             for i in range(sweeper.count):
-                sweeper.fold(i, touched, prefix[i], results[i], events[stop])
+                sweeper.fold(i, touched, prefix[i], results[i], events[stop], written[i])
             touched = set()
         if progress is not None:
             progress(done, order.size)
     if windows is None:
         return [sweeper.total(i).reshape(shape) for i in range(sweeper.count)]
-    return [np.maximum(r, 0.0).reshape((-1, *shape)) for r in results]
+    # rounding can leave tiny negative window sums: clip in place (the result
+    # is K surfaces, often hundreds of megabytes)
+    return [np.maximum(r, 0.0, out=r).reshape((-1, *shape)) for r in results]
 
 
 def _directions_and_windows(ndim, beams, fov, orientations):

@@ -84,10 +84,12 @@ def test_add_rows_against_numpy():
     rng = np.random.default_rng(4)
     results = rng.random((5, 10_000))
     prefix = rng.random(10_000)
-    rows = np.array([3, 0, 3])
-    signs = np.array([1.0, -1.0, -1.0])
+    rows = np.array([3, 0, 3, 1])
+    signs = np.array([1.0, -1.0, -1.0, 1.0])
+    first = np.array([False, False, False, True])  # row 1: assigned, not added
     want = results.copy()
+    want[1] = 0.0
     for r, s in zip(rows, signs, strict=True):
         want[r] += s * prefix
-    add_rows(results, rows, signs, prefix)
+    add_rows(results, rows, signs, first, prefix)
     np.testing.assert_allclose(results, want, rtol=1e-15, atol=1e-15)

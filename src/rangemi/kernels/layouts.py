@@ -133,8 +133,9 @@ def add_layout(src, layout, ny, nx, total):
 
 
 @pjit
-def add_rows(results, rows, signs, prefix):
-    """``results[rows[e]] += signs[e] * prefix`` for every ``e`` (blocks of cells in parallel)."""
+def add_rows(results, rows, signs, first, prefix):
+    """``results[rows[e]] += signs[e] * prefix`` for every ``e``, or ``=`` where
+    ``first[e]`` (the row's first write; blocks of cells in parallel)."""
     n = prefix.size
     block = 4096
     for b in prange((n + block - 1) // block):
@@ -143,5 +144,9 @@ def add_rows(results, rows, signs, prefix):
         for e in range(rows.size):
             row = results[rows[e]]
             s = signs[e]
-            for c in range(lo, hi):
-                row[c] += s * prefix[c]
+            if first[e]:
+                for c in range(lo, hi):
+                    row[c] = s * prefix[c]
+            else:
+                for c in range(lo, hi):
+                    row[c] += s * prefix[c]
