@@ -94,20 +94,29 @@ def _segment(k, b, my, mx, cols, rows, geometry):
     return j0, j1, o
 
 
+@jit(inline="always")
+def _start_at_wall(state, lam_max, volume):
+    """Set a line's recursion ``state`` to that of a beam aimed into the wall."""
+    state[0], state[1], state[2] = wall2(lam_max)
+    if not volume:
+        state[0] = wall1(lam_max)
+
+
 @jit
-def _sweep_segment(lam, logr, rel, width, i0, i1, off, wt, out, state, volume):
+def _sweep_segment(lam, logr, rel, width, i0, i1, off, wt, out, state, volume, reverse):
     """Run the recursion over walk entries ``[i0, i1)`` of a line table from
     ``state`` (updated in place), adding each cell's MI to ``out`` (cells
-    ``rel[i] + off``).
+    ``rel[i] + off``); ``reverse`` walks them backwards (the opposite direction).
 
     ``volume=False`` drops the volume element (each beam summed as a 1-D
     measurement, Remark 3.1) for comparisons with earlier work.
     """
+    first, last, step = (i1 - 1, i0 - 1, -1) if reverse else (i0, i1, 1)
     if volume:
         a0 = state[0]
         a1 = state[1]
         b1 = state[2]
-        for i in range(i0, i1):
+        for i in range(first, last, step):
             n = np.uint64(i)  # unsigned indices: no negative-index wrap-around code
             c = np.uint64(rel[n] + off)
             a0, a1, b1 = step2(a0, a1, b1, lam[c], width[n], logr[c])
@@ -117,48 +126,12 @@ def _sweep_segment(lam, logr, rel, width, i0, i1, off, wt, out, state, volume):
         state[2] = b1
     else:
         a0 = state[0]
-        for i in range(i0, i1):
+        for i in range(first, last, step):
             n = np.uint64(i)
             c = np.uint64(rel[n] + off)
             a0 = step1(a0, lam[c], width[n], logr[c])
             out[c] += a0 * wt
         state[0] = a0
-
-
-@jit
-def _sweep_both_ways(lam, logr, rel, width, i0, i1, off, wt, wt_back, lam_max, out, volume):
-    """One line for a direction ``u`` (entries ``[i0, i1)`` in walk order) and for
-    ``-u`` (the same cells in reverse order), each from its own wall: the second
-    walk finds the line's cells in cache."""
-    state = np.empty(3)
-    for back in range(2):
-        state[0], state[1], state[2] = wall2(lam_max)
-        if not volume:
-            state[0] = wall1(lam_max)
-        if back == 0:
-            _sweep_segment(lam, logr, rel, width, i0, i1, off, wt, out, state, volume)
-        else:
-            _sweep_segment_reversed(lam, logr, rel, width, i0, i1, off, wt_back, out, state, volume)
-
-
-@jit
-def _sweep_segment_reversed(lam, logr, rel, width, i0, i1, off, wt, out, state, volume):
-    """:func:`_sweep_segment` over ``[i0, i1)`` backwards (the opposite direction)."""
-    a0 = state[0]
-    a1 = state[1]
-    b1 = state[2]
-    for i in range(i1 - 1, i0 - 1, -1):
-        n = np.uint64(i)
-        c = np.uint64(rel[n] + off)
-        if volume:
-            a0, a1, b1 = step2(a0, a1, b1, lam[c], width[n], logr[c])
-            out[c] += a1 * wt
-        else:
-            a0 = step1(a0, lam[c], width[n], logr[c])
-            out[c] += a0 * wt
-    state[0] = a0
-    state[1] = a1
-    state[2] = b1
 
 
 @pjit
@@ -188,12 +161,19 @@ def sweep2d(lam, logr, ny, nx, dirs, partner, weights, lam_max, scale, out, chun
         logr_l = logr[layout]
         out_l = out[layout]
         if q >= 0:
+            # each line for u, then (its cells in cache) backwards for -u
             wt_back = weights[q] * scale
             for c in prange(chunks):
+                state = np.empty(3)
                 for k in range(c * count // chunks, (c + 1) * count // chunks):
                     i0, i1, o = line_window(k, my, mx, cols, rows, geometry)
                     if i0 < i1:
-                        _sweep_both_ways(
+                        _start_at_wall(state, lam_max, volume)
+                        _sweep_segment(
+                            lam_l, logr_l, rel, width, i0, i1, o, wt, out_l, state, volume, False
+                        )
+                        _start_at_wall(state, lam_max, volume)
+                        _sweep_segment(
                             lam_l,
                             logr_l,
                             rel,
@@ -201,11 +181,11 @@ def sweep2d(lam, logr, ny, nx, dirs, partner, weights, lam_max, scale, out, chun
                             i0,
                             i1,
                             o,
-                            wt,
                             wt_back,
-                            lam_max,
                             out_l,
+                            state,
                             volume,
+                            True,
                         )
             continue
         for c in prange(chunks):
@@ -215,15 +195,24 @@ def sweep2d(lam, logr, ny, nx, dirs, partner, weights, lam_max, scale, out, chun
             k1 = (c + 1) * count // chunks
             state = np.empty((k1 - k0, 3))
             for k in range(k1 - k0):
-                state[k, 0], state[k, 1], state[k, 2] = wall2(lam_max)
-                if not volume:
-                    state[k, 0] = wall1(lam_max)
+                _start_at_wall(state[k], lam_max, volume)
             for b in range(bands):
                 for k in range(k0, k1):
                     j0, j1, o = _segment(k, b, my, mx, cols, rows, geometry)
                     if j0 < j1:
                         _sweep_segment(
-                            lam_l, logr_l, rel, width, j0, j1, o, wt, out_l, state[k - k0], volume
+                            lam_l,
+                            logr_l,
+                            rel,
+                            width,
+                            j0,
+                            j1,
+                            o,
+                            wt,
+                            out_l,
+                            state[k - k0],
+                            volume,
+                            False,
                         )
 
 
