@@ -506,37 +506,36 @@ def mutual_information(
     (8, 20, 30)
     """
     grid = _check_grid(grid)
-    ndim = grid.ndim
-    beams = _check_beams(beams, ndim)
+    if grid.ndim > 1:
+        from .plan import SurfacePlan  # validates the options; one plan, used once
+
+        plan = SurfacePlan(
+            grid.shape,
+            beams,
+            fov=fov,
+            orientations=orientations,
+            noise_rate=noise_rate,
+            noise=noise,
+            step=step,
+            volume_element=volume_element,
+        )
+        return plan(grid, progress)
+    _check_beams(beams, 1)
     noise_rate = check_positive(noise_rate, "noise_rate")
     if not isinstance(volume_element, bool):
         raise ValueError(f"volume_element must be True or False, got {volume_element!r}")
-    if not volume_element and ndim == 1:
+    if not volume_element:
         raise ValueError("volume_element=False needs a 2-D or 3-D map (1-D has none)")
-    if ndim == 1:
-        if fov is not None or orientations is not None:
-            raise ValueError("fov/orientations need a 2-D or 3-D map")
-        if noise is not None:
-            from .noise import _distorted_line_map
+    if fov is not None or orientations is not None:
+        raise ValueError("fov/orientations need a 2-D or 3-D map")
+    if noise is not None:
+        from .noise import _distorted_line_map
 
-            return _distorted_line_map(grid, noise, step)
-        from .kernels import sweep
+        return _distorted_line_map(grid, noise, step)
+    from .kernels import sweep
 
-        h = grid.resolution
-        lam, logr = _cell_terms(grid.rate.ravel() * h, noise_rate * h)
-        out = np.zeros(grid.size)
-        sweep.sweep1d(lam, logr, grid.shape[0], noise_rate * h, 1.0, out)
-        return out.reshape(grid.shape)
-    from .plan import SurfacePlan  # one plan, used once
-
-    plan = SurfacePlan(
-        grid.shape,
-        beams,
-        fov=fov,
-        orientations=orientations,
-        noise_rate=noise_rate,
-        noise=noise,
-        step=step,
-        volume_element=volume_element,
-    )
-    return plan(grid, progress)
+    h = grid.resolution
+    lam, logr = _cell_terms(grid.rate.ravel() * h, noise_rate * h)
+    out = np.zeros(grid.size)
+    sweep.sweep1d(lam, logr, grid.shape[0], noise_rate * h, 1.0, out)
+    return out.reshape(grid.shape)
