@@ -72,5 +72,6 @@ def main():
             f"{threads} threads {many[label]:6.3f} s ({many[label] / many[first]:.2f}x)"
         )
 
+
 if __name__ == "__main__":
     main()

@@ -10,8 +10,10 @@ from rangemi import (
     unmeasured_probability,
 )
 from rangemi.geometry import beam_directions
+from rangemi.information import DEFAULT_NOISE_RATE, _Sweeper
 from tests.reference.monte_carlo import expected_entropy_reduction
-from tests.tolerances import MC_RATIO_INSIDE, MC_RATIO_MARGIN
+from tests.reference.serial import weighted_mutual_information_2d
+from tests.tolerances import MC_RATIO_INSIDE, MC_RATIO_MARGIN, TWIN_RTOL
 
 
 def open_room():
@@ -120,3 +122,26 @@ def test_three_dimensional_maps_are_refused_clearly():
     grid = OccupancyGrid.from_occupancy(np.zeros((3, 3, 3)), 0.1)
     with pytest.raises(ValueError, match="2-D maps only"):
         conditional_mutual_information(grid, [(0.1, 0.1, 0.1)])
+
+
+def test_weighted_twin_with_unit_weights_is_algorithm_1():
+    """The Python twin of the weighted recursion, checked against Algorithm 1 itself."""
+    grid = two_rooms()
+    ref = weighted_mutual_information_2d(grid, 12, DEFAULT_NOISE_RATE, np.ones(grid.shape))
+    np.testing.assert_allclose(mutual_information(grid, 12), ref, rtol=TWIN_RTOL)
+
+
+@pytest.mark.parametrize("beams", [12, 13])  # opposite directions paired / none paired
+def test_weighted_sweep_matches_the_python_twin(beams):
+    rng = np.random.default_rng(3)
+    p = rng.choice([0.0, 0.3, 0.9, 1.0, np.nan], size=(9, 11), p=[0.4, 0.15, 0.15, 0.1, 0.2])
+    grid = OccupancyGrid.from_occupancy(p, 0.25, unknown=1.0)
+    q_lo = (rng.uniform(size=grid.shape) < 0.6).astype(float)
+    q_hi = rng.uniform(size=grid.shape)
+    dirs, weights = beam_directions(2, beams)
+    sweeper = _Sweeper(grid, DEFAULT_NOISE_RATE, True, q=(q_lo.ravel(), q_hi.ravel()))
+    sweeper.run(dirs, weights)
+    lower, upper = (sweeper.total(i).reshape(grid.shape) for i in range(2))
+    for got, q in ((lower, q_lo), (upper, q_hi)):
+        ref = weighted_mutual_information_2d(grid, beams, DEFAULT_NOISE_RATE, q)
+        np.testing.assert_allclose(got, ref, rtol=TWIN_RTOL, atol=0)

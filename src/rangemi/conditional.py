@@ -125,6 +125,49 @@ def _given_scans(grid, given, given_yaws):
     return pts, yaws
 
 
+def _coverage(grid, given, beams, given_yaws, given_fov):
+    """``(measured, visible)``, each ``(k, ny * nx)``: what each given scan sweeps
+    (reach-weighted, and of beams that can reach), unclipped (see
+    :func:`rangemi.kernels.coverage.coverage2d`)."""
+    from .geometry import beam_directions
+    from .kernels.coverage import coverage2d
+
+    beams = _check_beams(beams, 2)
+    pts, yaws = _given_scans(grid, given, given_yaws)
+    dirs, weights = beam_directions(2, beams)
+    if given_fov is not None:
+        from .views import _check_angle
+
+        given_fov = _check_angle(given_fov, "given_fov", 2.0 * math.pi)
+    ny, nx = grid.shape
+    lam = np.ascontiguousarray(grid.rate.ravel() * grid.resolution)
+    cells = grid._axes_world(pts) if pts.shape[0] else pts
+    idx = np.empty(nx + ny + 4, np.int64)
+    wid = np.empty(nx + ny + 4)
+    measured = np.zeros((pts.shape[0], ny * nx))
+    visible = np.zeros((pts.shape[0], ny * nx))
+    for j in range(pts.shape[0]):
+        if given_fov is None or given_fov >= 2.0 * math.pi:
+            sel = np.arange(beams)
+        else:
+            rel = (np.arctan2(dirs[:, 1], dirs[:, 0]) - yaws[j] + math.pi) % (2 * math.pi)
+            sel = np.flatnonzero(np.abs(rel - math.pi) <= 0.5 * given_fov + 1e-12)
+        coverage2d(
+            lam,
+            ny,
+            nx,
+            cells[j, 0],
+            cells[j, 1],
+            np.ascontiguousarray(dirs[sel]),
+            float(weights[0]),
+            measured[j],
+            visible[j],
+            idx,
+            wid,
+        )
+    return measured, visible
+
+
 def unmeasured_probability(
     grid, given, beams=None, *, given_yaws=None, given_fov=None, visible=False
 ):
@@ -142,57 +185,24 @@ def unmeasured_probability(
         Yaw of each scan (radians, default 0); used with ``given_fov``.
     given_fov : float, optional
         Field of view of the given scans (radians; default the full circle).
+    visible : bool
+        Also return, per scan, 1 where the scan cannot see the cell at all
+        (every beam stopped by a certain wall first, or out of view), else 0.
 
     Returns
     -------
     ndarray, shape ``(k, *grid.shape)``
+        (and the "cannot see" array of the same shape when ``visible``).
     """
-    from .geometry import beam_directions
-    from .kernels.coverage import coverage2d
-
     grid = _check_grid(grid)
     if grid.ndim != 2:
         raise ValueError("conditional bounds are implemented for 2-D maps only")
-    beams = _check_beams(beams, 2)
-    pts, yaws = _given_scans(grid, given, given_yaws)
-    dirs, weights = beam_directions(2, beams)
-    if given_fov is not None:
-        from .views import _check_angle
-
-        given_fov = _check_angle(given_fov, "given_fov", 2.0 * math.pi)
-    ny, nx = grid.shape
-    lam = np.ascontiguousarray(grid.rate.ravel() * grid.resolution)
-    cells = grid._axes_world(pts) if pts.shape[0] else pts
-    idx = np.empty(nx + ny + 4, np.int64)
-    wid = np.empty(nx + ny + 4)
-    q = np.empty((pts.shape[0], ny * nx))
-    q_seen = np.empty((pts.shape[0], ny * nx))
-    for j in range(pts.shape[0]):
-        if given_fov is None or given_fov >= 2.0 * math.pi:
-            sel = np.arange(beams)
-        else:
-            rel = (np.arctan2(dirs[:, 1], dirs[:, 0]) - yaws[j] + math.pi) % (2 * math.pi)
-            sel = np.flatnonzero(np.abs(rel - math.pi) <= 0.5 * given_fov + 1e-12)
-        covered = np.zeros(ny * nx)
-        seen = np.zeros(ny * nx)
-        coverage2d(
-            lam,
-            ny,
-            nx,
-            cells[j, 0],
-            cells[j, 1],
-            np.ascontiguousarray(dirs[sel]),
-            float(weights[0]),
-            covered,
-            seen,
-            idx,
-            wid,
-        )
-        q[j] = 1.0 - np.minimum(covered, 1.0)
-        q_seen[j] = seen == 0.0
+    measured, seen = _coverage(grid, given, beams, given_yaws, given_fov)
+    shape = (measured.shape[0], *grid.shape)
+    q = (1.0 - np.minimum(measured, 1.0)).reshape(shape)
     if visible:
-        return q.reshape((-1, ny, nx)), q_seen.reshape((-1, ny, nx))
-    return q.reshape((pts.shape[0], ny, nx))
+        return q, (seen == 0.0).astype(np.float64).reshape(shape)
+    return q
 
 
 def conditional_mutual_information(
@@ -242,23 +252,17 @@ def conditional_mutual_information(
     noise_rate = check_positive(noise_rate, "noise_rate")
     if given_fov is None and fov is not None:
         given_fov = fov
-    qs, unseen = unmeasured_probability(
-        grid, given, beams, given_yaws=given_yaws, given_fov=given_fov, visible=True
-    )
-    if qs.shape[0] == 0:
-        q_lo = np.ones(grid.shape)
-        q_hi = np.ones(grid.shape)
-    else:
-        q_lo = np.clip(1.0 - (1.0 - unseen).sum(axis=0), 0.0, 1.0)
-        q_hi = qs.min(axis=0)
+    from .kernels.coverage import combine_scans
+
+    measured, visible = _coverage(grid, given, beams, given_yaws, given_fov)
+    q = np.empty((2, grid.size))
+    combine_scans(measured, visible, q)
     dirs, weights, windows = _directions_and_windows(2, beams, fov, orientations)
-    sweeper = _Sweeper(
-        grid, noise_rate, True, q=(q_lo.ravel().copy(), q_hi.ravel().copy()), noise=noise
-    )
+    sweeper = _Sweeper(grid, noise_rate, True, q=(q[0], q[1]), noise=noise)
     lower, upper = _sweep_all(sweeper, dirs, weights, windows, progress)
     if windows is not None and orientations is None:
         lower, upper = lower[0], upper[0]
     # the two passes share every operation but the weights: rounding cannot
     # invert them, but guard the documented order exactly
-    upper = np.maximum(upper, lower)
-    return ConditionalBounds(lower, upper, np.stack([q_lo, q_hi]))
+    np.maximum(upper, lower, out=upper)
+    return ConditionalBounds(lower, upper, q.reshape(2, *grid.shape))

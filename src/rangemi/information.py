@@ -259,6 +259,7 @@ class _Sweeper:
                     ny,
                     nx,
                     dirs,
+                    sweep.opposite_directions(dirs),
                     weights,
                     self.lam_max,
                     self.scale,

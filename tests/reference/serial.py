@@ -45,12 +45,11 @@ def layout(ny, nx, ux, uy, offset):
     return [(k + phi + offset) * spacing for k in range(-m, m + 1)]
 
 
-def mutual_information_2d(grid, beams, noise_rate, volume_element=True, tie_offset=1e-6, only=None):
-    """Algorithm 1 over a 2-D grid, line by line in Python (``only``: beam indices)."""
+def _beam_lines_2d(grid, beams, tie_offset=1e-6, only=None):
+    """The sweep's lines of every direction: ``(cells, widths in metres, dθ)`` per
+    line, cells in beam order (from the sensor side outward)."""
     ny, nx = grid.shape
     h = grid.resolution
-    vac = np.exp(-grid.rate).ravel()
-    out = np.zeros(ny * nx)
     dirs, weights = beam_directions(2, beams)
     if only is not None:
         dirs, weights = dirs[list(only)], weights[list(only)]
@@ -67,20 +66,69 @@ def mutual_information_2d(grid, beams, noise_rate, volume_element=True, tie_offs
             x0 = 0.5 * nx - s * uy + far * ux
             y0 = 0.5 * ny + s * ux + far * uy
             cells = trace_python(ny, nx, x0, y0, -ux, -uy)
-            if not cells:
-                continue
-            cells = cells[::-1]  # beam order: from the sensor side outward
-            idx = [c for c, _ in cells]
-            widths = np.array([w for _, w in cells]) * h
-            mi = beam_mutual_information(
-                vac[idx],
-                widths,
-                dimension=2 if volume_element else 1,
-                dtheta=wt,
-                noise_rate=noise_rate,
+            if cells:
+                cells = cells[::-1]
+                yield [c for c, _ in cells], np.array([w for _, w in cells]) * h, wt
+
+
+def mutual_information_2d(grid, beams, noise_rate, volume_element=True, tie_offset=1e-6, only=None):
+    """Algorithm 1 over a 2-D grid, line by line in Python (``only``: beam indices)."""
+    vac = np.exp(-grid.rate).ravel()
+    out = np.zeros(grid.size)
+    for idx, widths, wt in _beam_lines_2d(grid, beams, tie_offset, only):
+        out[idx] += beam_mutual_information(
+            vac[idx],
+            widths,
+            dimension=2 if volume_element else 1,
+            dtheta=wt,
+            noise_rate=noise_rate,
+        )
+    return out.reshape(grid.shape)
+
+
+def weighted_beam_mi(rates, widths, weight, noise_rate):
+    """2-D beam MI with each cell's information-bearing terms times ``weight``.
+
+    Plain Python from the conditional module's derivation (``rangemi.conditional``):
+    walking from the wall (``λ = Λ``, ``a = (0, 1/Λ)``) towards the sensor, a
+    cell of rate ``λ`` and width ``w`` (``x = λw``, ``p = e^{-x}``) transports
+    ``a_0 -> p a_0``, ``a_1 -> p (a_1 + w a_0)`` and adds ``weight`` times its
+    own terms: ``(p - 1) ln(λ/Λ)`` to ``a_0`` and
+    ``p x E[R] + w g (1 - ln(λ/Λ))`` to ``a_1``, with ``g = (1 - p - x p)/x``
+    and ``E[R] = b_1`` the mean range behind it. Element ``i`` is the MI
+    (per unit dθ) of a beam entering cell ``i``; an occupied cell is a wall
+    of rate Λ (``q/Λ``, next to nothing).
+    """
+    a0, a1, b1 = 0.0, 1.0 / noise_rate, 1.0 / noise_rate
+    out = np.zeros(len(rates))
+    for i in range(len(rates) - 1, -1, -1):
+        lam, w, q = float(rates[i]), float(widths[i]), float(weight[i])
+        if lam == math.inf:  # a wall (rate Λ): only its own, weighted, 1/Λ
+            a0, a1, b1 = 0.0, q / noise_rate, 1.0 / noise_rate
+        elif lam * w > 0.0:
+            x = lam * w
+            p = math.exp(-x)
+            g = (1.0 - p - x * p) / x
+            logr = math.log(lam / noise_rate)
+            a0, a1, b1 = (
+                p * a0 + q * (p - 1.0) * logr,
+                p * (a1 + w * a0) + q * (p * x * b1 + w * g * (1.0 - logr)),
+                p * (b1 + w) + w * g,
             )
-            out[idx] += mi
-    return out.reshape(ny, nx)
+        else:
+            a0, a1, b1 = a0, a1 + w * a0, b1 + w
+        out[i] = a1
+    return out
+
+
+def weighted_mutual_information_2d(grid, beams, noise_rate, weight):
+    """The conditional sweep's surface for per-cell weights ``weight`` ([y, x]), in Python."""
+    rate = grid.rate.ravel()
+    weight = np.asarray(weight, dtype=float).ravel()
+    out = np.zeros(grid.size)
+    for idx, widths, wt in _beam_lines_2d(grid, beams):
+        out[idx] += wt * weighted_beam_mi(rate[idx], widths, weight[idx], noise_rate)
+    return out.reshape(grid.shape)
 
 
 def mutual_information_3d(grid, beams, noise_rate, volume_element=True):

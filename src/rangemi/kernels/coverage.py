@@ -16,7 +16,7 @@ import numpy as np
 from .._numba import jit
 from ..geometry.raycast import trace2d, trace3d
 
-__all__ = ["coverage2d", "coverage3d"]
+__all__ = ["combine_scans", "coverage2d", "coverage3d"]
 
 
 @jit
@@ -63,3 +63,28 @@ def coverage3d(lam, nz, ny, nx, x0, y0, z0, dirs, domega, out, idx, wid):
                 reach *= np.exp(-lam[j] * w)
             if reach == 0.0:
                 break
+
+
+@jit
+def combine_scans(measured, visible, q):
+    """The two weights of the conditional bounds from ``k`` scans' coverage.
+
+    ``measured``/``visible`` are ``(k, n)`` as written by :func:`coverage2d`;
+    ``q`` (``(2, n)``) receives ``q[0] = 1`` where no scan can see the cell and
+    0 elsewhere (the union bound on binary visibility, lower bound) and
+    ``q[1] = min_j (1 − min(measured_j, 1))`` (upper bound). One pass, no
+    temporaries.
+    """
+    k, n = measured.shape
+    for c in range(n):
+        lo = 1.0
+        hi = 1.0
+        for j in range(k):
+            if visible[j, c] != 0.0:
+                lo = 0.0
+            m = measured[j, c]
+            v = 1.0 - (m if m < 1.0 else 1.0)
+            if v < hi:
+                hi = v
+        q[0, c] = lo
+        q[1, c] = hi

@@ -235,15 +235,18 @@ def opposite_directions(dirs):
 
 
 @jit
-def _sweep_segment_weighted(lam, logr, q_lo, q_hi, rel, width, i0, i1, off, wt, out_lo, out_hi, st):
+def _sweep_segment_weighted(
+    lam, logr, q_lo, q_hi, rel, width, i0, i1, off, wt, out_lo, out_hi, st, reverse
+):
     """:func:`_sweep_segment` carrying two states, weighted by ``q_lo`` and ``q_hi``
     (``st`` = ``(lo0, lo1, hi0, hi1, b1)``)."""
+    first, last, step = (i1 - 1, i0 - 1, -1) if reverse else (i0, i1, 1)
     lo0 = st[0]
     lo1 = st[1]
     hi0 = st[2]
     hi1 = st[3]
     b1 = st[4]
-    for i in range(i0, i1):
+    for i in range(first, last, step):
         n = np.uint64(i)
         c = np.uint64(rel[n] + off)
         lo0, lo1, hi0, hi1, b1 = step2_pair(
@@ -258,14 +261,26 @@ def _sweep_segment_weighted(lam, logr, q_lo, q_hi, rel, width, i0, i1, off, wt, 
     st[4] = b1
 
 
+@jit(inline="always")
+def _start_pair_at_wall(st, lam_max):
+    """Set both states of a weighted line to that of a beam aimed into the wall."""
+    st[0], st[1], st[4] = wall2(lam_max)
+    st[2] = st[0]
+    st[3] = st[1]
+
+
 @pjit
 def sweep2d_weighted(
-    lam, logr, q_lo, q_hi, ny, nx, dirs, weights, lam_max, scale, out_lo, out_hi, chunks
+    lam, logr, q_lo, q_hi, ny, nx, dirs, partner, weights, lam_max, scale, out_lo, out_hi, chunks
 ):
     """:func:`sweep2d` for conditional bounds: two surfaces in one pass, the cells'
     information terms weighted by ``q_lo`` (lower bound) and ``q_hi`` (upper);
-    all arrays in the four layouts."""
+    all arrays in the four layouts. Opposite directions (``partner``) walk each
+    line both ways, as in :func:`sweep2d`."""
     for d in range(dirs.shape[0]):
+        q = partner[d]
+        if 0 <= q < d:
+            continue  # swept with its partner
         wt = weights[d] * scale
         layout, my, mx, rel, width, cols, rows, geometry, bands = _direction_plan(
             ny, nx, dirs[d, 0], dirs[d, 1]
@@ -277,14 +292,38 @@ def sweep2d_weighted(
         q_hi_l = q_hi[layout]
         out_lo_l = out_lo[layout]
         out_hi_l = out_hi[layout]
+        if q >= 0:
+            wt_back = weights[q] * scale
+            for c in prange(chunks):
+                st = np.empty(5)
+                for k in range(c * count // chunks, (c + 1) * count // chunks):
+                    i0, i1, o = line_window(k, my, mx, cols, rows, geometry)
+                    if i0 < i1:
+                        for back in (False, True):
+                            _start_pair_at_wall(st, lam_max)
+                            _sweep_segment_weighted(
+                                lam_l,
+                                logr_l,
+                                q_lo_l,
+                                q_hi_l,
+                                rel,
+                                width,
+                                i0,
+                                i1,
+                                o,
+                                wt_back if back else wt,
+                                out_lo_l,
+                                out_hi_l,
+                                st,
+                                back,
+                            )
+            continue
         for c in prange(chunks):
             k0 = c * count // chunks
             k1 = (c + 1) * count // chunks
             state = np.empty((k1 - k0, 5))
             for k in range(k1 - k0):
-                state[k, 0], state[k, 1], state[k, 4] = wall2(lam_max)
-                state[k, 2] = state[k, 0]
-                state[k, 3] = state[k, 1]
+                _start_pair_at_wall(state[k], lam_max)
             for b in range(bands):
                 for k in range(k0, k1):
                     j0, j1, o = _segment(k, b, my, mx, cols, rows, geometry)
@@ -303,6 +342,7 @@ def sweep2d_weighted(
                             out_lo_l,
                             out_hi_l,
                             state[k - k0],
+                            False,
                         )
 
 
