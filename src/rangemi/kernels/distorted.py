@@ -317,13 +317,11 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
     """Advance the state over one piece (rate ``lam`` finite > 0, width ``w``)."""
     dr = params[0]
     K = int(params[1])
-    params[3]
     n2 = 2 * K
     cap = work.shape[1]
     if st[_OPEN] == 0.0:
         _write_wall(st, work, wallv, K)
         st[_OPEN] = 1.0
-    0.5 * dr
     inv_dr = params[5]
     inv_h = 2.0 * inv_dr
     u_lo = st[_U]  # far boundary of the piece (distance before the wall)
