@@ -3,9 +3,8 @@
 Layout 0 is the grid as given (flat ``[y, x]``), 1 has its rows reversed,
 2 is transposed (flat ``[x, y]``), 3 transposed with rows reversed; see
 :func:`.lines.direction_frame` for why. Cell ``(y, x)`` sits at
-
-* ``y * nx + x`` (0), ``(ny - 1 - y) * nx + x`` (1),
-* ``x * ny + y`` (2), ``(nx - 1 - x) * ny + y`` (3).
+:func:`layout_index` of its layout: ``y * nx + x`` (0),
+``(ny - 1 - y) * nx + x`` (1), ``x * ny + y`` (2), ``(nx - 1 - x) * ny + y`` (3).
 """
 
 from __future__ import annotations
@@ -22,12 +21,25 @@ __all__ = [
     "add_rows",
     "cell_layouts",
     "fill_layouts",
+    "layout_index",
     "merge_layouts",
 ]
 
 
 #: Side of the square tiles in which the transposed layouts are written.
 TILE = 32
+
+
+@jit(inline="always")
+def layout_index(layout, y, x, ny, nx):
+    """Flat index of cell ``(y, x)`` in ``layout`` (0-3) of an ``ny`` x ``nx`` grid."""
+    if layout == 0:
+        return y * nx + x
+    if layout == 1:
+        return (ny - 1 - y) * nx + x
+    if layout == 2:
+        return x * ny + y
+    return (nx - 1 - x) * ny + y
 
 
 @jit(inline="always")
@@ -49,12 +61,12 @@ def _spread_tile(dst, y0, y1, x0, x1, ny, nx):
     """Copy a tile of layout 0 of ``dst`` into layouts 1-3 (row-wise, then column-wise)."""
     for y in range(y0, y1):
         for x in range(x0, x1):
-            dst[1, (ny - 1 - y) * nx + x] = dst[0, y * nx + x]
+            dst[1, layout_index(1, y, x, ny, nx)] = dst[0, y * nx + x]
     for x in range(x0, x1):
         for y in range(y0, y1):
             v = dst[0, y * nx + x]
-            dst[2, x * ny + y] = v
-            dst[3, (nx - 1 - x) * ny + y] = v
+            dst[2, layout_index(2, y, x, ny, nx)] = v
+            dst[3, layout_index(3, y, x, ny, nx)] = v
 
 
 @pjit
@@ -101,9 +113,9 @@ def merge_layouts(src, ny, nx, total):
             for x in range(x0, x1):
                 total[y * nx + x] = (
                     src[0, y * nx + x]
-                    + src[1, (ny - 1 - y) * nx + x]
-                    + src[2, x * ny + y]
-                    + src[3, (nx - 1 - x) * ny + y]
+                    + src[1, layout_index(1, y, x, ny, nx)]
+                    + src[2, layout_index(2, y, x, ny, nx)]
+                    + src[3, layout_index(3, y, x, ny, nx)]
                 )
 
 
@@ -114,19 +126,15 @@ def add_layout(src, layout, ny, nx, total):
     block = src[layout]
     for t in prange(_tile_count(ny, nx)):
         y0, y1, x0, x1 = _tile(t, ny, nx)
-        for y in range(y0, y1):
-            if layout == 0:
-                r = y * nx
-            elif layout == 1:
-                r = (ny - 1 - y) * nx
-            else:
-                continue
+        if layout < 2:  # rows stay rows: row-wise
+            for y in range(y0, y1):
+                r = layout_index(layout, y, 0, ny, nx)
+                for x in range(x0, x1):
+                    total[y * nx + x] += block[r + x]
+                    block[r + x] = 0.0
+        else:  # transposed: column-wise
             for x in range(x0, x1):
-                total[y * nx + x] += block[r + x]
-                block[r + x] = 0.0
-        if layout >= 2:
-            for x in range(x0, x1):
-                r = (x if layout == 2 else nx - 1 - x) * ny
+                r = layout_index(layout, 0, x, ny, nx)
                 for y in range(y0, y1):
                     total[y * nx + x] += block[r + y]
                     block[r + y] = 0.0
