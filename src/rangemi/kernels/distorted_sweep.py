@@ -11,8 +11,6 @@ with ``unit = h``); ``out`` receives ``Σ_d weights[d] scale I_d(x)``.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import prange
 
@@ -25,7 +23,15 @@ from .distorted import (
     distorted_step,
     distorted_trace_line_2d,
 )
-from .sweep import LATTICE_3D, LINE_OFFSET, _perpendicular_basis, line_layout_2d, y_major
+from .sweep import (
+    LINE_OFFSET,
+    _perpendicular_basis,
+    fold_direction,
+    lattice_3d,
+    lattice_start,
+    line_layout_2d,
+    y_major,
+)
 
 __all__ = ["sweep2d_distorted", "sweep3d_distorted"]
 
@@ -118,19 +124,13 @@ def sweep3d_distorted(
         wid = np.empty(room)
         st = np.zeros(STATE)
         work = np.zeros((WORK_ROWS, work_cols))
-        centre = np.array((0.5 * nx, 0.5 * ny, 0.5 * nz))
-        far = float(nx + ny + nz + 3)
-        half = 0.5 * math.sqrt(float(nx * nx + ny * ny + nz * nz))
-        steps = int(half / LATTICE_3D) + 1
+        centre, far, steps = lattice_3d(nz, ny, nx)
         for d in range(c, dirs.shape[0], chunks):
             u = dirs[d].copy()
             e1, e2 = _perpendicular_basis(u)
-            wt = weights[d] * scale
             for ia in range(-steps, steps + 1):
                 for ib in range(-steps, steps + 1):
-                    a = (ia + LINE_OFFSET) * LATTICE_3D
-                    b = (ib + 2.0 * LINE_OFFSET) * LATTICE_3D
-                    p = centre + a * e1 + b * e2 + far * u
+                    p = lattice_start(centre, far, u, e1, e2, ia, ib)
                     m = trace3d(nz, ny, nx, p[0], p[1], p[2], -u[0], -u[1], -u[2], np.inf, idx, wid)
                     distorted_start(st, work, wallv, params)
                     for i in range(m):
@@ -139,11 +139,7 @@ def sweep3d_distorted(
                         mi = distorted_step(st, work, kern, wallv, params, rate[j], w, dimension)
                         num[j] += w * mi
                         den[j] += w
-            for j in range(size):
-                if den[j] > 0.0:
-                    acc[c, j] += wt * num[j] / den[j]
-                num[j] = 0.0
-                den[j] = 0.0
+            fold_direction(acc[c], num, den, weights[d] * scale)
     for c in range(chunks):
         for j in range(size):
             out[j] += acc[c, j]

@@ -362,6 +362,35 @@ def _perpendicular_basis(u):
     return e1, e2
 
 
+@jit(inline="always")
+def lattice_3d(nz, ny, nx):
+    """``(centre, far, steps)`` of the 3-D line lattice: lines start ``far`` beyond
+    the centre along the direction, ``|ia|, |ib| <= steps`` lattice steps across."""
+    centre = np.array((0.5 * nx, 0.5 * ny, 0.5 * nz))
+    far = float(nx + ny + nz + 3)
+    half = 0.5 * math.sqrt(float(nx * nx + ny * ny + nz * nz))
+    return centre, far, int(half / LATTICE_3D) + 1
+
+
+@jit(inline="always")
+def lattice_start(centre, far, u, e1, e2, ia, ib):
+    """Where lattice line ``(ia, ib)`` of direction ``u`` starts (traced along ``-u``)."""
+    a = (ia + LINE_OFFSET) * LATTICE_3D
+    b = (ib + 2.0 * LINE_OFFSET) * LATTICE_3D
+    return centre + a * e1 + b * e2 + far * u
+
+
+@jit(inline="always")
+def fold_direction(acc, num, den, wt):
+    """``acc += wt * num / den`` where voxels were crossed, then clear ``num``/``den``:
+    each voxel gets the width-weighted mean of its crossings for one direction."""
+    for j in range(num.size):
+        if den[j] > 0.0:
+            acc[j] += wt * num[j] / den[j]
+        num[j] = 0.0
+        den[j] = 0.0
+
+
 @pjit
 def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out, volume):
     """Add ``Σ_d weights[d] scale I_d(x)`` to ``out`` for every voxel (3-D).
@@ -376,19 +405,13 @@ def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out, v
         room = nx + ny + nz + 4
         idx = np.empty(room, dtype=np.int64)
         wid = np.empty(room)
-        centre = np.array((0.5 * nx, 0.5 * ny, 0.5 * nz))
-        far = float(nx + ny + nz + 3)
-        half = 0.5 * math.sqrt(float(nx * nx + ny * ny + nz * nz))
-        steps = int(half / LATTICE_3D) + 1
+        centre, far, steps = lattice_3d(nz, ny, nx)
         for d in range(c, dirs.shape[0], chunks):
             u = dirs[d].copy()
             e1, e2 = _perpendicular_basis(u)
-            wt = weights[d] * scale
             for ia in range(-steps, steps + 1):
                 for ib in range(-steps, steps + 1):
-                    a = (ia + LINE_OFFSET) * LATTICE_3D
-                    b = (ib + 2.0 * LINE_OFFSET) * LATTICE_3D
-                    p = centre + a * e1 + b * e2 + far * u
+                    p = lattice_start(centre, far, u, e1, e2, ia, ib)
                     m = trace3d(nz, ny, nx, p[0], p[1], p[2], -u[0], -u[1], -u[2], np.inf, idx, wid)
                     if volume:
                         a0, a1, a2, b1, b2 = wall3(lam_max)
@@ -406,11 +429,7 @@ def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out, v
                             a0 = step1(a0, lam[j], w, logr[j])
                             num[j] += w * a0
                             den[j] += w
-            for j in range(size):
-                if den[j] > 0.0:
-                    acc[c, j] += wt * num[j] / den[j]
-                num[j] = 0.0
-                den[j] = 0.0
+            fold_direction(acc[c], num, den, weights[d] * scale)
     for c in range(chunks):
         for j in range(size):
             out[j] += acc[c, j]
