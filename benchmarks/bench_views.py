@@ -50,6 +50,9 @@ def main():
         "conditional bounds, 5 given scans": lambda: rangemi.conditional_mutual_information(
             grid, given, 200
         ),
+        "one conditional bound (upper)": lambda: rangemi.conditional_mutual_information(
+            grid, given, 200, bound="upper"
+        ),
     }
     for fn in cases.values():  # compile / load caches
         fn()

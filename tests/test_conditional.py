@@ -145,3 +145,31 @@ def test_weighted_sweep_matches_the_python_twin(beams):
     for got, q in ((lower, q_lo), (upper, q_hi)):
         ref = weighted_mutual_information_2d(grid, beams, DEFAULT_NOISE_RATE, q)
         np.testing.assert_allclose(got, ref, rtol=TWIN_RTOL, atol=0)
+
+
+@pytest.mark.parametrize("bound", ["lower", "upper"])
+def test_one_bound_is_that_of_both(bound):
+    grid = open_room()
+    given = [(1.0, 0.8), (2.1, 1.5)]
+    both = conditional_mutual_information(grid, given, 60)
+    one = conditional_mutual_information(grid, given, 60, bound=bound)
+    np.testing.assert_allclose(getattr(one, bound), getattr(both, bound), rtol=1e-12, atol=0)
+    assert getattr(one, "upper" if bound == "lower" else "lower") is None
+    np.testing.assert_array_equal(one.q, both.q)
+
+
+def test_one_weighted_state_matches_the_python_twin():
+    rng = np.random.default_rng(5)
+    p = rng.choice([0.0, 0.3, 0.9, 1.0, np.nan], size=(8, 10), p=[0.4, 0.15, 0.15, 0.1, 0.2])
+    grid = OccupancyGrid.from_occupancy(p, 0.25, unknown=1.0)
+    q = rng.uniform(size=grid.shape)
+    dirs, weights = beam_directions(2, 12)
+    sweeper = _Sweeper(grid, DEFAULT_NOISE_RATE, True, q=(q.ravel(),))
+    sweeper.run(dirs, weights)
+    ref = weighted_mutual_information_2d(grid, 12, DEFAULT_NOISE_RATE, q)
+    np.testing.assert_allclose(sweeper.total(0).reshape(grid.shape), ref, rtol=TWIN_RTOL, atol=0)
+
+
+def test_bound_must_be_named():
+    with pytest.raises(ValueError, match="bound must be"):
+        conditional_mutual_information(open_room(), [], 12, bound="mean")

@@ -89,9 +89,10 @@ class ConditionalBounds(NamedTuple):
 
     Attributes
     ----------
-    lower, upper : ndarray
+    lower, upper : ndarray or None
         Lower and upper bounds, shaped like :func:`rangemi.mutual_information`'s
-        result for the same arguments (nats·m in 2-D).
+        result for the same arguments (nats·m in 2-D); ``None`` for the bound
+        not asked for (``bound=``).
     q : ndarray, shape ``(2, *grid.shape)``
         The weights of the two bounds: ``q[0]`` is 1 where no given scan can
         see the cell and 0 elsewhere (``lower``), ``q[1]`` the probability
@@ -125,12 +126,10 @@ def _given_scans(grid, given, given_yaws):
     return pts, yaws
 
 
-def _coverage(grid, given, beams, given_yaws, given_fov):
-    """``(measured, visible)``, each ``(k, ny * nx)``: what each given scan sweeps
-    (reach-weighted, and of beams that can reach), unclipped (see
-    :func:`rangemi.kernels.coverage.coverage2d`)."""
+def _scans(grid, given, beams, given_yaws, given_fov):
+    """The given scans in cell units: ``(points (k, 2), dirs (k, B, 2), counts (k,),
+    dθ)``; scan ``j`` casts beams ``dirs[j, :counts[j]]`` (those in its field of view)."""
     from .geometry import beam_directions
-    from .kernels.coverage import coverage2d
 
     beams = _check_beams(beams, 2)
     pts, yaws = _given_scans(grid, given, given_yaws)
@@ -139,27 +138,43 @@ def _coverage(grid, given, beams, given_yaws, given_fov):
         from .views import _check_angle
 
         given_fov = _check_angle(given_fov, "given_fov", 2.0 * math.pi)
-    ny, nx = grid.shape
-    lam = np.ascontiguousarray(grid.rate.ravel() * grid.resolution)
-    cells = grid._axes_world(pts) if pts.shape[0] else pts
-    idx = np.empty(nx + ny + 4, np.int64)
-    wid = np.empty(nx + ny + 4)
-    measured = np.zeros((pts.shape[0], ny * nx))
-    visible = np.zeros((pts.shape[0], ny * nx))
-    for j in range(pts.shape[0]):
+    k = pts.shape[0]
+    points = np.ascontiguousarray(grid._axes_world(pts) if k else np.zeros((0, 2)))
+    scan_dirs = np.zeros((k, beams, 2))
+    counts = np.zeros(k, dtype=np.int64)
+    for j in range(k):
         if given_fov is None or given_fov >= 2.0 * math.pi:
             sel = np.arange(beams)
         else:
             rel = (np.arctan2(dirs[:, 1], dirs[:, 0]) - yaws[j] + math.pi) % (2 * math.pi)
             sel = np.flatnonzero(np.abs(rel - math.pi) <= 0.5 * given_fov + 1e-12)
+        counts[j] = sel.size
+        scan_dirs[j, : sel.size] = dirs[sel]
+    return points, scan_dirs, counts, float(weights[0])
+
+
+def _coverage(grid, given, beams, given_yaws, given_fov):
+    """``(measured, visible)``, each ``(k, ny * nx)``: what each given scan sweeps
+    (reach-weighted, and of beams that can reach), unclipped (see
+    :func:`rangemi.kernels.coverage.coverage2d`)."""
+    from .kernels.coverage import coverage2d
+
+    points, dirs, counts, dtheta = _scans(grid, given, beams, given_yaws, given_fov)
+    ny, nx = grid.shape
+    lam = np.ascontiguousarray(grid.rate.ravel() * grid.resolution)
+    idx = np.empty(nx + ny + 4, np.int64)
+    wid = np.empty(nx + ny + 4)
+    measured = np.zeros((points.shape[0], ny * nx))
+    visible = np.zeros((points.shape[0], ny * nx))
+    for j in range(points.shape[0]):
         coverage2d(
             lam,
             ny,
             nx,
-            cells[j, 0],
-            cells[j, 1],
-            np.ascontiguousarray(dirs[sel]),
-            float(weights[0]),
+            points[j, 0],
+            points[j, 1],
+            dirs[j, : counts[j]],
+            dtheta,
             measured[j],
             visible[j],
             idx,
@@ -216,6 +231,7 @@ def conditional_mutual_information(
     given_fov=None,
     noise_rate=DEFAULT_NOISE_RATE,
     noise=None,
+    bound="both",
     progress=None,
 ) -> ConditionalBounds:
     """Bounds on the MI of a scan at every cell given scans at ``given`` (SPEC §6).
@@ -237,6 +253,11 @@ def conditional_mutual_information(
     noise : None
         Bounds for noisy sensors (Algorithm 2) are not implemented: passing
         a noise model raises ``ValueError``.
+    bound : {"both", "lower", "upper"}
+        Which bounds to compute. Both come from one pass over the lines that
+        carries two recursion states (about 1.4x the time of one
+        unconditional surface on building_31); one bound carries one state
+        (about 1.1x) and leaves the other ``None``.
 
     Returns
     -------
@@ -250,19 +271,29 @@ def conditional_mutual_information(
         raise ValueError("conditional bounds are implemented for 2-D maps only")
     beams = _check_beams(beams, 2)
     noise_rate = check_positive(noise_rate, "noise_rate")
+    if bound not in ("both", "lower", "upper"):
+        raise ValueError(f"bound must be 'both', 'lower' or 'upper', got {bound!r}")
     if given_fov is None and fov is not None:
         given_fov = fov
-    from .kernels.coverage import combine_scans
+    import numba
 
-    measured, visible = _coverage(grid, given, beams, given_yaws, given_fov)
+    from .kernels.coverage import unmeasured_weights
+
+    points, scan_dirs, counts, dtheta = _scans(grid, given, beams, given_yaws, given_fov)
+    lam = np.ascontiguousarray(grid.rate.ravel() * grid.resolution)
     q = np.empty((2, grid.size))
-    combine_scans(measured, visible, q)
+    chunks = max(1, min(numba.get_num_threads(), points.shape[0]))
+    unmeasured_weights(lam, *grid.shape, points, scan_dirs, counts, dtheta, chunks, q)
     dirs, weights, windows = _directions_and_windows(2, beams, fov, orientations)
-    sweeper = _Sweeper(grid, noise_rate, True, q=(q[0], q[1]), noise=noise)
-    lower, upper = _sweep_all(sweeper, dirs, weights, windows, progress)
+    wanted = {"both": (0, 1), "lower": (0,), "upper": (1,)}[bound]
+    sweeper = _Sweeper(grid, noise_rate, True, q=tuple(q[i] for i in wanted), noise=noise)
+    surfaces = _sweep_all(sweeper, dirs, weights, windows, progress)
     if windows is not None and orientations is None:
-        lower, upper = lower[0], upper[0]
-    # the two passes share every operation but the weights: rounding cannot
-    # invert them, but guard the documented order exactly
-    np.maximum(upper, lower, out=upper)
+        surfaces = [s[0] for s in surfaces]
+    found = dict(zip(wanted, surfaces, strict=True))
+    lower, upper = found.get(0), found.get(1)
+    if lower is not None and upper is not None:
+        # the two states share every operation but the weights: rounding
+        # cannot invert them, but guard the documented order exactly
+        np.maximum(upper, lower, out=upper)
     return ConditionalBounds(lower, upper, q.reshape(2, *grid.shape))

@@ -154,10 +154,10 @@ def _merge_layouts(out, shape):
 class _Sweeper:
     """Runs the direction sweeps of one map, accumulating one or two surfaces.
 
-    ``weights`` (``q_lo``, ``q_hi``, flat) switch to the conditional kernel,
-    which yields two surfaces. Surfaces are accumulated in the layouts the
-    kernels use (2-D: four, :mod:`rangemi.kernels.layouts`) and read with
-    :meth:`total`.
+    ``q`` (a tuple of one or two flat per-cell weights, e.g. ``(q_lo, q_hi)``)
+    switches to the conditional kernel, which yields one surface per weight.
+    Surfaces are accumulated in the layouts the kernels use (2-D: four,
+    :mod:`rangemi.kernels.layouts`) and read with :meth:`total`.
     """
 
     def __init__(
@@ -186,7 +186,7 @@ class _Sweeper:
         self.scale = h ** (self.ndim - 1) if volume_element else 1.0
         self.volume = volume_element
         self.q = q
-        self.count = 1 if q is None else 2
+        self.count = 1 if q is None else len(q)
         self.chunks = numba.get_num_threads()
         self.noise = None
         if noise is not None:
@@ -251,11 +251,12 @@ class _Sweeper:
                     self.volume,
                 )
             else:
+                pair = len(self.q_l) == 2
                 sweep.sweep2d_weighted(
                     self.lam_l,
                     self.logr_l,
                     self.q_l[0],
-                    self.q_l[1],
+                    self.q_l[-1],
                     ny,
                     nx,
                     dirs,
@@ -264,8 +265,9 @@ class _Sweeper:
                     self.lam_max,
                     self.scale,
                     self.out[0],
-                    self.out[1],
+                    self.out[-1],
                     self.chunks,
+                    pair,
                 )
         else:
             if self.q is not None:

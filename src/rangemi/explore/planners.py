@@ -54,6 +54,7 @@ __all__ = [
 #: ``conditional(given) -> (lower, upper, q)``: conditional MI bounds, each
 #: ``(K, H, W)`` (or ``(H, W)`` for one orientation), of a scan at every state
 #: given scans at the states ``given`` (rows ``(x, y, yaw)``, metres, radians).
+#: A bound the planner does not rank by may be ``None``.
 ConditionalFn = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
@@ -244,10 +245,10 @@ class ConditionalPlanner:
 
     def _pick(self, lower, upper):
         if self.bound == "lower":
-            return lower
+            return np.asarray(lower)
         if self.bound == "upper":
-            return upper
-        return 0.5 * (lower + upper)
+            return np.asarray(upper)
+        return 0.5 * (np.asarray(lower) + np.asarray(upper))
 
     def key_states(self, ctx: PlanningContext) -> list[tuple[int, int, int]]:
         """The key states ``(k, iy, ix)`` in the order they were chosen."""
@@ -265,7 +266,7 @@ class ConditionalPlanner:
                 [(*ctx.grid.cell_to_world([iy, ix]), float(ctx.yaws[k])) for k, iy, ix in keys]
             )
             lower, upper, _ = ctx.conditional(given)
-            cond = np.array(self._pick(np.asarray(lower), np.asarray(upper)), dtype=np.float64)
+            cond = np.array(self._pick(lower, upper), dtype=np.float64)
             if cond.ndim == 2:
                 cond = cond[None]
             for k, iy, ix in keys:  # a key state is never chosen twice

@@ -250,6 +250,7 @@ def information_sources(cfg: ExplorationConfig):
         yaws = np.asarray(rangemi.orientation_yaws(beams, k), dtype=np.float64)
 
     plans = {}  # one SurfacePlan per map shape: the run's maps share their work arrays
+    bound = cfg.conditional_bound if cfg.conditional_bound in ("lower", "upper") else "both"
 
     def information(grid):
         plan = plans.get(grid.shape)
@@ -263,11 +264,12 @@ def information_sources(cfg: ExplorationConfig):
             pts = np.asarray(given, dtype=np.float64).reshape(-1, 3)
             yaws_given = None if sensor.full_circle else pts[:, 2]
             lower, upper, q = rangemi.conditional_mutual_information(
-                grid, pts[:, :2], beams, given_yaws=yaws_given, **extra
+                grid, pts[:, :2], beams, given_yaws=yaws_given, bound=bound, **extra
             )
+            # the planner ranks by one bound (or their mean): only that is computed
             return (
-                np.asarray(lower).reshape(k, *grid.shape),
-                np.asarray(upper).reshape(k, *grid.shape),
+                None if lower is None else np.asarray(lower).reshape(k, *grid.shape),
+                None if upper is None else np.asarray(upper).reshape(k, *grid.shape),
                 q,
             )
 

@@ -12,11 +12,12 @@ All in cell units.
 from __future__ import annotations
 
 import numpy as np
+from numba import prange
 
-from .._numba import jit
+from .._numba import jit, pjit
 from ..geometry.raycast import trace2d, trace3d
 
-__all__ = ["combine_scans", "coverage2d", "coverage3d"]
+__all__ = ["coverage2d", "coverage3d", "unmeasured_weights"]
 
 
 @jit
@@ -65,26 +66,54 @@ def coverage3d(lam, nz, ny, nx, x0, y0, z0, dirs, domega, out, idx, wid):
                 break
 
 
-@jit
-def combine_scans(measured, visible, q):
-    """The two weights of the conditional bounds from ``k`` scans' coverage.
+@pjit
+def unmeasured_weights(lam, ny, nx, points, dirs, counts, dtheta, chunks, q):
+    """The two weights of the conditional bounds from ``k`` scans.
 
-    ``measured``/``visible`` are ``(k, n)`` as written by :func:`coverage2d`;
-    ``q`` (``(2, n)``) receives ``q[0] = 1`` where no scan can see the cell and
-    0 elsewhere (the union bound on binary visibility, lower bound) and
-    ``q[1] = min_j (1 − min(measured_j, 1))`` (upper bound). One pass, no
-    temporaries.
+    Scan ``j`` stands at ``points[j]`` (cell units) with beams
+    ``dirs[j, :counts[j]]`` of angle ``dtheta`` each (:func:`coverage2d`).
+    ``q`` (``(2, ny * nx)``) receives ``q[0] = 1`` where no scan can see the
+    cell and 0 elsewhere (the union bound on binary visibility: lower bound)
+    and ``q[1] = min_j (1 − min(measured_j, 1))`` (upper bound). Scans are
+    shared among ``chunks`` workers, each folding its scans into partial
+    weights (``min`` is associative), combined at the end.
     """
-    k, n = measured.shape
-    for c in range(n):
+    n = ny * nx
+    k = points.shape[0]
+    part = np.empty((chunks, 2, n))
+    for c in prange(chunks):
+        measured = np.zeros(n)
+        visible = np.zeros(n)
+        idx = np.empty(nx + ny + 4, np.int64)
+        wid = np.empty(nx + ny + 4)
+        lo = part[c, 0]
+        hi = part[c, 1]
+        lo[:] = 1.0
+        hi[:] = 1.0
+        for j in range(c, k, chunks):
+            coverage2d(
+                lam,
+                ny,
+                nx,
+                points[j, 0],
+                points[j, 1],
+                dirs[j, : counts[j]],
+                dtheta,
+                measured,
+                visible,
+                idx,
+                wid,
+            )
+            for i in range(n):  # branch-free: vectorises
+                lo[i] = min(lo[i], 1.0 if visible[i] == 0.0 else 0.0)
+                hi[i] = min(hi[i], 1.0 - min(measured[i], 1.0))
+                measured[i] = 0.0
+                visible[i] = 0.0
+    for i in prange(n):
         lo = 1.0
         hi = 1.0
-        for j in range(k):
-            if visible[j, c] != 0.0:
-                lo = 0.0
-            m = measured[j, c]
-            v = 1.0 - (m if m < 1.0 else 1.0)
-            if v < hi:
-                hi = v
-        q[0, c] = lo
-        q[1, c] = hi
+        for c in range(chunks):
+            lo = min(lo, part[c, 0, i])
+            hi = min(hi, part[c, 1, i])
+        q[0, i] = lo
+        q[1, i] = hi

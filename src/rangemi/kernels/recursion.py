@@ -257,6 +257,21 @@ def step2(a0, a1, b1, lam, w, logr):
 
 
 @jit(inline="always")
+def step2_weighted(a0, a1, b1, lam, w, logr, q):
+    """:func:`step2` with the cell's information-bearing terms weighted by ``q``
+    (one conditional bound, :mod:`rangemi.conditional`; see :func:`step2_pair`)."""
+    x = lam * w
+    if x == 0.0:
+        return a0, a1 + w * a0, b1 + w
+    e, p, g1 = cell_terms2(x)
+    wg = w * g1
+    pw = p * w
+    n0 = p * a0 + q * (e * logr)
+    n1 = p * a1 + (pw * a0 + q * (p * x * b1 + wg * (1.0 - logr)))
+    return n0, n1, p * b1 + (pw + wg)
+
+
+@jit(inline="always")
 def step2_pair(lo0, lo1, hi0, hi1, b1, lam, w, logr, q_lo, q_hi):
     """:func:`step2` for two states whose cells' information-bearing terms are
     weighted by ``q_lo`` and ``q_hi`` (conditional bounds, :mod:`rangemi.conditional`).

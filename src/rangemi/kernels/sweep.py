@@ -42,7 +42,7 @@ from .lines import (
     line_window,
     y_major,
 )
-from .recursion import step1, step2, step2_pair, step3, wall1, wall2, wall3
+from .recursion import step1, step2, step2_pair, step2_weighted, step3, wall1, wall2, wall3
 
 __all__ = [
     "LATTICE_3D",
@@ -236,28 +236,37 @@ def opposite_directions(dirs):
 
 @jit
 def _sweep_segment_weighted(
-    lam, logr, q_lo, q_hi, rel, width, i0, i1, off, wt, out_lo, out_hi, st, reverse
+    lam, logr, q_lo, q_hi, rel, width, i0, i1, off, wt, out_lo, out_hi, st, reverse, pair
 ):
-    """:func:`_sweep_segment` carrying two states, weighted by ``q_lo`` and ``q_hi``
-    (``st`` = ``(lo0, lo1, hi0, hi1, b1)``)."""
+    """:func:`_sweep_segment` with the cells' information terms weighted: two
+    states weighted by ``q_lo`` and ``q_hi`` (``st`` = ``(lo0, lo1, hi0, hi1,
+    b1)``), or with ``pair=False`` one state weighted by ``q_lo`` into
+    ``out_lo`` (``st`` = ``(a0, a1, -, -, b1)``; ``q_hi``/``out_hi`` unused)."""
     first, last, step = (i1 - 1, i0 - 1, -1) if reverse else (i0, i1, 1)
     lo0 = st[0]
     lo1 = st[1]
-    hi0 = st[2]
-    hi1 = st[3]
     b1 = st[4]
-    for i in range(first, last, step):
-        n = np.uint64(i)
-        c = np.uint64(rel[n] + off)
-        lo0, lo1, hi0, hi1, b1 = step2_pair(
-            lo0, lo1, hi0, hi1, b1, lam[c], width[n], logr[c], q_lo[c], q_hi[c]
-        )
-        out_lo[c] += lo1 * wt
-        out_hi[c] += hi1 * wt
+    if pair:
+        hi0 = st[2]
+        hi1 = st[3]
+        for i in range(first, last, step):
+            n = np.uint64(i)
+            c = np.uint64(rel[n] + off)
+            lo0, lo1, hi0, hi1, b1 = step2_pair(
+                lo0, lo1, hi0, hi1, b1, lam[c], width[n], logr[c], q_lo[c], q_hi[c]
+            )
+            out_lo[c] += lo1 * wt
+            out_hi[c] += hi1 * wt
+        st[2] = hi0
+        st[3] = hi1
+    else:
+        for i in range(first, last, step):
+            n = np.uint64(i)
+            c = np.uint64(rel[n] + off)
+            lo0, lo1, b1 = step2_weighted(lo0, lo1, b1, lam[c], width[n], logr[c], q_lo[c])
+            out_lo[c] += lo1 * wt
     st[0] = lo0
     st[1] = lo1
-    st[2] = hi0
-    st[3] = hi1
     st[4] = b1
 
 
@@ -271,12 +280,27 @@ def _start_pair_at_wall(st, lam_max):
 
 @pjit
 def sweep2d_weighted(
-    lam, logr, q_lo, q_hi, ny, nx, dirs, partner, weights, lam_max, scale, out_lo, out_hi, chunks
+    lam,
+    logr,
+    q_lo,
+    q_hi,
+    ny,
+    nx,
+    dirs,
+    partner,
+    weights,
+    lam_max,
+    scale,
+    out_lo,
+    out_hi,
+    chunks,
+    pair,
 ):
     """:func:`sweep2d` for conditional bounds: two surfaces in one pass, the cells'
-    information terms weighted by ``q_lo`` (lower bound) and ``q_hi`` (upper);
-    all arrays in the four layouts. Opposite directions (``partner``) walk each
-    line both ways, as in :func:`sweep2d`."""
+    information terms weighted by ``q_lo`` (lower bound) and ``q_hi`` (upper),
+    or with ``pair=False`` one surface weighted by ``q_lo`` (``q_hi``/``out_hi``
+    unused); all arrays in the four layouts. Opposite directions (``partner``)
+    walk each line both ways, as in :func:`sweep2d`."""
     for d in range(dirs.shape[0]):
         q = partner[d]
         if 0 <= q < d:
@@ -316,6 +340,7 @@ def sweep2d_weighted(
                                 out_hi_l,
                                 st,
                                 back,
+                                pair,
                             )
             continue
         for c in prange(chunks):
@@ -343,6 +368,7 @@ def sweep2d_weighted(
                             out_hi_l,
                             state[k - k0],
                             False,
+                            pair,
                         )
 
 
