@@ -235,39 +235,61 @@ def opposite_directions(dirs):
 
 
 @jit
-def _sweep_segment_weighted(
-    lam, logr, q_lo, q_hi, rel, width, i0, i1, off, wt, out_lo, out_hi, st, reverse, pair
+def _sweep_segment_pair(
+    lam, logr, q_lo, q_hi, rel, width, i0, i1, off, wt, out_lo, out_hi, st, reverse
 ):
-    """:func:`_sweep_segment` with the cells' information terms weighted: two
-    states weighted by ``q_lo`` and ``q_hi`` (``st`` = ``(lo0, lo1, hi0, hi1,
-    b1)``), or with ``pair=False`` one state weighted by ``q_lo`` into
-    ``out_lo`` (``st`` = ``(a0, a1, -, -, b1)``; ``q_hi``/``out_hi`` unused)."""
+    """:func:`_sweep_segment` carrying two states weighted by ``q_lo`` and ``q_hi``
+    (``st`` = ``(lo0, lo1, hi0, hi1, b1)``)."""
     first, last, step = (i1 - 1, i0 - 1, -1) if reverse else (i0, i1, 1)
     lo0 = st[0]
     lo1 = st[1]
+    hi0 = st[2]
+    hi1 = st[3]
     b1 = st[4]
-    if pair:
-        hi0 = st[2]
-        hi1 = st[3]
-        for i in range(first, last, step):
-            n = np.uint64(i)
-            c = np.uint64(rel[n] + off)
-            lo0, lo1, hi0, hi1, b1 = step2_pair(
-                lo0, lo1, hi0, hi1, b1, lam[c], width[n], logr[c], q_lo[c], q_hi[c]
-            )
-            out_lo[c] += lo1 * wt
-            out_hi[c] += hi1 * wt
-        st[2] = hi0
-        st[3] = hi1
-    else:
-        for i in range(first, last, step):
-            n = np.uint64(i)
-            c = np.uint64(rel[n] + off)
-            lo0, lo1, b1 = step2_weighted(lo0, lo1, b1, lam[c], width[n], logr[c], q_lo[c])
-            out_lo[c] += lo1 * wt
+    for i in range(first, last, step):
+        n = np.uint64(i)
+        c = np.uint64(rel[n] + off)
+        lo0, lo1, hi0, hi1, b1 = step2_pair(
+            lo0, lo1, hi0, hi1, b1, lam[c], width[n], logr[c], q_lo[c], q_hi[c]
+        )
+        out_lo[c] += lo1 * wt
+        out_hi[c] += hi1 * wt
     st[0] = lo0
     st[1] = lo1
+    st[2] = hi0
+    st[3] = hi1
     st[4] = b1
+
+
+@jit
+def _sweep_segment_one(lam, logr, q, rel, width, i0, i1, off, wt, out, st, reverse):
+    """:func:`_sweep_segment` with one state weighted by ``q`` (``st`` = ``(a0, a1, -,
+    -, b1)``)."""
+    first, last, step = (i1 - 1, i0 - 1, -1) if reverse else (i0, i1, 1)
+    a0 = st[0]
+    a1 = st[1]
+    b1 = st[4]
+    for i in range(first, last, step):
+        n = np.uint64(i)
+        c = np.uint64(rel[n] + off)
+        a0, a1, b1 = step2_weighted(a0, a1, b1, lam[c], width[n], logr[c], q[c])
+        out[c] += a1 * wt
+    st[0] = a0
+    st[1] = a1
+    st[4] = b1
+
+
+@jit(inline="always")
+def _sweep_segment_weighted(
+    lam, logr, q_lo, q_hi, rel, width, i0, i1, off, wt, out_lo, out_hi, st, reverse, pair
+):
+    """Two weighted states (``pair``) or one (``q_lo`` into ``out_lo``)."""
+    if pair:
+        _sweep_segment_pair(
+            lam, logr, q_lo, q_hi, rel, width, i0, i1, off, wt, out_lo, out_hi, st, reverse
+        )
+    else:
+        _sweep_segment_one(lam, logr, q_lo, rel, width, i0, i1, off, wt, out_lo, st, reverse)
 
 
 @jit(inline="always")
