@@ -316,6 +316,11 @@ def test_steep_cells_and_wide_noise(seed, sigma, dimension):
     )
     tol = DISTORTED_RTOL * np.max(np.abs(ref)) + DISTORTED_ATOL_OF_ENTROPY * size
     assert np.all(np.abs(got - ref) <= tol)
+    # the documented accuracy setting: a step of σ/16 holds 1e-4 of the MI here too
+    fine = distorted_beam_mutual_information(
+        np.exp(-rates), widths, noise=noise, dimension=dimension, step=sigma / 16
+    )
+    np.testing.assert_allclose(fine, ref, rtol=0, atol=DISTORTED_RTOL * np.max(np.abs(ref)))
 
 
 def test_brute_force_reference_is_converged():
