@@ -58,8 +58,9 @@ before reaching them — are then guaranteed to be unmeasured. So
 with several scans, a cell counts when none of them sees it (the union).
 
 With no given scan ``q_lo = q_hi = 1`` and both bounds equal the
-unconditional MI. Both surfaces come from one pass over the lines; the cost
-stays ``O(n² |Θ| |M|)`` plus ``O(|Θ| l)`` per given scan. On small maps the
+unconditional MI. Both surfaces come from one pass over the lines carrying two
+recursion states (``bound="lower"``/``"upper"`` carries one); the cost stays
+``O(n² |Θ| |M|)`` plus ``O(|Θ| l)`` per given scan. On small maps the
 Monte Carlo conditional gain (what a scan adds after sampling maps and
 revealing what the given scans see) lies between the two (tests).
 """
