@@ -10,7 +10,7 @@ import pytest
 
 import rangemi
 from rangemi.explore.generate import generate_world
-from rangemi.explore.run import LOG_COLUMNS, ExplorationConfig, explore
+from rangemi.explore.run import LOG_COLUMNS, ExplorationConfig, explore, information_sources
 from rangemi.explore.world import World
 
 PLANNERS = ["nbv", "gbl", "conditional", "frontier", "random"]
@@ -163,3 +163,23 @@ def test_conditional_loop_with_stand_in_bounds():
     assert result.summary["coverage"] >= 0.95
     _check_safe(result)
     assert max(len(g["key_states"]) for g in result.goals) > 1
+
+
+@pytest.mark.parametrize("bound", ["upper", "lower", "mean"])
+def test_built_in_bounds_compute_what_the_planner_ranks_by(bound):
+    world = generate_world("rooms", (20, 20), 0.25, seed=1)
+    cfg = ExplorationConfig(planner="conditional", beams=24, conditional_bound=bound, seed=0)
+    _, _, conditional_for = information_sources(cfg)
+    grid = rangemi.OccupancyGrid.from_occupancy(
+        np.where(world.occupied, 1.0, 0.0), world.resolution, origin=world.origin
+    )
+    lower, upper, q = conditional_for(grid)(np.array([[1.2, 1.2, 0.0]]))
+    both = rangemi.conditional_mutual_information(grid, [(1.2, 1.2)], 24)
+    for got, want, needed in (
+        (lower, both.lower, bound != "upper"),
+        (upper, both.upper, bound != "lower"),
+    ):
+        if needed:
+            np.testing.assert_allclose(got[0], want, rtol=1e-12, atol=0)
+        else:
+            assert got is None
