@@ -26,8 +26,10 @@ from .distorted import (
 from .sweep import (
     LINE_OFFSET,
     _perpendicular_basis,
+    add_chunks,
     fold_direction,
     lattice_3d,
+    lattice_scratch,
     lattice_start,
     line_layout_2d,
     y_major,
@@ -114,14 +116,9 @@ def sweep3d_distorted(
     Directions are shared among ``chunks`` workers with private accumulators.
     ``dimension`` 3, or 1 for no volume element.
     """
-    size = nz * ny * nx
-    acc = np.zeros((chunks, size))
+    acc = np.zeros((chunks, nz * ny * nx))
     for c in prange(chunks):
-        num = np.zeros(size)
-        den = np.zeros(size)
-        room = nx + ny + nz + 4
-        idx = np.empty(room, dtype=np.int64)
-        wid = np.empty(room)
+        num, den, idx, wid = lattice_scratch(nz, ny, nx)
         st = np.zeros(STATE)
         work = np.zeros((WORK_ROWS, work_cols))
         centre, far, steps = lattice_3d(nz, ny, nx)
@@ -140,6 +137,4 @@ def sweep3d_distorted(
                         num[j] += w * mi
                         den[j] += w
             fold_direction(acc[c], num, den, weights[d] * scale)
-    for c in range(chunks):
-        for j in range(size):
-            out[j] += acc[c, j]
+    add_chunks(acc, out)

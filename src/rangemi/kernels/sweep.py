@@ -429,6 +429,23 @@ def lattice_start(centre, far, u, e1, e2, ia, ib):
 
 
 @jit(inline="always")
+def lattice_scratch(nz, ny, nx):
+    """A worker's ``(num, den, idx, wid)``: width-weighted sums and widths per voxel
+    (zeroed) and the traversal buffers of one line."""
+    size = nz * ny * nx
+    room = nx + ny + nz + 4
+    return np.zeros(size), np.zeros(size), np.empty(room, dtype=np.int64), np.empty(room)
+
+
+@jit(inline="always")
+def add_chunks(acc, out):
+    """``out += Σ_c acc[c]``: the workers' private accumulators, summed in order."""
+    for c in range(acc.shape[0]):
+        for j in range(out.size):
+            out[j] += acc[c, j]
+
+
+@jit(inline="always")
 def fold_direction(acc, num, den, wt):
     """``acc += wt * num / den`` where voxels were crossed, then clear ``num``/``den``:
     each voxel gets the width-weighted mean of its crossings for one direction."""
@@ -445,14 +462,9 @@ def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out, v
 
     Directions are shared among ``chunks`` workers with private accumulators.
     """
-    size = nz * ny * nx
-    acc = np.zeros((chunks, size))
+    acc = np.zeros((chunks, nz * ny * nx))
     for c in prange(chunks):
-        num = np.zeros(size)
-        den = np.zeros(size)
-        room = nx + ny + nz + 4
-        idx = np.empty(room, dtype=np.int64)
-        wid = np.empty(room)
+        num, den, idx, wid = lattice_scratch(nz, ny, nx)
         centre, far, steps = lattice_3d(nz, ny, nx)
         for d in range(c, dirs.shape[0], chunks):
             u = dirs[d].copy()
@@ -478,6 +490,4 @@ def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out, v
                             num[j] += w * a0
                             den[j] += w
             fold_direction(acc[c], num, den, weights[d] * scale)
-    for c in range(chunks):
-        for j in range(size):
-            out[j] += acc[c, j]
+    add_chunks(acc, out)
