@@ -316,11 +316,14 @@ def test_steep_cells_and_wide_noise(seed, sigma, dimension):
     )
     tol = DISTORTED_RTOL * np.max(np.abs(ref)) + DISTORTED_ATOL_OF_ENTROPY * size
     assert np.all(np.abs(got - ref) <= tol)
-    # the documented accuracy setting: a step of σ/16 holds 1e-4 of the MI here too
-    fine = distorted_beam_mutual_information(
-        np.exp(-rates), widths, noise=noise, dimension=dimension, step=sigma / 16
+    # the documented setting for this regime: noise truncated at 6σ (at its
+    # default step σ/4) holds 1e-4 of the MI against its own brute force
+    wide = GaussianNoise(sigma, truncate=6.0)
+    got6 = distorted_beam_mutual_information(
+        np.exp(-rates), widths, noise=wide, dimension=dimension
     )
-    np.testing.assert_allclose(fine, ref, rtol=0, atol=DISTORTED_RTOL * np.max(np.abs(ref)))
+    ref6 = brute_force_line(rates, widths, wide.pdf, wide.half_width, dimension)
+    np.testing.assert_allclose(got6, ref6, rtol=0, atol=DISTORTED_RTOL * np.max(np.abs(ref6)))
 
 
 def test_brute_force_reference_is_converged():
@@ -580,3 +583,25 @@ def test_noise_works_with_fields_of_view_and_refuses_conditionals():
     np.testing.assert_allclose(quarters.sum(axis=0), full, rtol=1e-10)
     with pytest.raises(ValueError, match="noise"):
         conditional_mutual_information(grid, [(0.5, 0.5)], 24, noise=noise)
+
+
+def test_gaussian_default_step_is_a_quarter_sigma_at_any_truncation():
+    for truncate, K in ((4.0, 16), (6.0, 24), (2.5, 10)):
+        noise = GaussianNoise(0.2, truncate=truncate)
+        assert noise.default_step == pytest.approx(0.05)
+        assert noise_tables(noise).K == K
+
+
+@pytest.mark.parametrize("dimension", [1, 2, 3])
+def test_noise_four_cells_wide_truncated_at_six_sigma(dimension):
+    """σ = 4 cell widths over nearly opaque cells (λσ ≈ 20): the 4σ model's
+    truncation jumps cost ~2e-3 of the MI there; the 6σ model holds 1e-4."""
+    rng = np.random.default_rng(101)
+    widths = rng.uniform(0.5, 1.5, 7)
+    rates = rng.choice([0.0, 0.1, 0.7, 4.0], size=7) * rng.uniform(0.7, 1.3, 7)
+    noise = GaussianNoise(4.0, truncate=6.0)
+    got = distorted_beam_mutual_information(
+        np.exp(-rates), widths, noise=noise, dimension=dimension
+    )
+    ref = brute_force_line(rates, widths, noise.pdf, noise.half_width, dimension)
+    np.testing.assert_allclose(got, ref, rtol=0, atol=DISTORTED_RTOL * np.max(np.abs(ref)))

@@ -39,8 +39,9 @@ __all__ = [
     "parse_noise",
 ]
 
-#: Default integration step: ``Δ / 16``; for a Gaussian truncated at 4σ that
-#: is ``σ/4``. See :func:`noise_tables` for the speed/accuracy trade-off.
+#: Default integration step of :class:`NoiseModel`: ``Δ / 16`` (a Gaussian uses
+#: ``σ/4``, the same at its default 4σ truncation). See :func:`noise_tables`
+#: for the speed/accuracy trade-off.
 DEFAULT_STEPS_PER_HALF_WIDTH = 16
 
 
@@ -182,7 +183,11 @@ class GaussianNoise(NoiseModel):
         Standard deviation ``σ`` of the untruncated normal, metres (> 0).
     truncate : float
         Truncation in units of ``σ`` (> 0; default 4, where the density drops
-        to ``e^{-8}`` of its peak).
+        to ``e^{-8}`` of its peak). Where the noise is wider than the cells
+        and some cells are nearly opaque, the jumps of the truncated density
+        limit Algorithm 2 at the default step to ~1e-3 of the MI (docs/noise.md);
+        ``truncate=6`` (jumps of ``e^{-18}``, 1.5x the work) brings it within
+        1e-4 there.
 
     Examples
     --------
@@ -242,6 +247,13 @@ class GaussianNoise(NoiseModel):
     def second_moment_information(self) -> float:
         m2, m4 = self._std_moments()
         return self._sigma**2 * (self._log_norm * m2 + 0.5 * m4)
+
+    @property
+    def default_step(self) -> float:
+        """Default integration step: ``σ/4`` metres (``Δ/16`` at the default 4σ
+        truncation), whatever the truncation: the density varies on the scale
+        of ``σ``."""
+        return self._sigma / 4
 
     def __repr__(self) -> str:
         return f"GaussianNoise(sigma={self._sigma!r}, truncate={self._truncate!r})"

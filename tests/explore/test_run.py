@@ -175,6 +175,7 @@ def test_built_in_bounds_compute_what_the_planner_ranks_by(bound):
     )
     lower, upper, q = conditional_for(grid)(np.array([[1.2, 1.2, 0.0]]))
     both = rangemi.conditional_mutual_information(grid, [(1.2, 1.2)], 24)
+    np.testing.assert_array_equal(q, both.q)
     for got, want, needed in (
         (lower, both.lower, bound != "upper"),
         (upper, both.upper, bound != "lower"),
