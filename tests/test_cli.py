@@ -302,6 +302,23 @@ def test_mi_given_scans_write_both_bounds(capsys, small_map, tmp_path):
         assert image.size[0] > image.size[1]  # side by side
 
 
+def test_mi_one_bound(capsys, small_map, tmp_path):
+    from rangemi import conditional_mutual_information
+
+    out = tmp_path / "upper.npy"
+    status, _, _ = run(
+        capsys, "mi", small_map, "-o", out, "--beams", "8", "--given", "0.0,3.0", "--bound", "upper"
+    )
+    assert status == 0
+    both = conditional_mutual_information(load_map(small_map), [(0.0, 3.0)], 8)
+    np.testing.assert_allclose(np.load(out), both.upper, rtol=1e-12, atol=0)
+
+
+def test_mi_bound_needs_given(capsys, small_map, tmp_path):
+    status, _, err = run(capsys, "mi", small_map, "-o", tmp_path / "x.npy", "--bound", "lower")
+    assert_one_line_error(status, err, contains="--given")
+
+
 @pytest.mark.parametrize(
     ("given", "contains"), [("1.0", "X,Y"), ("a,b", "X,Y"), ("50,50", "outside")]
 )

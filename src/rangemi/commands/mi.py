@@ -65,6 +65,14 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
     "picture shows both side by side.",
 )
 @click.option(
+    "--bound",
+    type=click.Choice(["both", "lower", "upper"]),
+    default="both",
+    show_default=True,
+    help="With --given: which conditional bound to compute. One bound is one surface "
+    "(about 1.15x one unconditional surface; both about 1.5x).",
+)
+@click.option(
     "-o",
     "--output",
     required=True,
@@ -74,12 +82,25 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
 )
 @force_option
 def command(
-    map_path, beams, values, unknown, noise_rate, noise, fov, orientations, given, output, force
+    map_path,
+    beams,
+    values,
+    unknown,
+    noise_rate,
+    noise,
+    fov,
+    orientations,
+    given,
+    bound,
+    output,
+    force,
 ):
     """Compute the mutual information of a range scan at every cell of MAP."""
     from pathlib import Path
 
     positions = [_parse_position(text) for text in given]
+    if bound != "both" and not positions:
+        raise ValueError("--bound chooses a conditional MI bound: it needs --given X,Y")
     if noise is not None:
         from rangemi.noise import parse_noise
 
@@ -124,9 +145,10 @@ def command(
             positions,
             beams=beams,
             label=f"conditional {label}, {len(positions)} given scan(s)",
+            bound=bound,
             **options,
         )
-        surfaces = [bounds.lower, bounds.upper]
+        surfaces = [s for s in (bounds.lower, bounds.upper) if s is not None]
     else:
         surfaces = [
             run_with_progress(mutual_information, grid, beams=beams, label=label, **options)
@@ -144,7 +166,8 @@ def command(
         what += f", best of {orientations} yaws" if (orientations is not None) else ""
         name = Path(map_path).name
         if len(surfaces) == 1:
-            axes = viz.plot_surface(surfaces[0], grid, title=f"mutual information, {what} ({name})")
+            title = "mutual information" if not positions else f"conditional MI, {bound} bound"
+            axes = viz.plot_surface(surfaces[0], grid, title=f"{title}, {what} ({name})")
             figure = axes.figure
         else:
             figure = viz.bounds_side_by_side(
