@@ -17,6 +17,14 @@ from here, so the compilation options are chosen once and deliberately:
 A function is compiled either serial or parallel, never both with caching:
 a parallel kernel's serial twin lives in the tests as plain Python.
 
+Kernels that allocate nothing and whose per-cell helpers take arrays are
+declared :func:`borrowing_jit`: compiled without numba's reference counting
+(NRT). With it, every array passed into an inlined helper is increfed and
+decrefed (atomic operations) wherever numba's pruning cannot pair them up —
+inside branches, per cell: Algorithm 2's line loop spent ~70 ns per *free* cell
+on them (3.5 ns without). Such a kernel borrows its callers' arrays: it may
+not create, return or keep one.
+
 Small per-cell helpers are declared ``jit(inline="always")``: numba pastes
 them into their callers at the IR level. Without it every call would cross
 a compiled-library boundary (cached code is not re-inlined by LLVM), with
@@ -30,7 +38,7 @@ from __future__ import annotations
 
 import numba
 
-__all__ = ["FASTMATH", "jit", "pjit"]
+__all__ = ["FASTMATH", "borrowing_jit", "jit", "pjit"]
 
 FASTMATH = frozenset({"contract", "nsz", "arcp"})
 
@@ -51,3 +59,11 @@ def pjit(func=None, **overrides):
     if func is None:
         return lambda f: numba.njit(**options)(f)
     return numba.njit(**options)(func)
+
+
+def borrowing_jit(func=None, **overrides):
+    """Compile ``func`` as a serial kernel without reference counting (see module).
+
+    For allocation-free kernels only: arrays are borrowed from the caller.
+    """
+    return jit(func, **{"_nrt": False, **overrides})

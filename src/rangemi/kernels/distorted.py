@@ -71,7 +71,7 @@ import math
 
 import numpy as np
 
-from .._numba import jit
+from .._numba import borrowing_jit, jit
 from ..geometry.raycast import trace2d
 from .fastlog import fast_ln
 
@@ -81,6 +81,7 @@ __all__ = [
     "SUB_BINS",
     "WORK_ROWS",
     "Q",
+    "distorted_crossings",
     "distorted_line",
     "distorted_line_backward",
     "distorted_start",
@@ -122,7 +123,7 @@ def work_columns(K, sub_bins=SUB_BINS):
     return 4 * window
 
 
-@jit
+@borrowing_jit
 def _write_wall(st, work, wallv, K):
     """Put ``f_Z = f_N`` of a beam into a wall into the buffers.
 
@@ -252,7 +253,7 @@ def _ramp_offset(a):
     return th
 
 
-@jit
+@borrowing_jit
 def _resample(work, phi, m_from, m_to, off, hi):
     """Re-sample the buffered ``f_Z`` on nodes shifted by ``phi`` steps.
 
@@ -501,6 +502,15 @@ def _free(st, w, dimension):
     st[_U] = st[_U] + w
 
 
+@borrowing_jit
+def _wide_cell(st, work, kern, wallv, params, lam, w, dimension):
+    """A cell wider than :data:`SUB_BINS` steps: equal pieces of the same rate."""
+    pieces = int(math.ceil(w / (SUB_BINS * params[0])))
+    ws = w / pieces
+    for _ in range(pieces):
+        _piece(st, work, kern, wallv, params, lam, ws, dimension)
+
+
 @jit(inline="always")
 def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
     """Advance the state over one cell and return the MI of a beam entering it.
@@ -527,20 +537,17 @@ def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
     float
         ``h(Z) − h(Z|M)`` (per unit dθ) of a beam starting at the cell entry.
     """
-    if lam == math.inf:
+    if lam == 0.0:
+        if w > 0.0:
+            _free(st, w, dimension)
+    elif lam == math.inf:
         distorted_start(st, work, wallv, params)
         return 0.0
-    if w > 0.0:
-        if lam == 0.0:
-            _free(st, w, dimension)
+    elif w > 0.0:
+        if w > SUB_BINS * params[0]:
+            _wide_cell(st, work, kern, wallv, params, lam, w, dimension)
         else:
-            sub = SUB_BINS * params[0]
-            pieces = 1
-            if w > sub:
-                pieces = int(math.ceil(w / sub))
-            ws = w / pieces
-            for _ in range(pieces):
-                _piece(st, work, kern, wallv, params, lam, ws, dimension)
+            _piece(st, work, kern, wallv, params, lam, w, dimension)
     # Lemma 3.4 with E[R^k] = E[Z^k] (- E[N²] for k = 2) from the node sums
     EI = params[2]
     if dimension == 1:
@@ -550,7 +557,7 @@ def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
     return st[_A2] - EI * (st[_M2] - params[3] * st[_M0]) - params[4] * st[_M0]
 
 
-@jit
+@borrowing_jit
 def distorted_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work, out):
     """Algorithm 2 along one line of cells given in beam order.
 
@@ -563,7 +570,7 @@ def distorted_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, w
     _line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work, out, False)
 
 
-@jit
+@borrowing_jit
 def _line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work, out, backward):
     distorted_start(st, work, wallv, params)
     for k in range(n):
@@ -573,7 +580,7 @@ def _line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work, out,
         )
 
 
-@jit
+@borrowing_jit
 def distorted_line_backward(rate, width, n, dimension, dtheta, kern, wallv, params, st, work, out):
     """As :func:`distorted_line` with the cells in backward order (farthest first).
 
@@ -583,7 +590,7 @@ def distorted_line_backward(rate, width, n, dimension, dtheta, kern, wallv, para
     _line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work, out, True)
 
 
-@jit
+@borrowing_jit
 def distorted_trace_line_2d(
     rate, ny, nx, ux, uy, x0, y0, wt, out, idx, wid, kern, wallv, params, st, work, dimension
 ):
@@ -600,3 +607,21 @@ def distorted_trace_line_2d(
     for i in range(m):
         j = idx[i]
         out[j] += wt * distorted_step(st, work, kern, wallv, params, rate[j], wid[i], dimension)
+
+
+@borrowing_jit
+def distorted_crossings(rate, idx, wid, m, kern, wallv, params, st, work, dimension, num, den):
+    """Algorithm 2 along one traced 3-D line, backwards from its far end.
+
+    ``idx[:m]``/``wid[:m]`` are the voxels and widths of the line in walk
+    order (from where a beam along the direction leaves the grid); each voxel
+    ``j`` gets ``num[j] += w MI`` and ``den[j] += w`` (the width-weighted mean
+    of :func:`rangemi.kernels.sweep.fold_direction`).
+    """
+    distorted_start(st, work, wallv, params)
+    for i in range(m):
+        j = idx[i]
+        w = wid[i]
+        mi = distorted_step(st, work, kern, wallv, params, rate[j], w, dimension)
+        num[j] += w * mi
+        den[j] += w

@@ -19,8 +19,7 @@ from ..geometry.raycast import trace3d
 from .distorted import (
     STATE,
     WORK_ROWS,
-    distorted_start,
-    distorted_step,
+    distorted_crossings,
     distorted_trace_line_2d,
 )
 from .sweep import (
@@ -129,12 +128,8 @@ def sweep3d_distorted(
                 for ib in range(-steps, steps + 1):
                     p = lattice_start(centre, far, u, e1, e2, ia, ib)
                     m = trace3d(nz, ny, nx, p[0], p[1], p[2], -u[0], -u[1], -u[2], np.inf, idx, wid)
-                    distorted_start(st, work, wallv, params)
-                    for i in range(m):
-                        j = idx[i]
-                        w = wid[i]
-                        mi = distorted_step(st, work, kern, wallv, params, rate[j], w, dimension)
-                        num[j] += w * mi
-                        den[j] += w
+                    distorted_crossings(
+                        rate, idx, wid, m, kern, wallv, params, st, work, dimension, num, den
+                    )
             fold_direction(acc[c], num, den, weights[d] * scale)
     add_chunks(acc, out)
