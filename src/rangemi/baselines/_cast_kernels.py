@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import prange
 
-from .._numba import jit, pjit
+from .._numba import borrowing_jit, jit, pjit
 from ._csqmi_kernels import csqmi_line
 from ._fsmi_kernels import fsmi_line_gauss, fsmi_line_noiseless
 from ._trace_kernels import trace_from_cell_2d, trace_from_cell_3d
@@ -62,15 +62,38 @@ def cast_cells_2d(ny, nx, dirs, weights, method, terms, tables, truncs, order, s
         idx = np.empty(cap, dtype=np.int64)
         w = np.empty(cap)
         buf = np.empty((2, cap))
-        cells = order[starts[tile] : starts[tile + 1]]
+        _tile_2d(
+            ny,
+            nx,
+            dirs,
+            weights,
+            method,
+            terms,
+            tables,
+            truncs,
+            order,
+            starts,
+            tile,
+            out,
+            idx,
+            w,
+            buf,
+        )
+
+
+@borrowing_jit
+def _tile_2d(
+    ny, nx, dirs, weights, method, terms, tables, truncs, order, starts, tile, out, idx, w, buf
+):
+    """The cells of one tile of :func:`cast_cells_2d` (scratch ``idx``, ``w``, ``buf``
+    borrowed from the worker: no reference counting per cell and beam)."""
+    cells = order[starts[tile] : starts[tile + 1]]
+    for c in cells:
+        out[c] = 0.0
+    for b in range(dirs.shape[0]):  # beams outside: neighbours' beams share cache lines
         for c in cells:
-            out[c] = 0.0
-        for b in range(dirs.shape[0]):  # beams outside: neighbours' beams share cache lines
-            for c in cells:
-                n = trace_from_cell_2d(ny, nx, c, dirs[b, 0], dirs[b, 1], idx, w)
-                out[c] += weights[b] * line_value(
-                    method, idx, w, n, terms, tables[b], truncs[b], buf
-                )
+            n = trace_from_cell_2d(ny, nx, c, dirs[b, 0], dirs[b, 1], idx, w)
+            out[c] += weights[b] * line_value(method, idx, w, n, terms, tables[b], truncs[b], buf)
 
 
 @pjit

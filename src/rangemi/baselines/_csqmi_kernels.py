@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 
-from .._numba import jit
+from .._numba import borrowing_jit, jit
 from ._fsmi_kernels import MIN_WIDTH, REACH_CUTOFF
 
 __all__ = ["csqmi_beam_kernel", "csqmi_line", "csqmi_terms"]
@@ -42,7 +42,7 @@ def csqmi_terms(occupancy, out):
         out[c, 3] = o * o / q
 
 
-@jit
+@borrowing_jit
 def csqmi_line(idx, w, n, terms, kern, kern_end, trunc, pbuf, wbuf):
     """CSQMI of the cells ``idx[:n]``, equally spaced along the beam.
 

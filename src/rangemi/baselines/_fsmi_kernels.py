@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from .._numba import jit
+from .._numba import borrowing_jit, jit
 
 __all__ = [
     "fsmi_beam_kernel",
@@ -58,7 +58,7 @@ def fsmi_terms(occupancy, delta_occ, delta_emp, out):
         out[c, 3] = kl_update(o, delta_occ)
 
 
-@jit
+@borrowing_jit
 def fsmi_line_noiseless(idx, w, n, terms):
     """Noiseless FSMI ``Σ_j P(e_j) C_j`` of the cells ``idx[:n]`` (O(n)).
 
@@ -80,7 +80,7 @@ def fsmi_line_noiseless(idx, w, n, terms):
     return total
 
 
-@jit
+@borrowing_jit
 def fsmi_line_gauss(idx, w, n, terms, g, trunc, pbuf, cbuf):
     """FSMI with Gaussian range noise on equally spaced cells (O(n·trunc)).
 

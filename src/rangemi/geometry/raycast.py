@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from .._numba import jit
+from .._numba import borrowing_jit, jit
 
 __all__ = ["clip_to_box", "trace2d", "trace3d"]
 
@@ -50,7 +50,7 @@ def clip_to_box(p, d, upper):
     return t0, t1
 
 
-@jit
+@borrowing_jit
 def trace2d(ny, nx, x0, y0, dx, dy, max_length, idx_out, w_out):
     """Cells crossed by the 2-D ray ``(x0, y0) + t (dx, dy)``, ``0 <= t <= max_length``.
 
