@@ -147,50 +147,80 @@ def trace2d(ny, nx, x0, y0, dx, dy, max_length, idx_out, w_out):
     return n
 
 
-@jit
+@jit(inline="always")
+def _slab(p, d, upper, t0, t1):
+    """Clip ``[t0, t1]`` to where ``p + t d`` lies in ``[0, upper]`` along one axis
+    (as :func:`clip_to_box`, one axis, scalars): ``(t0, t1, hit)``."""
+    if d != 0.0:
+        ta = (0.0 - p) / d
+        tb = (upper - p) / d
+        if ta > tb:
+            ta, tb = tb, ta
+        return max(t0, ta), min(t1, tb), True
+    return t0, t1, not (p < 0.0 or p > upper)
+
+
+@jit(inline="always")
+def _axis_start(p, d, tm, n):
+    """Cell, step, crossing increment and first crossing of one axis of a 3-D walk."""
+    i = min(max(int(math.floor(p + tm * d)), 0), n - 1)
+    if d > 0.0:
+        return i, 1, 1.0 / d, (i + 1 - p) / d
+    if d < 0.0:
+        return i, -1, -1.0 / d, (i - p) / d
+    return i, 0, _INF, _INF
+
+
+@borrowing_jit
 def trace3d(nz, ny, nx, x0, y0, z0, dx, dy, dz, max_length, idx_out, w_out):
     """Cells crossed by a 3-D ray; see :func:`trace2d` (flat index ``(z*ny+y)*nx+x``).
 
     ``idx_out`` and ``w_out`` need room for ``nx + ny + nz + 3`` entries.
+    Scalars only: no allocation per ray.
     """
-    p = np.array((x0, y0, z0))
-    d = np.array((dx, dy, dz))
-    upper = np.array((float(nx), float(ny), float(nz)))
-    t, t_end = clip_to_box(p, d, upper)
+    t, t_end, hx = _slab(x0, dx, float(nx), 0.0, _INF)
+    t, t_end, hy = _slab(y0, dy, float(ny), t, t_end)
+    t, t_end, hz = _slab(z0, dz, float(nz), t, t_end)
+    if not (hx and hy and hz):
+        return 0
     t_end = min(t_end, max_length)
     if t >= t_end:
         return 0
     tm = t + 1e-9 * min(1.0, t_end - t)
-    i = np.empty(3, dtype=np.int64)
-    step = np.zeros(3, dtype=np.int64)
-    tdelta = np.full(3, _INF)
-    tmax = np.full(3, _INF)
-    for a in range(3):
-        i[a] = min(max(int(math.floor(p[a] + tm * d[a])), 0), int(upper[a]) - 1)
-        if d[a] > 0.0:
-            step[a] = 1
-            tdelta[a] = 1.0 / d[a]
-            tmax[a] = (i[a] + 1 - p[a]) / d[a]
-        elif d[a] < 0.0:
-            step[a] = -1
-            tdelta[a] = -1.0 / d[a]
-            tmax[a] = (i[a] - p[a]) / d[a]
+    ix, sx, tdx, tmx = _axis_start(x0, dx, tm, nx)
+    iy, sy, tdy, tmy = _axis_start(y0, dy, tm, ny)
+    iz, sz, tdz, tmz = _axis_start(z0, dz, tm, nz)
     n = 0
     while True:
+        # the axis crossed first (x, then y, on ties)
         a = 0
-        if tmax[1] < tmax[a]:
+        tmin = tmx
+        if tmy < tmin:
             a = 1
-        if tmax[2] < tmax[a]:
+            tmin = tmy
+        if tmz < tmin:
             a = 2
-        t_next = min(tmax[a], t_end)
-        idx_out[n] = (i[2] * ny + i[1]) * nx + i[0]
+            tmin = tmz
+        t_next = min(tmin, t_end)
+        idx_out[n] = (iz * ny + iy) * nx + ix
         w_out[n] = t_next - t
         n += 1
         if t_next >= t_end:
             break
         t = t_next
-        i[a] += step[a]
-        tmax[a] += tdelta[a]
-        if i[a] < 0 or i[a] >= upper[a]:
-            break
+        if a == 0:
+            ix += sx
+            tmx += tdx
+            if ix < 0 or ix >= nx:
+                break
+        elif a == 1:
+            iy += sy
+            tmy += tdy
+            if iy < 0 or iy >= ny:
+                break
+        else:
+            iz += sz
+            tmz += tdz
+            if iz < 0 or iz >= nz:
+                break
     return n
