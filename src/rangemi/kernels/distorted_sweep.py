@@ -126,8 +126,8 @@ def sweep3d_distorted(
             e1, e2 = _perpendicular_basis(u)
             for ia in range(-steps, steps + 1):
                 for ib in range(-steps, steps + 1):
-                    p = lattice_start(centre, far, u, e1, e2, ia, ib)
-                    m = trace3d(nz, ny, nx, p[0], p[1], p[2], -u[0], -u[1], -u[2], np.inf, idx, wid)
+                    px, py, pz = lattice_start(centre, far, u, e1, e2, ia, ib)
+                    m = trace3d(nz, ny, nx, px, py, pz, -u[0], -u[1], -u[2], np.inf, idx, wid)
                     distorted_crossings(
                         rate, idx, wid, m, kern, wallv, params, st, work, dimension, num, den
                     )

@@ -422,10 +422,15 @@ def lattice_3d(nz, ny, nx):
 
 @jit(inline="always")
 def lattice_start(centre, far, u, e1, e2, ia, ib):
-    """Where lattice line ``(ia, ib)`` of direction ``u`` starts (traced along ``-u``)."""
+    """Where lattice line ``(ia, ib)`` of direction ``u`` starts (traced along ``-u``):
+    ``(x, y, z)`` as scalars (array arithmetic would allocate per line)."""
     a = (ia + LINE_OFFSET) * LATTICE_3D
     b = (ib + 2.0 * LINE_OFFSET) * LATTICE_3D
-    return centre + a * e1 + b * e2 + far * u
+    return (
+        centre[0] + a * e1[0] + b * e2[0] + far * u[0],
+        centre[1] + a * e1[1] + b * e2[1] + far * u[1],
+        centre[2] + a * e1[2] + b * e2[2] + far * u[2],
+    )
 
 
 @jit(inline="always")
@@ -471,8 +476,8 @@ def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out, v
             e1, e2 = _perpendicular_basis(u)
             for ia in range(-steps, steps + 1):
                 for ib in range(-steps, steps + 1):
-                    p = lattice_start(centre, far, u, e1, e2, ia, ib)
-                    m = trace3d(nz, ny, nx, p[0], p[1], p[2], -u[0], -u[1], -u[2], np.inf, idx, wid)
+                    px, py, pz = lattice_start(centre, far, u, e1, e2, ia, ib)
+                    m = trace3d(nz, ny, nx, px, py, pz, -u[0], -u[1], -u[2], np.inf, idx, wid)
                     if volume:
                         a0, a1, a2, b1, b2 = wall3(lam_max)
                         for i in range(m):
