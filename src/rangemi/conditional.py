@@ -128,8 +128,9 @@ def _given_scans(grid, given, given_yaws):
 
 
 def _scans(grid, given, beams, given_yaws, given_fov):
-    """The given scans in cell units: ``(points (k, 2), dirs (k, B, 2), counts (k,),
-    dθ)``; scan ``j`` casts beams ``dirs[j, :counts[j]]`` (those in its field of view)."""
+    """The map's rates and the given scans, in cell units: ``(lam (ny * nx,), points
+    (k, 2), dirs (k, B, 2), counts (k,), dθ)``; scan ``j`` casts beams
+    ``dirs[j, :counts[j]]`` (those in its field of view)."""
     from .geometry import beam_directions
 
     beams = _check_beams(beams, 2)
@@ -151,37 +152,8 @@ def _scans(grid, given, beams, given_yaws, given_fov):
             sel = np.flatnonzero(np.abs(rel - math.pi) <= 0.5 * given_fov + 1e-12)
         counts[j] = sel.size
         scan_dirs[j, : sel.size] = dirs[sel]
-    return points, scan_dirs, counts, float(weights[0])
-
-
-def _coverage(grid, given, beams, given_yaws, given_fov):
-    """``(measured, visible)``, each ``(k, ny * nx)``: what each given scan sweeps
-    (reach-weighted, and of beams that can reach), unclipped (see
-    :func:`rangemi.kernels.coverage.coverage2d`)."""
-    from .kernels.coverage import coverage2d
-
-    points, dirs, counts, dtheta = _scans(grid, given, beams, given_yaws, given_fov)
-    ny, nx = grid.shape
     lam = np.ascontiguousarray(grid.rate.ravel() * grid.resolution)
-    idx = np.empty(nx + ny + 4, np.int64)
-    wid = np.empty(nx + ny + 4)
-    measured = np.zeros((points.shape[0], ny * nx))
-    visible = np.zeros((points.shape[0], ny * nx))
-    for j in range(points.shape[0]):
-        coverage2d(
-            lam,
-            ny,
-            nx,
-            points[j, 0],
-            points[j, 1],
-            dirs[j, : counts[j]],
-            dtheta,
-            measured[j],
-            visible[j],
-            idx,
-            wid,
-        )
-    return measured, visible
+    return lam, points, scan_dirs, counts, float(weights[0])
 
 
 def unmeasured_probability(
@@ -213,7 +185,12 @@ def unmeasured_probability(
     grid = _check_grid(grid)
     if grid.ndim != 2:
         raise ValueError("conditional bounds are implemented for 2-D maps only")
-    measured, seen = _coverage(grid, given, beams, given_yaws, given_fov)
+    from .kernels.coverage import coverage_scans
+
+    lam, points, dirs, counts, dtheta = _scans(grid, given, beams, given_yaws, given_fov)
+    measured = np.zeros((points.shape[0], grid.size))
+    seen = np.zeros((points.shape[0], grid.size))
+    coverage_scans(lam, *grid.shape, points, dirs, counts, dtheta, measured, seen)
     shape = (measured.shape[0], *grid.shape)
     q = (1.0 - np.minimum(measured, 1.0)).reshape(shape)
     if visible:
@@ -280,8 +257,7 @@ def conditional_mutual_information(
 
     from .kernels.coverage import unmeasured_weights
 
-    points, scan_dirs, counts, dtheta = _scans(grid, given, beams, given_yaws, given_fov)
-    lam = np.ascontiguousarray(grid.rate.ravel() * grid.resolution)
+    lam, points, scan_dirs, counts, dtheta = _scans(grid, given, beams, given_yaws, given_fov)
     q = np.empty((2, grid.size))
     chunks = max(1, min(numba.get_num_threads(), points.shape[0]))
     unmeasured_weights(lam, *grid.shape, points, scan_dirs, counts, dtheta, chunks, q)

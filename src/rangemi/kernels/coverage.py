@@ -17,7 +17,7 @@ from numba import prange
 from .._numba import jit, pjit
 from ..geometry.raycast import trace2d, trace3d
 
-__all__ = ["coverage2d", "coverage3d", "unmeasured_weights"]
+__all__ = ["cover_scan", "coverage2d", "coverage3d", "coverage_scans", "unmeasured_weights"]
 
 
 @jit
@@ -66,6 +66,35 @@ def coverage3d(lam, nz, ny, nx, x0, y0, z0, dirs, domega, out, idx, wid):
                 break
 
 
+@jit
+def cover_scan(lam, ny, nx, points, dirs, counts, j, dtheta, measured, visible, idx, wid):
+    """:func:`coverage2d` of scan ``j``: at ``points[j]`` (cell units) with beams
+    ``dirs[j, :counts[j]]`` of angle ``dtheta`` each."""
+    coverage2d(
+        lam,
+        ny,
+        nx,
+        points[j, 0],
+        points[j, 1],
+        dirs[j, : counts[j]],
+        dtheta,
+        measured,
+        visible,
+        idx,
+        wid,
+    )
+
+
+@jit
+def coverage_scans(lam, ny, nx, points, dirs, counts, dtheta, measured, visible):
+    """Each scan's own coverage: :func:`cover_scan` of scan ``j`` into
+    ``measured[j]``/``visible[j]`` (``(k, ny * nx)``, zeroed by the caller)."""
+    idx = np.empty(nx + ny + 4, np.int64)
+    wid = np.empty(nx + ny + 4)
+    for j in range(points.shape[0]):
+        cover_scan(lam, ny, nx, points, dirs, counts, j, dtheta, measured[j], visible[j], idx, wid)
+
+
 @pjit
 def unmeasured_weights(lam, ny, nx, points, dirs, counts, dtheta, chunks, q):
     """The two weights of the conditional bounds from ``k`` scans.
@@ -91,19 +120,7 @@ def unmeasured_weights(lam, ny, nx, points, dirs, counts, dtheta, chunks, q):
         lo[:] = 1.0
         hi[:] = 1.0
         for j in range(c, k, chunks):
-            coverage2d(
-                lam,
-                ny,
-                nx,
-                points[j, 0],
-                points[j, 1],
-                dirs[j, : counts[j]],
-                dtheta,
-                measured,
-                visible,
-                idx,
-                wid,
-            )
+            cover_scan(lam, ny, nx, points, dirs, counts, j, dtheta, measured, visible, idx, wid)
             for i in range(n):  # branch-free: vectorises
                 lo[i] = min(lo[i], 1.0 if visible[i] == 0.0 else 0.0)
                 hi[i] = min(hi[i], 1.0 - min(measured[i], 1.0))
