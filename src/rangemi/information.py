@@ -235,6 +235,7 @@ class _Sweeper:
             self._run_distorted(dirs, weights)
         elif self.ndim == 2:
             ny, nx = self.shape
+            partner = sweep.opposite_directions(dirs)
             if self.q is None:
                 sweep.sweep2d(
                     self.lam_l,
@@ -242,7 +243,7 @@ class _Sweeper:
                     ny,
                     nx,
                     dirs,
-                    sweep.opposite_directions(dirs),
+                    partner,
                     weights,
                     self.lam_max,
                     self.scale,
@@ -260,7 +261,7 @@ class _Sweeper:
                     ny,
                     nx,
                     dirs,
-                    sweep.opposite_directions(dirs),
+                    partner,
                     weights,
                     self.lam_max,
                     self.scale,
