@@ -23,6 +23,7 @@ from tests.tolerances import (
     DISTORTED_RTOL,
     DISTORTED_UNIFORM_RTOL,
     KERNEL_FIT_ATOL,
+    KERNEL_QUINTIC_FIT_ATOL,
     NOISE_CONSTANT_RTOL,
     SMALL_NOISE_RTOL,
     SYMMETRY_RTOL,
@@ -230,15 +231,37 @@ def test_kernel_tables_interpolate_the_density(noise):
     assert K * dr == pytest.approx(noise.half_width, rel=1e-14)
     peak = noise.pdf(np.array([0.0]))[0]
     nu = np.linspace(-1, 1, 41)
-    powers = nu[None, :] ** np.arange(4)[:, None]  # (4, 41)
+    assert t.kern.shape == (10, 2 * K)
+    for rows in (slice(0, 4), slice(4, 10)):  # cubic, quintic
+        coef = t.kern[rows]
+        powers = nu[None, :] ** np.arange(coef.shape[0])[:, None]
+        for col, d in enumerate(range(-K + 1, K + 1)):
+            x = (0.5 - d) * dr + 0.5 * dr * nu
+            inside = np.abs(x) < noise.half_width
+            fit = coef[:, col] @ powers
+            np.testing.assert_allclose(
+                fit[inside], noise.pdf(x[inside]), rtol=0, atol=KERNEL_FIT_ATOL * peak
+            )
+    np.testing.assert_allclose(t.wallv, noise.pdf((np.arange(-K + 1, K + 1) - 0.5) * dr))
+
+
+@pytest.mark.parametrize("truncate", [4.0, 6.0])
+def test_quintic_tables_are_far_closer_for_a_gaussian(truncate):
+    """What steep pieces (density varying within a step) need: the kernel met
+    nearly pointwise, where the cubic's ~4e-6 of the peak would show."""
+    noise = GaussianNoise(0.3, truncate=truncate)
+    t = noise_tables(noise)
+    K, dr = t.K, t.step
+    peak = noise.pdf(np.array([0.0]))[0]
+    nu = np.linspace(-1, 1, 201)
+    powers = nu[None, :] ** np.arange(6)[:, None]
     for col, d in enumerate(range(-K + 1, K + 1)):
         x = (0.5 - d) * dr + 0.5 * dr * nu
         inside = np.abs(x) < noise.half_width
-        fit = t.kern[:, col] @ powers
+        fit = t.kern[4:, col] @ powers
         np.testing.assert_allclose(
-            fit[inside], noise.pdf(x[inside]), rtol=0, atol=KERNEL_FIT_ATOL * peak
+            fit[inside], noise.pdf(x[inside]), rtol=0, atol=KERNEL_QUINTIC_FIT_ATOL * peak
         )
-    np.testing.assert_allclose(t.wallv, noise.pdf((np.arange(-K + 1, K + 1) - 0.5) * dr))
 
 
 def test_step_is_rounded_down_to_a_whole_fraction_of_the_half_width():
@@ -599,6 +622,24 @@ def test_noise_four_cells_wide_truncated_at_six_sigma(dimension):
     rng = np.random.default_rng(101)
     widths = rng.uniform(0.5, 1.5, 7)
     rates = rng.choice([0.0, 0.1, 0.7, 4.0], size=7) * rng.uniform(0.7, 1.3, 7)
+    noise = GaussianNoise(4.0, truncate=6.0)
+    got = distorted_beam_mutual_information(
+        np.exp(-rates), widths, noise=noise, dimension=dimension
+    )
+    ref = brute_force_line(rates, widths, noise.pdf, noise.half_width, dimension)
+    np.testing.assert_allclose(got, ref, rtol=0, atol=DISTORTED_RTOL * np.max(np.abs(ref)))
+
+
+@pytest.mark.parametrize("dimension", [2, 3])
+@pytest.mark.parametrize("rates", [[4.0], [0.0, 4.0, 0.7, 9.0]])
+def test_steep_cells_meet_the_kernel_pointwise(rates, dimension):
+    """A nearly opaque cell four steps deep (λ·dr = 4): its density sits within
+    a quarter step of its entry, so the kernel's interpolant of ``f_N`` is met
+    nearly pointwise. With the cubic tables alone the single cell erred 1.2e-3
+    of its MI in 3-D (smooth 6σ noise, 4 cells wide); the quintic rows hold it
+    to ~1e-5."""
+    rates = np.asarray(rates)
+    widths = np.linspace(1.0, 1.3, rates.size)
     noise = GaussianNoise(4.0, truncate=6.0)
     got = distorted_beam_mutual_information(
         np.exp(-rates), widths, noise=noise, dimension=dimension

@@ -185,9 +185,9 @@ class GaussianNoise(NoiseModel):
         Truncation in units of ``σ`` (> 0; default 4, where the density drops
         to ``e^{-8}`` of its peak). Where the noise is wider than the cells
         and some cells are nearly opaque, the jumps of the truncated density
-        limit Algorithm 2 at the default step to ~1e-3 of the MI (docs/noise.md);
-        ``truncate=6`` (jumps of ``e^{-18}``, 1.5x the work) brings it within
-        1e-4 there.
+        limit Algorithm 2 at the default step to a few 1e-3 of the (then
+        small) MI (docs/noise.md); ``truncate=6`` (jumps of ``e^{-18}``, 1.5x
+        the work) brings it within 1e-5 there.
 
     Examples
     --------
@@ -320,8 +320,9 @@ class NoiseTables:
         tables were built in).
     K : int
         ``Δ / dr``, a whole number so that ``±Δ`` fall on grid nodes.
-    kern : numpy.ndarray, shape (4, 2K)
-        Cubic Chebyshev interpolants of ``f_N`` on each bin of the grid.
+    kern : numpy.ndarray, shape (10, 2K)
+        Chebyshev interpolants of ``f_N`` on each bin of the grid, in powers
+        of the scaled offset: cubic (rows 0-3) and quintic (rows 4-9).
     wallv : numpy.ndarray, shape (2K,)
         ``f_N((m - 1/2) dr)`` for ``m = -K+1..K``: a wall's ``f_Z`` at the
         nodes (walls sit half a step off the node grid).
@@ -372,13 +373,18 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
     K = max(1, math.ceil(delta / step - 1e-9))
     dr = delta / K
     h = 0.5 * dr
-    # Chebyshev nodes on [-1, 1] (scaled ν = (u - c)/h) and monomial fits
-    nodes = np.cos((2.0 * np.arange(Q) + 1.0) * math.pi / (2.0 * Q))
-    vander = np.vander(nodes, Q, increasing=True)
+    # Chebyshev interpolants on [-1, 1] (scaled ν = (u - c)/h) in the monomial
+    # basis: cubic (rows 0-3) and quintic (rows 4-9)
     D = np.arange(-K + 1, K + 1)  # m - j
-    args = (0.5 - D)[:, None] * dr + h * nodes[None, :]
-    vals = np.asarray(noise.pdf(args), dtype=np.float64)
-    coef = np.linalg.solve(vander, vals.T)  # (Q, 2K)
+    fits = []
+    for order in (4, 6):
+        nodes = np.cos((2.0 * np.arange(order) + 1.0) * math.pi / (2.0 * order))
+        vander = np.vander(nodes, order, increasing=True)
+        args = (0.5 - D)[:, None] * dr + h * nodes[None, :]
+        vals = np.asarray(noise.pdf(args), dtype=np.float64)
+        fits.append(np.linalg.solve(vander, vals.T))  # (order, 2K)
+    coef = np.vstack(fits)
+    assert coef.shape[0] == Q
     # f_N at the nodes seen from a wall half a step above node 0
     wallv = np.asarray(noise.pdf((np.arange(-K + 1, K + 1) - 0.5) * dr), dtype=np.float64)
     # rescale to the requested unit: densities ×unit, lengths ÷unit

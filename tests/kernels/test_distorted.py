@@ -54,19 +54,25 @@ def test_fast_ln_of_zero_is_finite():
 
 
 @jit
-def _moments(x):
-    return _exp_moments(x)
+def _moments(x, quintic):
+    return _exp_moments(x, quintic)
 
 
-@pytest.mark.parametrize("x", [1e-12, 1e-5, 0.003, 0.0999, 0.1, 0.37, 1.0, 4.2, 60.0, 800.0])
+_XS = [1e-12, 1e-5, 0.003, 0.0999, 0.1, 0.37, 0.9999, 1.0, 4.2, 60.0, 800.0]
+
+
+@pytest.mark.parametrize("x", _XS)
 def test_exp_moments_against_mpmath(x):
-    p, *g = _moments(x)
+    p, *g = _moments(x, True)
+    p4, *g4 = _moments(x, False)
     with mp.workdps(40):
         X = mp.mpf(x)
         assert p == pytest.approx(float(mp.exp(-X)), rel=1e-15)
-        for r in range(4):
+        for r in range(6):
             exact = mp.gammainc(r + 1, 0, X) / X**r  # γ(r+1, x)/x^r
             assert g[r] == pytest.approx(float(exact), rel=1e-11)
+    # without the quintic terms: the same first four, zeros after
+    assert p4 == p and g4[:4] == g[:4] and g4[4:] == [0.0, 0.0]
 
 
 def _run_line(rates, widths, noise, dimension, backward=False):

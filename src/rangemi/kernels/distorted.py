@@ -42,15 +42,18 @@ Numerics
 --------
 * **Convolution.** ``E`` at the nodes is computed from a cached kernel: the
   cell is cut at the grid nodes into bins; on each bin the noise density
-  ``f_N(u - u_m)`` is replaced by its cubic Chebyshev interpolant (tables
-  built once per noise model and step), so the bin enters only through four
+  ``f_N(u - u_m)`` is replaced by its Chebyshev interpolant (tables built
+  once per noise model and step), so a bin enters only through a few
   moments of ``λe^{-λρ}`` on it, in closed form (incomplete gammas, shared by
   all full bins of a cell). Because ``Δ`` is a whole number of steps, the
   truncation points of ``f_N`` fall on bin edges and every interpolated piece
-  is smooth: for a Gaussian with ``dr = σ/4`` the kernel error is ~4e-6 of the
-  peak. An occupied wall (a point mass) is placed half a step off the node
-  grid and uses the exact node values of ``f_N``: its jumps at ``±Δ`` then
-  fall midway between nodes, where the node sum is exact to first order.
+  is smooth. Pieces that vary slowly within a step (``λ dr < QUINTIC``) use
+  the cubic interpolant (~4e-6 of the peak for a Gaussian at ``dr = σ/4``,
+  and its error averages out over the bin); steeper ones meet the kernel
+  nearly pointwise and use the quintic one (~2e-9). An occupied wall (a
+  point mass) is placed half a step off the node grid and uses the exact
+  node values of ``f_N``: its jumps at ``±Δ`` then fall midway between
+  nodes, where the node sum is exact to first order.
 * **Quadrature.** The window integrand vanishes at both ends and is smooth
   between (Gaussian smoothing), so the plain node sum ``dr Σ`` (trapezoid) is
   spectrally accurate; the remaining error comes from the ``e^{-Δ²/2σ²}``
@@ -90,8 +93,11 @@ __all__ = [
     "work_columns",
 ]
 
-#: Number of Chebyshev coefficients per kernel bin (cubic interpolant).
-Q = 4
+#: Chebyshev coefficients per kernel bin: rows ``0..3`` of the tables are the
+#: cubic interpolants, rows ``4..9`` the quintic ones (``Q`` rows in all).
+Q = 10
+#: Pieces with ``λ dr`` at least this use the quintic tables.
+QUINTIC = 0.25
 #: Cells wider than this many integration steps are cut into equal pieces.
 SUB_BINS = 64
 #: A piece is steep when ``λ dr`` reaches this: nearly a point mass on the grid.
@@ -115,6 +121,12 @@ _F, _LF, _E, _KC = range(WORK_ROWS)
 _SERIES_X = 0.1
 _NSER = 9
 _SER = np.array([[1.0 / (math.factorial(k) * (k + r + 1)) for k in range(_NSER)] for r in range(4)])
+# ...and of G_4, G_5 below x = 1 (18 terms), where the recurrence would lose r!/x^r
+_SERIES_X5 = 1.0
+_NSER5 = 18
+_SER5 = np.array(
+    [[1.0 / (math.factorial(k) * (k + r + 1)) for k in range(_NSER5)] for r in range(4, 6)]
+)
 
 
 def work_columns(K, sub_bins=SUB_BINS):
@@ -162,16 +174,29 @@ def distorted_start(st, work, wallv, params):
 
 
 @jit(inline="always")
-def _exp_moments(x):
-    """``(e^{-x}, G_0..G_3)`` with ``G_r = γ(r+1, x)/x^r = x ∫_0^1 e^{-xs} s^r ds``.
+def _exp_moments(x, quintic):
+    """``(e^{-x}, G_0..G_5)`` with ``G_r = γ(r+1, x)/x^r = x ∫_0^1 e^{-xs} s^r ds``.
 
-    A short alternating series below ``x = 0.1`` (9 terms, relative error
-    < 1e-13), the upward recurrence ``G_r = r G_{r-1}/x - e^{-x}`` above
-    (error amplification ``r!/x^r`` <= 6e3 there). Cheaper than
+    ``G_4``, ``G_5`` only when ``quintic`` (else zero). A short alternating
+    series below ``x = 0.1`` (9 terms, relative error < 1e-13; 18 terms below
+    ``x = 1`` for ``G_4``, ``G_5``), the upward recurrence
+    ``G_r = r G_{r-1}/x - e^{-x}`` above (error amplification ``r!/x^r`` <= 6e3
+    for ``G_3`` at ``x = 0.1``, <= 120 for ``G_5`` at ``x = 1``). Cheaper than
     :func:`.recursion.gamma_terms`, which the MI itself needs to full
-    precision; bin moments only feed the kernel, good to ~1e-12.
+    precision; bin moments only feed the kernel.
     """
     p = math.exp(-x)
+    g4 = 0.0
+    g5 = 0.0
+    if quintic and x < _SERIES_X5:
+        y = -x
+        s4 = _SER5[0, _NSER5 - 1]
+        s5 = _SER5[1, _NSER5 - 1]
+        for k in range(_NSER5 - 2, -1, -1):
+            s4 = s4 * y + _SER5[0, k]
+            s5 = s5 * y + _SER5[1, k]
+        g4 = x * s4
+        g5 = x * s5
     if x < _SERIES_X:
         y = -x
         s0 = _SER[0, _NSER - 1]
@@ -183,46 +208,78 @@ def _exp_moments(x):
             s1 = s1 * y + _SER[1, k]
             s2 = s2 * y + _SER[2, k]
             s3 = s3 * y + _SER[3, k]
-        return p, x * s0, x * s1, x * s2, x * s3
+        return p, x * s0, x * s1, x * s2, x * s3, g4, g5
     ix = 1.0 / x
     g0 = 1.0 - p
     g1 = g0 * ix - p
     g2 = 2.0 * g1 * ix - p
     g3 = 3.0 * g2 * ix - p
-    return p, g0, g1, g2, g3
+    if quintic and x >= _SERIES_X5:
+        g4 = 4.0 * g3 * ix - p
+        g5 = 5.0 * g4 * ix - p
+    return p, g0, g1, g2, g3, g4, g5
 
 
 @jit(inline="always")
-def _bin_moments(x, L_over_h, delta_hat):
-    """Scaled moments ``∫ λe^{-λv} ((δ - v)/h)^q dv`` over ``v ∈ [0, L]``, q < 4.
+def _bin_moments(x, L_over_h, delta_hat, quintic):
+    """Scaled moments ``∫ λe^{-λv} ((δ - v)/h)^q dv`` over ``v ∈ [0, L]``.
 
-    ``x = λL``; ``L_over_h = L/h`` and ``delta_hat = δ/h`` with ``h = dr/2``.
-    Returns ``(m0, m1, m2, m3, e^{-x})``.
+    ``q < 4``, or ``q < 6`` when ``quintic`` (else ``m4 = m5 = 0``); ``x = λL``,
+    ``L_over_h = L/h`` and ``delta_hat = δ/h`` with ``h = dr/2``. Returns
+    ``(m0, m1, m2, m3, m4, m5, e^{-x})``.
     """
-    p, g0, g1, g2, g3 = _exp_moments(x)
-    c0 = g0
-    c1 = L_over_h * g1
-    lh2 = L_over_h * L_over_h
-    c2 = lh2 * g2
-    c3 = lh2 * L_over_h * g3
+    p, g0, g1, g2, g3, g4, g5 = _exp_moments(x, quintic)
+    lh = L_over_h
+    c1 = lh * g1
+    c2 = lh * lh * g2
+    c3 = lh * lh * lh * g3
     d = delta_hat
-    d2 = d * d
-    m0 = c0
-    m1 = d * c0 - c1
-    m2 = d2 * c0 - 2.0 * d * c1 + c2
-    m3 = d2 * d * c0 - 3.0 * d2 * c1 + 3.0 * d * c2 - c3
-    return m0, m1, m2, m3, p
+    m0 = g0
+    m1 = d * g0 - c1
+    m2 = d * (d * g0 - 2.0 * c1) + c2
+    m3 = d * (d * (d * g0 - 3.0 * c1) + 3.0 * c2) - c3
+    m4 = 0.0
+    m5 = 0.0
+    if quintic:
+        c4 = lh * lh * lh * lh * g4
+        c5 = lh * lh * lh * lh * lh * g5
+        m4 = d * (d * (d * (d * g0 - 4.0 * c1) + 6.0 * c2) - 4.0 * c3) + c4
+        m5 = d * (d * (d * (d * (d * g0 - 5.0 * c1) + 10.0 * c2) - 10.0 * c3) + 5.0 * c4) - c5
+    return m0, m1, m2, m3, m4, m5, p
 
 
 @jit(inline="always")
-def _add_bin(work, start, kern, n2, a0, a1, a2, a3):
-    """``E[start + d] += Σ_q a_q kern[q, d]`` for the 2K taps of one bin."""
+def _combine(out, row, start, kern, n2, a0, a1, a2, a3, a4, a5, quintic, accumulate):
+    """``out[row, start + d] (+)= Σ_q a_q kern[q, d]`` for the 2K taps of one bin.
+
+    Rows 0-3 of ``kern`` are the cubic interpolants, rows 4-9 the quintic
+    ones (used with all six moments when ``quintic``).
+    """
     s = np.uint64(start)
-    for d in range(n2):
-        du = np.uint64(d)
-        work[_E, s + du] += (
-            a0 * kern[0, du] + a1 * kern[1, du] + a2 * kern[2, du] + a3 * kern[3, du]
-        )
+    r = np.uint64(row)
+    if quintic:
+        for d in range(n2):
+            du = np.uint64(d)
+            v = (
+                a0 * kern[4, du]
+                + a1 * kern[5, du]
+                + a2 * kern[6, du]
+                + a3 * kern[7, du]
+                + a4 * kern[8, du]
+                + a5 * kern[9, du]
+            )
+            if accumulate:
+                out[r, s + du] += v
+            else:
+                out[r, s + du] = v
+    else:
+        for d in range(n2):
+            du = np.uint64(d)
+            v = a0 * kern[0, du] + a1 * kern[1, du] + a2 * kern[2, du] + a3 * kern[3, du]
+            if accumulate:
+                out[r, s + du] += v
+            else:
+                out[r, s + du] = v
 
 
 @jit
@@ -328,6 +385,9 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
     u_lo = st[_U]  # far boundary of the piece (distance before the wall)
     u_hi = u_lo + w  # where the beam enters the piece
     x = lam * w
+    # a piece whose density varies within a step meets the kernel nearly
+    # pointwise, where the cubic interpolant's error does not average out
+    q5 = lam * dr >= QUINTIC
     phi = 0.0
     if lam * dr >= STEEP and x >= REGRID_X:
         # a steep piece hiding what lies behind it: move the node grid so that
@@ -379,18 +439,14 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
     L = beta - alpha
     if L > 0.0:
         c = (j + 0.5) * dr
-        m0, m1, m2, m3, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h)
-        _add_bin(work, j - K + 1 - mlo, kern, n2, m0, m1, m2, m3)
+        m0, m1, m2, m3, m4, m5, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h, q5)
+        _combine(work, _E, j - K + 1 - mlo, kern, n2, m0, m1, m2, m3, m4, m5, q5, True)
         scale = pb
     j -= 1
     nfull = j - j_lo  # full bins j_hi-1 .. j_lo+1
     if nfull > 0:
-        m0, m1, m2, m3, rho = _bin_moments(lam * dr, 2.0, 1.0)
-        for d in range(n2):
-            du = np.uint64(d)
-            work[_KC, du] = (
-                m0 * kern[0, du] + m1 * kern[1, du] + m2 * kern[2, du] + m3 * kern[3, du]
-            )
+        m0, m1, m2, m3, m4, m5, rho = _bin_moments(lam * dr, 2.0, 1.0, q5)
+        _combine(work, _KC, 0, kern, n2, m0, m1, m2, m3, m4, m5, q5, False)
         for _ in range(nfull):
             s = np.uint64(j - K + 1 - mlo)
             for d in range(n2):
@@ -403,10 +459,14 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
         L = beta - u_lo
         if L > 0.0:
             c = (j + 0.5) * dr
-            m0, m1, m2, m3, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h)
-            _add_bin(
-                work, j - K + 1 - mlo, kern, n2, scale * m0, scale * m1, scale * m2, scale * m3
-            )
+            m0, m1, m2, m3, m4, m5, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h, q5)
+            m0 *= scale
+            m1 *= scale
+            m2 *= scale
+            m3 *= scale
+            m4 *= scale
+            m5 *= scale
+            _combine(work, _E, j - K + 1 - mlo, kern, n2, m0, m1, m2, m3, m4, m5, q5, True)
             scale *= pb
     p = scale  # e^{-λw}, the product of the bins' factors
     # ---- f_Z of a = E + p f_Z of b, its log, and the window integrand Δφ
