@@ -186,7 +186,7 @@ class GaussianNoise(NoiseModel):
         to ``e^{-8}`` of its peak). Where the noise is wider than the cells
         and some cells are nearly opaque, the jumps of the truncated density
         limit Algorithm 2 at the default step to a few 1e-3 of the (then
-        small) MI (docs/noise.md); ``truncate=6`` (jumps of ``e^{-18}``, 1.5x
+        small) MI (docs/noise.md); ``truncate=6`` (jumps of ``e^{-18}``, ~1.3x
         the work) brings it within 1e-5 there.
 
     Examples
