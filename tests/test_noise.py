@@ -223,45 +223,30 @@ def test_parse_noise_wants_a_string():
 
 
 @pytest.mark.parametrize(
-    "noise", [GaussianNoise(0.3), UniformNoise(0.2), Triangular(0.5)], ids=repr
+    "noise",
+    [GaussianNoise(0.3), GaussianNoise(0.3, truncate=6.0), UniformNoise(0.2), Triangular(0.5)],
+    ids=repr,
 )
 def test_kernel_tables_interpolate_the_density(noise):
+    """Cubic rows within KERNEL_FIT_ATOL of the peak; the quintic rows, what
+    steep pieces (density varying within a step) need, far closer: such
+    pieces meet the kernel nearly pointwise, where the cubic's ~4e-6 of the
+    peak would show."""
     t = noise_tables(noise)
     K, dr = t.K, t.step
     assert K * dr == pytest.approx(noise.half_width, rel=1e-14)
     peak = noise.pdf(np.array([0.0]))[0]
-    nu = np.linspace(-1, 1, 41)
+    nu = np.linspace(-1, 1, 201)
     assert t.kern.shape == (10, 2 * K)
-    for rows in (slice(0, 4), slice(4, 10)):  # cubic, quintic
+    for rows, atol in ((slice(0, 4), KERNEL_FIT_ATOL), (slice(4, 10), KERNEL_QUINTIC_FIT_ATOL)):
         coef = t.kern[rows]
         powers = nu[None, :] ** np.arange(coef.shape[0])[:, None]
         for col, d in enumerate(range(-K + 1, K + 1)):
             x = (0.5 - d) * dr + 0.5 * dr * nu
             inside = np.abs(x) < noise.half_width
             fit = coef[:, col] @ powers
-            np.testing.assert_allclose(
-                fit[inside], noise.pdf(x[inside]), rtol=0, atol=KERNEL_FIT_ATOL * peak
-            )
+            np.testing.assert_allclose(fit[inside], noise.pdf(x[inside]), rtol=0, atol=atol * peak)
     np.testing.assert_allclose(t.wallv, noise.pdf((np.arange(-K + 1, K + 1) - 0.5) * dr))
-
-
-@pytest.mark.parametrize("truncate", [4.0, 6.0])
-def test_quintic_tables_are_far_closer_for_a_gaussian(truncate):
-    """What steep pieces (density varying within a step) need: the kernel met
-    nearly pointwise, where the cubic's ~4e-6 of the peak would show."""
-    noise = GaussianNoise(0.3, truncate=truncate)
-    t = noise_tables(noise)
-    K, dr = t.K, t.step
-    peak = noise.pdf(np.array([0.0]))[0]
-    nu = np.linspace(-1, 1, 201)
-    powers = nu[None, :] ** np.arange(6)[:, None]
-    for col, d in enumerate(range(-K + 1, K + 1)):
-        x = (0.5 - d) * dr + 0.5 * dr * nu
-        inside = np.abs(x) < noise.half_width
-        fit = t.kern[4:, col] @ powers
-        np.testing.assert_allclose(
-            fit[inside], noise.pdf(x[inside]), rtol=0, atol=KERNEL_QUINTIC_FIT_ATOL * peak
-        )
 
 
 def test_step_is_rounded_down_to_a_whole_fraction_of_the_half_width():

@@ -66,7 +66,8 @@ NOISE_CONSTANT_RTOL = 1e-9
 FAST_LN_ATOL = 1e-15
 #: The cached Chebyshev kernel against the noise density (fraction of the peak).
 KERNEL_FIT_ATOL = 1e-5
-#: ... its quintic rows, for a Gaussian at the default step σ/4 (measured 2.4e-9).
+#: ... its quintic rows (a Gaussian at the default step σ/4: 2.4e-9; noise that is
+#: polynomial between multiples of the step: exact).
 KERNEL_QUINTIC_FIT_ATOL = 1e-8
 #: Algorithm 2 (σ -> 0) against Algorithm 1 with the noise rate of equal
 #: entropy, at σ = 3 mm on ~0.7 m cells: the difference shrinks like σ.

@@ -362,7 +362,7 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
     -------
     NoiseTables
     """
-    from .kernels.distorted import Q
+    from .kernels.distorted import ORDERS
 
     noise = _check_noise(noise)
     unit = check_positive(unit, "unit")
@@ -374,17 +374,16 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
     dr = delta / K
     h = 0.5 * dr
     # Chebyshev interpolants on [-1, 1] (scaled ν = (u - c)/h) in the monomial
-    # basis: cubic (rows 0-3) and quintic (rows 4-9)
+    # basis, one block of rows per order (cubic, quintic)
     D = np.arange(-K + 1, K + 1)  # m - j
     fits = []
-    for order in (4, 6):
+    for order in ORDERS:
         nodes = np.cos((2.0 * np.arange(order) + 1.0) * math.pi / (2.0 * order))
         vander = np.vander(nodes, order, increasing=True)
         args = (0.5 - D)[:, None] * dr + h * nodes[None, :]
         vals = np.asarray(noise.pdf(args), dtype=np.float64)
         fits.append(np.linalg.solve(vander, vals.T))  # (order, 2K)
     coef = np.vstack(fits)
-    assert coef.shape[0] == Q
     # f_N at the nodes seen from a wall half a step above node 0
     wallv = np.asarray(noise.pdf((np.arange(-K + 1, K + 1) - 0.5) * dr), dtype=np.float64)
     # rescale to the requested unit: densities ×unit, lengths ÷unit

@@ -79,6 +79,7 @@ from ..geometry.raycast import trace2d
 from .fastlog import fast_ln
 
 __all__ = [
+    "ORDERS",
     "PARAMS",
     "STATE",
     "SUB_BINS",
@@ -93,9 +94,11 @@ __all__ = [
     "work_columns",
 ]
 
-#: Chebyshev coefficients per kernel bin: rows ``0..3`` of the tables are the
-#: cubic interpolants, rows ``4..9`` the quintic ones (``Q`` rows in all).
-Q = 10
+#: Orders of the Chebyshev interpolants in the kernel tables, stacked by row:
+#: rows ``0..3`` are the cubic interpolants, rows ``4..9`` the quintic ones.
+ORDERS = (4, 6)
+#: Rows of the kernel tables.
+Q = sum(ORDERS)
 #: Pieces with ``λ dr`` at least this use the quintic tables.
 QUINTIC = 0.25
 #: Cells wider than this many integration steps are cut into equal pieces.
