@@ -1,11 +1,12 @@
 """Algorithm 2 speed: ns per cell·beam with Gaussian noise (issue 5).
 
 Run:  PYTHONPATH=src python benchmarks/bench_noise.py [--maps ../shared/maps] [--repeat 5]
-      [--beams 100]   (or set RANGEMI_SHARED_MAPS)
+      [--beams 100] [--truncate 6] [--step 0.25]   (or set RANGEMI_SHARED_MAPS)
 
 Map: ``classroom_incomplete_small`` (90 x 90, read with ``values="metre"``:
 grey level = vacancy per metre, resolution 1 m), σ = 1 cell (truncated at
-4σ), integration step 0.25 cell, one core. Prints
+``--truncate`` σ, default 6 like :class:`rangemi.GaussianNoise`; 4 is the
+thesis's), integration step ``--step`` cells (default 0.25), one core. Prints
 
 * the full map: every cell, ``--beams`` directions, through
   :func:`rangemi.noise.distorted_mutual_information` on one thread (and
@@ -63,6 +64,8 @@ def main(argv=None):
     ap.add_argument("--maps", type=Path, default=Path(default_maps))
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--beams", type=int, default=100)
+    ap.add_argument("--truncate", type=float, default=6.0, help="Gaussian truncation, in σ")
+    ap.add_argument("--step", type=float, default=0.25, help="integration step, in cells")
     args = ap.parse_args(argv)
     path = args.maps / "classroom_incomplete_small.yaml"
     grid = rangemi.OccupancyGrid.load(path, values="metre")
@@ -70,12 +73,12 @@ def main(argv=None):
     h = grid.resolution
     beams = args.beams
     numba.set_num_threads(1)
-    noise = GaussianNoise(1.0 * h)
-    step = 0.25 * h
+    noise = GaussianNoise(1.0 * h, truncate=args.truncate)
+    step = args.step * h
     tables = noise_tables(noise, step, unit=h)  # cell units, for the line kernel
     print(
         f"classroom_incomplete_small: {ny} x {nx} cells, {beams} beams, sigma = 1 cell "
-        f"(truncated at 4 sigma), step {tables.step:g} cell, 1 thread"
+        f"(truncated at {noise.truncate:g} sigma), step {tables.step:g} cell, 1 thread"
     )
     free = np.mean(grid.rate == 0)
     occupied = np.mean(np.isinf(grid.rate))

@@ -95,7 +95,7 @@ def test_gaussian_constants_approach_the_untruncated_ones():
         s * s * math.log(s * math.sqrt(2 * math.pi * math.e**3)), rel=1e-12
     )
     # truncation at 4σ changes them visibly (that is why they are computed exactly)
-    t = GaussianNoise(s)
+    t = GaussianNoise(s, truncate=4.0)
     assert abs(t.variance / (s * s) - 1) > 1e-4
 
 
@@ -250,9 +250,9 @@ def test_kernel_tables_interpolate_the_density(noise):
 
 
 def test_step_is_rounded_down_to_a_whole_fraction_of_the_half_width():
-    t = noise_tables(GaussianNoise(0.1), step=0.03)
-    assert t.K == 14
-    assert t.step == pytest.approx(0.4 / 14)
+    t = noise_tables(GaussianNoise(0.1), step=0.035)  # Δ = 0.6: 17.1 steps
+    assert t.K == 18
+    assert t.step == pytest.approx(0.6 / 18)
     assert noise_tables(GaussianNoise(0.1)).step == pytest.approx(0.025)  # σ/4
 
 
@@ -310,28 +310,28 @@ def test_gaussian_matches_brute_force(line, sigma, dimension):
 def test_steep_cells_and_wide_noise(seed, sigma, dimension):
     """Nearly opaque cells (λ·dr > 1) under noise as wide as the beam: MI ~ 0.1 nats.
 
-    There the MI is a small difference of entropy terms ~10 times larger, and
-    the e^{-8} truncation jumps of the noise limit the node sum; the error is
-    held to a fraction of those terms (docs/noise.md, "Accuracy").
+    The default 6σ model holds 1e-4 of the MI. The thesis's 4σ truncation
+    (jumps of e^{-8}, features the node grid does not resolve) is held only
+    to a fraction of the entropy terms whose small difference is the MI
+    (docs/noise.md, "Accuracy").
     """
     rates, widths = _line(seed)
     noise = GaussianNoise(sigma)
+    assert noise.truncate == 6.0
     got = distorted_beam_mutual_information(
         np.exp(-rates), widths, noise=noise, dimension=dimension
     )
-    ref, size = brute_force_line(
-        rates, widths, noise.pdf, noise.half_width, dimension, entropy=True
+    ref = brute_force_line(rates, widths, noise.pdf, noise.half_width, dimension)
+    np.testing.assert_allclose(got, ref, rtol=0, atol=DISTORTED_RTOL * np.max(np.abs(ref)))
+    thesis = GaussianNoise(sigma, truncate=4.0)
+    got4 = distorted_beam_mutual_information(
+        np.exp(-rates), widths, noise=thesis, dimension=dimension
     )
-    tol = DISTORTED_RTOL * np.max(np.abs(ref)) + DISTORTED_ATOL_OF_ENTROPY * size
-    assert np.all(np.abs(got - ref) <= tol)
-    # the documented setting for this regime: noise truncated at 6σ (at its
-    # default step σ/4) holds 1e-4 of the MI against its own brute force
-    wide = GaussianNoise(sigma, truncate=6.0)
-    got6 = distorted_beam_mutual_information(
-        np.exp(-rates), widths, noise=wide, dimension=dimension
+    ref4, size = brute_force_line(
+        rates, widths, thesis.pdf, thesis.half_width, dimension, entropy=True
     )
-    ref6 = brute_force_line(rates, widths, wide.pdf, wide.half_width, dimension)
-    np.testing.assert_allclose(got6, ref6, rtol=0, atol=DISTORTED_RTOL * np.max(np.abs(ref6)))
+    tol = DISTORTED_RTOL * np.max(np.abs(ref4)) + DISTORTED_ATOL_OF_ENTROPY * size
+    assert np.all(np.abs(got4 - ref4) <= tol)
 
 
 def test_brute_force_reference_is_converged():
@@ -420,7 +420,8 @@ def test_long_lines_reuse_the_buffer_correctly():
     a, b = out.values()
     np.testing.assert_array_equal(a, b)
     # and the far end still agrees with the brute force
-    ref = brute_force_line(rates[-6:], widths[-6:], GaussianNoise(0.3).pdf, 1.2, 2)
+    noise = GaussianNoise(0.3)
+    ref = brute_force_line(rates[-6:], widths[-6:], noise.pdf, noise.half_width, 2)
     np.testing.assert_allclose(a[-6:], ref, rtol=0, atol=DISTORTED_RTOL * np.max(np.abs(ref)))
 
 
@@ -601,13 +602,13 @@ def test_gaussian_default_step_is_a_quarter_sigma_at_any_truncation():
 
 
 @pytest.mark.parametrize("dimension", [1, 2, 3])
-def test_noise_four_cells_wide_truncated_at_six_sigma(dimension):
-    """σ = 4 cell widths over nearly opaque cells (λσ ≈ 20): the 4σ model's
-    truncation jumps cost ~2e-3 of the MI there; the 6σ model holds 1e-4."""
+def test_noise_four_cells_wide(dimension):
+    """σ = 4 cell widths over nearly opaque cells (λσ ≈ 20): the default 6σ
+    model holds 1e-4 of the MI (a 4σ truncation's jumps cost ~2e-3 there)."""
     rng = np.random.default_rng(101)
     widths = rng.uniform(0.5, 1.5, 7)
     rates = rng.choice([0.0, 0.1, 0.7, 4.0], size=7) * rng.uniform(0.7, 1.3, 7)
-    noise = GaussianNoise(4.0, truncate=6.0)
+    noise = GaussianNoise(4.0)
     got = distorted_beam_mutual_information(
         np.exp(-rates), widths, noise=noise, dimension=dimension
     )

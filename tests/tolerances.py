@@ -52,8 +52,9 @@ MC_SIGMAS = 4.5
 #: default step (issue 5: 1e-4 relative; measured ~1e-5), relative to the
 #: largest |MI| along the line.
 DISTORTED_RTOL = 1e-4
-#: ...where the MI is a small difference of entropy terms (steep cells under
-#: noise as wide as the beam): this fraction of |h(Z)| + |h(Z|M)| more.
+#: ...for the thesis's 4σ truncation where the MI is a small difference of
+#: entropy terms (steep cells under noise as wide as the beam): this fraction
+#: of |h(Z)| + |h(Z|M)| more (its e^-8 jumps are not resolved by the node grid).
 DISTORTED_ATOL_OF_ENTROPY = 5e-5
 #: The brute-force reference itself, checked by refining its quadrature.
 BRUTE_FORCE_RTOL = 1e-8

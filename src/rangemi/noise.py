@@ -40,7 +40,7 @@ __all__ = [
 ]
 
 #: Default integration step of :class:`NoiseModel`: ``Δ / 16`` (a Gaussian uses
-#: ``σ/4``, the same at its default 4σ truncation). See :func:`noise_tables`
+#: ``σ/4``, ``Δ/24`` at its default 6σ truncation). See :func:`noise_tables`
 #: for the speed/accuracy trade-off.
 DEFAULT_STEPS_PER_HALF_WIDTH = 16
 
@@ -182,23 +182,27 @@ class GaussianNoise(NoiseModel):
     sigma : float
         Standard deviation ``σ`` of the untruncated normal, metres (> 0).
     truncate : float
-        Truncation in units of ``σ`` (> 0; default 4, where the density drops
-        to ``e^{-8}`` of its peak). Where the noise is wider than the cells
-        and some cells are nearly opaque, the jumps of the truncated density
-        limit Algorithm 2 at the default step to a few 1e-3 of the (then
-        small) MI (docs/noise.md); ``truncate=6`` (jumps of ``e^{-18}``, ~1.3x
-        the work) brings it within 1e-5 there.
+        Truncation in units of ``σ`` (> 0; default 6, where the density has
+        dropped to ``e^{-18}`` of its peak). The truncation is what makes the
+        noise bounded (Lemma 3.6); its jumps at ``±Δ`` are features that the
+        node grid of Algorithm 2 does not resolve. At 6σ they are invisible
+        (within 1e-5 of the MI at the default step wherever surveyed,
+        docs/noise.md). ``truncate=4`` (the thesis's ``±4σ``, jumps of
+        ``e^{-8}``) is ~1.25x faster and as accurate while σ is at most about
+        one cell width, but where the noise is wider than the cells and some
+        cells are nearly opaque it misses by up to a few 1e-3 of the (then
+        small) MI.
 
     Examples
     --------
     >>> n = GaussianNoise(0.05)
-    >>> n.half_width
-    0.2
+    >>> round(n.half_width, 12)
+    0.3
     >>> abs(n.entropy - math.log(0.05 * math.sqrt(2 * math.pi * math.e))) < 1e-3
     True
     """
 
-    def __init__(self, sigma, truncate=4.0):
+    def __init__(self, sigma, truncate=6.0):
         self._sigma = check_positive(sigma, "sigma")
         self._truncate = check_positive(truncate, "truncate")
         super().__init__(self._sigma * self._truncate)
@@ -250,7 +254,7 @@ class GaussianNoise(NoiseModel):
 
     @property
     def default_step(self) -> float:
-        """Default integration step: ``σ/4`` metres (``Δ/16`` at the default 4σ
+        """Default integration step: ``σ/4`` metres (``Δ/24`` at the default 6σ
         truncation), whatever the truncation: the density varies on the scale
         of ``σ``."""
         return self._sigma / 4
@@ -348,12 +352,12 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
     step : float, optional
         Requested integration step in metres; rounded **down** to ``Δ/K``
         with ``K`` whole. Default :attr:`NoiseModel.default_step` (``Δ/16``,
-        ``σ/4`` for the default Gaussian; ``Δ/64`` for uniform noise). Cost per
+        ``σ/4`` for a Gaussian; ``Δ/64`` for uniform noise). Cost per
         partly free cell and beam grows like ``(w + 2Δ)/step`` on top of a
-        fixed part; the error falls fast with the step: for a 4σ Gaussian on
-        map-like lines at most ~5e-5 of the MI at ``σ/4``, 3e-4 at ``σ/2``,
-        4e-3 at ``σ`` (docs/noise.md). Uniform noise has kinks that the node
-        sum resolves only to ``O(step²)``.
+        fixed part; the error falls fast with the step: for the default 6σ
+        Gaussian on map-like lines at most ~1e-6 of the MI at ``σ/4``, 1.3e-4
+        at ``σ/2``, 7e-2 at ``σ`` (docs/noise.md). Uniform noise has kinks
+        that the node sum resolves only to ``O(step²)``.
     unit : float
         Length unit of the returned tables in metres (e.g. the cell side
         when the caller works in cells); everything is divided by it.
@@ -553,13 +557,13 @@ _NOISE_KINDS = {"gaussian": GaussianNoise, "uniform": UniformNoise}
 def parse_noise(spec: str) -> NoiseModel:
     """Build a noise model from a command-line spec.
 
-    ``gaussian:SIGMA[:TRUNCATE]`` (metres; truncation in σ, default 4) or
+    ``gaussian:SIGMA[:TRUNCATE]`` (metres; truncation in σ, default 6) or
     ``uniform:HALF_WIDTH`` (metres).
 
     Examples
     --------
     >>> parse_noise("gaussian:0.05")
-    GaussianNoise(sigma=0.05, truncate=4.0)
+    GaussianNoise(sigma=0.05, truncate=6.0)
     >>> parse_noise("uniform:0.1")
     UniformNoise(half_width=0.1)
     """
