@@ -1,12 +1,16 @@
 """Algorithm 2 speed: ns per cell·beam with Gaussian noise (issue 5).
 
 Run:  PYTHONPATH=src python benchmarks/bench_noise.py [--maps ../shared/maps] [--repeat 5]
-      [--beams 100] [--truncate 6] [--step 0.25]   (or set RANGEMI_SHARED_MAPS)
+      [--beams 100] [--truncate 6] [--step 0.25] [--uniform HALF_WIDTH [--grid]]
+      (or set RANGEMI_SHARED_MAPS)
 
 Map: ``classroom_incomplete_small`` (90 x 90, read with ``values="metre"``:
 grey level = vacancy per metre, resolution 1 m), σ = 1 cell (truncated at
 ``--truncate`` σ, default 6 like :class:`rangemi.GaussianNoise`; 4 is the
-thesis's), integration step ``--step`` cells (default 0.25), one core. Prints
+thesis's), integration step ``--step`` cells (default 0.25), one core.
+``--uniform D`` times uniform noise of half-width ``D`` cells instead: by
+default integrated exactly between its kinks (``kernels.box``), with
+``--grid`` on the node grid at its default step ``Δ/64``. Prints
 
 * the full map: every cell, ``--beams`` directions, through
   :func:`rangemi.noise.distorted_mutual_information` on one thread (and
@@ -32,8 +36,8 @@ import numpy as np
 
 import rangemi
 from rangemi._numba import jit
-from rangemi.kernels.distorted import STATE, WORK_ROWS, distorted_line, work_columns
-from rangemi.noise import GaussianNoise, distorted_mutual_information, noise_tables
+from rangemi.kernels.distorted import STATE, WORK_ROWS, distorted_line
+from rangemi.noise import GaussianNoise, UniformNoise, distorted_mutual_information, noise_tables
 
 AUTHOR_CPP_NS = 3900.0
 TARGET_NS = 200.0
@@ -66,6 +70,8 @@ def main(argv=None):
     ap.add_argument("--beams", type=int, default=100)
     ap.add_argument("--truncate", type=float, default=6.0, help="Gaussian truncation, in σ")
     ap.add_argument("--step", type=float, default=0.25, help="integration step, in cells")
+    ap.add_argument("--uniform", type=float, default=None, help="uniform noise, Δ in cells")
+    ap.add_argument("--grid", action="store_true", help="uniform noise on the node grid")
     args = ap.parse_args(argv)
     path = args.maps / "classroom_incomplete_small.yaml"
     grid = rangemi.OccupancyGrid.load(path, values="metre")
@@ -73,13 +79,17 @@ def main(argv=None):
     h = grid.resolution
     beams = args.beams
     numba.set_num_threads(1)
-    noise = GaussianNoise(1.0 * h, truncate=args.truncate)
-    step = args.step * h
+    if args.uniform is None:
+        noise = GaussianNoise(1.0 * h, truncate=args.truncate)
+        step = args.step * h
+        what = f"sigma = 1 cell (truncated at {noise.truncate:g} sigma)"
+    else:
+        noise = UniformNoise(args.uniform * h, exact=not args.grid)
+        step = None
+        what = f"uniform noise, half-width {args.uniform:g} cell"
     tables = noise_tables(noise, step, unit=h)  # cell units, for the line kernel
-    print(
-        f"classroom_incomplete_small: {ny} x {nx} cells, {beams} beams, sigma = 1 cell "
-        f"(truncated at {noise.truncate:g} sigma), step {tables.step:g} cell, 1 thread"
-    )
+    how = "exact between kinks" if tables.exact else f"step {tables.step:g} cell"
+    print(f"classroom_incomplete_small: {ny} x {nx} cells, {beams} beams, {what}, {how}, 1 thread")
     free = np.mean(grid.rate == 0)
     occupied = np.mean(np.isinf(grid.rate))
     print(
@@ -112,7 +122,7 @@ def main(argv=None):
         )
     rate2d = np.ascontiguousarray(grid.rate * h)
     st = np.zeros(STATE)
-    work = np.zeros((WORK_ROWS, work_columns(tables.K)))
+    work = np.zeros((WORK_ROWS, tables.cols))
     rows_out = np.zeros((ny, nx))
     _rows(rate2d, tables.kern, tables.wallv, tables.params, st, work, rows_out)
     reps = max(1, beams // 10)

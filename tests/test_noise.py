@@ -20,12 +20,14 @@ from tests.reference.distorted import brute_force_line
 from tests.tolerances import (
     BRUTE_FORCE_RTOL,
     DISTORTED_ATOL_OF_ENTROPY,
+    DISTORTED_EXACT_RTOL,
     DISTORTED_RTOL,
     DISTORTED_UNIFORM_RTOL,
     KERNEL_FIT_ATOL,
     KERNEL_QUINTIC_FIT_ATOL,
     NOISE_CONSTANT_RTOL,
     SMALL_NOISE_RTOL,
+    SPLIT_RTOL,
     SYMMETRY_RTOL,
 )
 
@@ -364,8 +366,9 @@ def test_occupied_cells_and_walls(dimension):
 
 @pytest.mark.parametrize("dimension", [1, 2, 3])
 def test_uniform_and_user_noise_match_brute_force(dimension):
+    """The node grid with noise that has kinks: second order in the step."""
     rates, widths = _line(5)
-    for noise in (UniformNoise(0.4), Triangular(0.6)):
+    for noise in (UniformNoise(0.4, exact=False), Triangular(0.6)):
         step = noise.half_width / 128
         got = distorted_beam_mutual_information(
             np.exp(-rates), widths, noise=noise, dimension=dimension, step=step
@@ -374,6 +377,46 @@ def test_uniform_and_user_noise_match_brute_force(dimension):
         np.testing.assert_allclose(
             got, ref, rtol=0, atol=DISTORTED_UNIFORM_RTOL * np.max(np.abs(ref))
         )
+
+
+@pytest.mark.parametrize("dimension", [1, 2, 3])
+@pytest.mark.parametrize(("seed", "half_width"), [(5, 0.1), (2, 0.4), (4, 1.0), (6, 3.5)])
+def test_uniform_noise_is_integrated_exactly(seed, half_width, dimension):
+    """Box noise from a fraction of a cell to several cells wide, over free,
+    grey and nearly opaque cells (λ up to 13/m on ~1 m cells): the exact
+    quadrature holds 1e-5 of the MI (measured <= 3.4e-6, the reference's own
+    error; the node grid at its default Δ/64 misses by up to 5e-3)."""
+    rates, widths = _line(seed)
+    noise = UniformNoise(half_width)
+    assert noise.exact and noise_tables(noise).exact
+    got = distorted_beam_mutual_information(
+        np.exp(-rates), widths, noise=noise, dimension=dimension
+    )
+    ref = brute_force_line(rates, widths, noise.pdf, noise.half_width, dimension)
+    np.testing.assert_allclose(got, ref, rtol=0, atol=DISTORTED_EXACT_RTOL * np.max(np.abs(ref)))
+
+
+@pytest.mark.parametrize("dimension", [1, 3])
+def test_uniform_exact_walls_wide_cells_and_splits(dimension):
+    """Occupied cells restart the line; cells much wider than Δ; and a cell cut
+    into many thin pieces of its rate is the same cell (f_Z does not change),
+    even when far more pieces than the default scratch holds lie within 2Δ."""
+    rates = np.array([0.4, np.inf, 1.0, 0.0, 6.0, 0.05, 2.0])
+    widths = np.array([0.7, 0.5, 9.0, 1.2, 0.4, 12.0, 0.6])
+    noise = UniformNoise(0.5)
+    got = distorted_beam_mutual_information(
+        np.exp(-rates), widths, noise=noise, dimension=dimension
+    )
+    ref = brute_force_line(rates, widths, noise.pdf, noise.half_width, dimension)
+    np.testing.assert_allclose(got, ref, rtol=0, atol=DISTORTED_EXACT_RTOL * np.max(np.abs(ref)))
+    assert got[1] == 0.0
+    # cut cell 4 (6/m, 0.4 m) into 2000 pieces: within 2Δ of each lie ~2000 cells
+    k = 2000
+    r2 = np.concatenate([rates[:4], np.full(k, rates[4]), rates[5:]])
+    w2 = np.concatenate([widths[:4], np.full(k, widths[4] / k), widths[5:]])
+    split = distorted_beam_mutual_information(np.exp(-r2), w2, noise=noise, dimension=dimension)
+    keep = np.r_[0:5, 4 + k : 6 + k]
+    np.testing.assert_allclose(split[keep], got, rtol=0, atol=SPLIT_RTOL * np.max(np.abs(got)))
 
 
 def test_three_dimensions_needs_the_second_moment_information_term():
@@ -519,13 +562,17 @@ def _grid(seed, shape, h=0.5, occupied=1.0):
     return OccupancyGrid.from_occupancy(p, h, unknown=2.0)
 
 
-def test_map_sweep_equals_per_beam_sums_on_axis_beams():
+@pytest.mark.parametrize(
+    ("noise", "rtol"), [(GaussianNoise(0.4), SYMMETRY_RTOL), (UniformNoise(0.6), SPLIT_RTOL)]
+)
+def test_map_sweep_equals_per_beam_sums_on_axis_beams(noise, rtol):
     """With the 4 axis beams every line is a row or column: each cell's value is
-    the sum of the per-beam API along its row/column (checked above vs brute force)."""
+    the sum of the per-beam API along its row/column (checked above vs brute force).
+    The exact uniform quadrature bisects to a tolerance that depends on the
+    length unit (cells here, steps there): equal to its accuracy."""
     from rangemi.noise import distorted_mutual_information
 
     grid = _grid(1, (5, 7))
-    noise = GaussianNoise(0.4)
     got = distorted_mutual_information(grid, 4, noise=noise)
     v = np.exp(-grid.rate)
     h = grid.resolution
@@ -537,7 +584,26 @@ def test_map_sweep_equals_per_beam_sums_on_axis_beams():
                 ref[y, x] += distorted_beam_mutual_information(
                     cells, np.full(cells.size, h), noise=noise, dtheta=np.pi / 2
                 )[0]
-    np.testing.assert_allclose(got, ref, rtol=SYMMETRY_RTOL, atol=SYMMETRY_RTOL * np.abs(ref).max())
+    np.testing.assert_allclose(got, ref, rtol=rtol, atol=rtol * np.abs(ref).max())
+
+
+def test_uniform_noise_on_a_3d_map_is_the_limit_of_the_node_grid():
+    """The exact uniform quadrature through the 3-D sweep (lattice lines, the
+    stack of cells behind sized for them) against the node grid, which
+    converges to it like step² (measured 3.8e-5, 9.5e-6 of the largest MI at
+    Δ/64, Δ/128)."""
+    from rangemi.noise import distorted_mutual_information
+
+    grid = _grid(3, (4, 5, 6))
+    exact = distorted_mutual_information(grid, 12, noise=UniformNoise(0.7))
+    top = np.max(np.abs(exact))
+    gaps = []
+    for div in (64, 128):
+        node_grid = UniformNoise(0.7, exact=False)
+        approx = distorted_mutual_information(grid, 12, noise=node_grid, step=0.7 / div)
+        gaps.append(np.max(np.abs(approx - exact)) / top)
+    assert gaps[1] < gaps[0] / 3
+    assert gaps[1] < DISTORTED_UNIFORM_RTOL
 
 
 def test_one_dimensional_map_has_two_beams():

@@ -61,6 +61,14 @@ BRUTE_FORCE_RTOL = 1e-8
 #: Algorithm 2 with uniform noise at a step of Δ/128 (its kinks make the node
 #: sum O(step²); measured ~2e-4 at Δ/64).
 DISTORTED_UNIFORM_RTOL = 2e-4
+#: Uniform noise integrated exactly between its kinks (kernels.box) against the
+#: brute force, relative to the largest |MI| of the line: the reference's own
+#: error (~1e-6 for noise several cells wide; the kernel agrees with a refined
+#: reference to 3e-8).
+DISTORTED_EXACT_RTOL = 1e-5
+#: The same line with a cell cut into thin pieces of its rate: the same f_Z,
+#: integrated over another partition (measured 6e-9 of the line's largest MI).
+SPLIT_RTOL = 3e-8
 #: Closed-form noise constants against adaptive quadrature of the density.
 NOISE_CONSTANT_RTOL = 1e-9
 #: The vectorised logarithm against numpy's (absolute, plus this times |ln x|).

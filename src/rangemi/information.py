@@ -195,11 +195,10 @@ class _Sweeper:
                     "conditional bounds are implemented for the barely distorted sensor "
                     "(Algorithm 1) only; drop noise= or given="
                 )
-            from .kernels.distorted import work_columns
             from .noise import _check_noise, noise_tables
 
             self.noise = noise_tables(_check_noise(noise), step, unit=h)  # cell units
-            self.noise_cols = work_columns(self.noise.K)
+            self.noise_cols = self.noise.cols
             self.rate = np.ascontiguousarray(grid.rate.ravel() * h)
             if self.ndim == 2:
                 ny, nx = self.shape

@@ -266,20 +266,44 @@ class GaussianNoise(NoiseModel):
 class UniformNoise(NoiseModel):
     """Range noise uniform on ``[-half_width, half_width]``.
 
-    Its density jumps at ``±Δ``, so ``f_Z`` has kinks that the node sum of
-    Algorithm 2 resolves only to second order in the step: the default step
-    is ``Δ/64`` (about 1e-4 relative), not the Gaussian's ``Δ/16``.
+    Its density jumps at ``±Δ`` by its full height, so ``f_Z`` has a kink at
+    every cell boundary ± Δ and vanishes like ``s`` at the edges of its
+    support: the node grid of Algorithm 2 resolves that only to second order
+    in the step (about 3e-4 of the MI at ``Δ/64`` when ``Δ`` is a cell width,
+    5e-3 when it is four). But box noise needs no convolution:
+    ``f_Z(z) = [F_R(z + Δ) − F_R(z − Δ)] / 2Δ`` with the range CDF ``F_R`` in
+    closed form, so by default (``exact=True``) the window integrals are done
+    by Gauss–Legendre between all its kinks with ``f_Z`` exact at every point
+    (:mod:`rangemi.kernels.box`): ~1e-9 of the MI, ~10-30x the work of the
+    node grid. ``exact=False`` uses the node grid (default step ``Δ/64``).
 
     Parameters
     ----------
     half_width : float
         ``Δ`` in metres (> 0).
+    exact : bool
+        Integrate exactly between the kinks (default) or on the node grid.
 
     Examples
     --------
     >>> UniformNoise(0.1).entropy == math.log(0.2)
     True
     """
+
+    def __init__(self, half_width, exact=True):
+        super().__init__(half_width)
+        if not isinstance(exact, (bool, np.bool_)):
+            raise ValueError(f"exact must be True or False, got {exact!r}")
+        self._exact = bool(exact)
+
+    @property
+    def exact(self) -> bool:
+        """Whether Algorithm 2 integrates exactly between the kinks."""
+        return self._exact
+
+    def __repr__(self) -> str:
+        extra = "" if self._exact else ", exact=False"
+        return f"UniformNoise(half_width={self.half_width!r}{extra})"
 
     def pdf(self, x) -> np.ndarray:
         x = np.asarray(x, dtype=np.float64)
@@ -330,16 +354,27 @@ class NoiseTables:
     wallv : numpy.ndarray, shape (2K,)
         ``f_N((m - 1/2) dr)`` for ``m = -K+1..K``: a wall's ``f_Z`` at the
         nodes (walls sit half a step off the node grid).
-    params : numpy.ndarray, shape (6,)
-        ``[dr, K, E[I(N)], E[N²], E[N² I(N)], 1/dr]``.
+    params : numpy.ndarray, shape (7,)
+        ``[dr, K, E[I(N)], E[N²], E[N² I(N)], 1/dr, mode]``, ``mode`` 0 for
+        the node grid, 1 for uniform noise integrated exactly
+        (:mod:`rangemi.kernels.box`).
+    cols : int
+        Columns of the kernel's ``work`` scratch for lines traced across a
+        grid of cells of side ``unit``.
     """
 
-    def __init__(self, step, K, kern, wallv, params):
+    def __init__(self, step, K, kern, wallv, params, cols):
         self.step = step
         self.K = K
         self.kern = kern
         self.wallv = wallv
         self.params = params
+        self.cols = cols
+
+    @property
+    def exact(self) -> bool:
+        """Whether the tables select the exact quadrature of uniform noise."""
+        return bool(self.params[6] == 1.0)
 
 
 def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
@@ -357,7 +392,8 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
         fixed part; the error falls fast with the step: for the default 6σ
         Gaussian on map-like lines at most ~1e-6 of the MI at ``σ/4``, 1.3e-4
         at ``σ/2``, 7e-2 at ``σ`` (docs/noise.md). Uniform noise has kinks
-        that the node sum resolves only to ``O(step²)``.
+        that the node sum resolves only to ``O(step²)``; with ``exact=True``
+        (its default) it is integrated exactly and the step is not used.
     unit : float
         Length unit of the returned tables in metres (e.g. the cell side
         when the caller works in cells); everything is divided by it.
@@ -366,7 +402,8 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
     -------
     NoiseTables
     """
-    from .kernels.distorted import ORDERS
+    from .kernels.box import EXACT_BOX, GRID, box_capacity
+    from .kernels.distorted import ORDERS, work_columns
 
     noise = _check_noise(noise)
     unit = check_positive(unit, "unit")
@@ -403,9 +440,15 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
             var,
             noise.second_moment_information / unit**2 - ln_u * var,
             1.0 / du,
+            EXACT_BOX if getattr(noise, "exact", False) else GRID,
         ]
     )
-    return NoiseTables(du, K, np.ascontiguousarray(coef * unit), np.ascontiguousarray(fw), params)
+    cols = work_columns(K)
+    if params[6] == EXACT_BOX:
+        cols = max(cols, box_capacity(delta / unit))
+    return NoiseTables(
+        du, K, np.ascontiguousarray(coef * unit), np.ascontiguousarray(fw), params, cols
+    )
 
 
 def distorted_beam_mutual_information(
@@ -432,7 +475,7 @@ def distorted_beam_mutual_information(
         Angular width of the beam (radians in 2-D, steradians in 3-D).
     step : float, optional
         Integration step in metres (default ``noise.default_step``); see
-        :func:`noise_tables`.
+        :func:`noise_tables` (not used by exact uniform noise).
 
     Returns
     -------
@@ -448,7 +491,7 @@ def distorted_beam_mutual_information(
     (3,)
     """
     from .information import _check_dimension
-    from .kernels.distorted import STATE, WORK_ROWS, distorted_line, work_columns
+    from .kernels.distorted import STATE, WORK_ROWS, distorted_line
 
     dimension = _check_dimension(dimension)
     v, w = check_beam_cells(vacancy, widths)
@@ -464,8 +507,13 @@ def distorted_beam_mutual_information(
     width = np.ascontiguousarray(w / unit)
     out = np.empty(v.size)
     if v.size:
+        cols = tables.cols
+        if tables.exact:  # room for every cell within 2Δ of another
+            ends = np.cumsum(width)
+            within = np.searchsorted(ends, ends + 2.0 * K, side="right") - np.arange(v.size)
+            cols = max(cols, int(within.max()) + 8)
         st = np.zeros(STATE)
-        work = np.zeros((WORK_ROWS, work_columns(tables.K)))
+        work = np.zeros((WORK_ROWS, cols))
         distorted_line(
             rate,
             width,
@@ -531,12 +579,12 @@ def distorted_mutual_information(
 
 def _distorted_line_map(grid, noise, step):
     """Algorithm 2 on a 1-D map: the two beams (+x, -x) of every cell."""
-    from .kernels.distorted import STATE, WORK_ROWS, distorted_line, work_columns
+    from .kernels.distorted import STATE, WORK_ROWS, distorted_line
 
     noise = _check_noise(noise)
     h = grid.resolution
     tables = noise_tables(noise, step, unit=h)  # cell units
-    cols = work_columns(tables.K)
+    cols = tables.cols
     rate = np.ascontiguousarray(grid.rate.ravel() * h)
     n = grid.shape[0]
     st = np.zeros(STATE)

@@ -18,7 +18,6 @@ from rangemi.kernels.distorted import (
     distorted_line_backward,
     distorted_start,
     distorted_step,
-    work_columns,
 )
 from rangemi.kernels.fastlog import fast_ln
 from rangemi.noise import GaussianNoise, UniformNoise, noise_tables
@@ -78,7 +77,7 @@ def test_exp_moments_against_mpmath(x):
 def _run_line(rates, widths, noise, dimension, backward=False):
     t = noise_tables(noise)
     st = np.zeros(STATE)
-    work = np.zeros((WORK_ROWS, work_columns(t.K)))
+    work = np.zeros((WORK_ROWS, t.cols))
     out = np.empty(len(rates))
     r = np.ascontiguousarray(rates, dtype=float)
     w = np.ascontiguousarray(widths, dtype=float)
@@ -101,19 +100,19 @@ def _run_line(rates, widths, noise, dimension, backward=False):
     return out, st, work, t
 
 
+@pytest.mark.parametrize("noise", [GaussianNoise(0.2), UniformNoise(0.3)], ids=repr)
 @pytest.mark.parametrize("dimension", [1, 2, 3])
-def test_backward_order_and_step_api_agree(dimension):
+def test_backward_order_and_step_api_agree(dimension, noise):
     rng = np.random.default_rng(3)
     rates = rng.choice([0.0, 0.5, 3.0, np.inf], size=30, p=[0.3, 0.4, 0.2, 0.1])
     widths = rng.uniform(0.1, 1.5, 30)
-    noise = GaussianNoise(0.2)
     a = _run_line(rates, widths, noise, dimension)[0]
     b = _run_line(rates, widths, noise, dimension, backward=True)[0]
     np.testing.assert_array_equal(a, b)
     # the per-cell API a sweep would call
     t = noise_tables(noise)
     st = np.zeros(STATE)
-    work = np.zeros((WORK_ROWS, work_columns(t.K)))
+    work = np.zeros((WORK_ROWS, t.cols))
     distorted_start(st, work, t.wallv, t.params)
     c = np.empty(30)
     for i in range(29, -1, -1):
@@ -121,7 +120,7 @@ def test_backward_order_and_step_api_agree(dimension):
     np.testing.assert_array_equal(a, c)
 
 
-@pytest.mark.parametrize("noise", [GaussianNoise(0.3), UniformNoise(0.25)], ids=repr)
+@pytest.mark.parametrize("noise", [GaussianNoise(0.3), UniformNoise(0.25, exact=False)], ids=repr)
 def test_buffered_density_is_the_convolution(noise):
     """After a line, the buffer holds f_Z of the first cell's beam near its start."""
     rates = np.array([0.8, 0.0, 2.5, 0.4, 7.0, 1.1])

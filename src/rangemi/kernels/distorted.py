@@ -76,9 +76,11 @@ import numpy as np
 
 from .._numba import borrowing_jit, jit
 from ..geometry.raycast import trace2d
+from .box import EXACT_BOX, box_piece, box_push, box_start
 from .fastlog import fast_ln
 
 __all__ = [
+    "MODE",
     "ORDERS",
     "PARAMS",
     "STATE",
@@ -112,8 +114,12 @@ REGRID_X = 0.5
 WORK_ROWS = 4
 #: Length of the ``state`` array.
 STATE = 10
-#: Length of the ``params`` array: ``[dr, K, E[I(N)], E[N²], E[N² I(N)], 1/dr]``.
-PARAMS = 6
+#: Length of the ``params`` array: ``[dr, K, E[I(N)], E[N²], E[N² I(N)], 1/dr,
+#: mode]``; ``mode`` is :data:`.box.GRID` (the node grid) or
+#: :data:`.box.EXACT_BOX` (uniform noise integrated exactly, :mod:`.box`).
+PARAMS = 7
+#: Slot of the quadrature mode in ``params``.
+MODE = 6
 
 # state slots
 _A0, _A1, _A2, _M0, _M1, _M2, _U, _OFF, _HI, _OPEN = range(STATE)
@@ -174,6 +180,8 @@ def distorted_start(st, work, wallv, params):
     st[_OFF] = -K + 1
     st[_HI] = K
     st[_U] = 0.5 * params[0]  # the wall, half a step above node 0
+    if params[MODE] == EXACT_BOX:
+        st[_OFF] = box_start(work)  # the stack of cells behind, see .box
 
 
 @jit(inline="always")
@@ -600,14 +608,21 @@ def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
     float
         ``h(Z) − h(Z|M)`` (per unit dθ) of a beam starting at the cell entry.
     """
+    exact = params[MODE] == EXACT_BOX
     if lam == 0.0:
         if w > 0.0:
             _free(st, w, dimension)
+            if exact:
+                st[_OFF] = box_push(work, int(st[_OFF]), lam, w, 2.0 * params[1] * params[0])
     elif lam == math.inf:
         distorted_start(st, work, wallv, params)
         return 0.0
     elif w > 0.0:
-        if w > SUB_BINS * params[0]:
+        if exact:
+            p, x, W0, W1, W2, V0, V1, V2 = box_piece(work, int(st[_OFF]), params, lam, w, dimension)
+            _advance(st, w, p, x, W0, W1, W2, V0, V1, V2, dimension)
+            st[_OFF] = box_push(work, int(st[_OFF]), lam, w, 2.0 * params[1] * params[0])
+        elif w > SUB_BINS * params[0]:
             _wide_cell(st, work, kern, wallv, params, lam, w, dimension)
         else:
             _piece(st, work, kern, wallv, params, lam, w, dimension)

@@ -1,0 +1,352 @@
+"""Algorithm 2 for uniform (box) noise, integrated exactly between its kinks.
+
+Only arrays and scalars; :mod:`rangemi.kernels.distorted` calls it from its
+per-cell step when ``params[MODE]`` is :data:`EXACT_BOX`. Lengths in any one
+unit (the tables' unit), rates per that unit.
+
+Why a second quadrature
+-----------------------
+Uniform noise ``f_N = c = 1/(2Δ)`` on ``[-Δ, Δ]`` jumps at ``±Δ`` by its full
+height, so ``f_Z`` has a kink at every cell boundary ± Δ and vanishes like
+``s`` at the edges of its support (``φ(f) = f ln f`` like ``s ln s``). The
+node grid's trapezoid sum resolves that only to ``O(step²)``, which needs a
+step of ~1/128 of a cell for 1e-4 of the MI. But box noise needs no
+convolution at all: ``f_Z(z) = c [F_R(z + Δ) − F_R(z − Δ)]`` with ``F_R`` the
+range CDF, piecewise exponential in closed form. So the window integrals of
+the recursion are done by adaptive quadrature between all the points where
+``f_Z`` can be non-smooth, with ``f_Z`` exact at every quadrature point.
+
+The window
+----------
+For the beam entering cell ``a`` (rate ``λ``, width ``w``, ``p = e^{-λw}``;
+``b`` the line behind it), on ``z ∈ [-Δ, w + Δ]``:
+
+* ``P(z) = p f_{Z_b}(z − w) = p c F_b(z − w + Δ)`` (zero below ``z = w − Δ``),
+* ``E(z) = c (e^{-λ lo} − e^{-λ hi})`` with ``lo = max(z − Δ, 0)``,
+  ``hi = min(z + Δ, w)`` (zero where ``hi <= lo``): the cell's own mass seen
+  by the box,
+* ``f_{Z_a} = E + P``,
+
+and the recursion needs ``W_k = ∫ z^k [φ(P) − φ(E + P)] dz`` and
+``V_k = ∫ z^k E dz`` (:func:`rangemi.kernels.distorted._advance`). ``F_b`` on
+``[0, 2Δ]`` comes from the cells behind, kept in ``work`` as a stack (row 0
+widths, row 1 rates; index 0 is ``b``), ending at a wall (rate ``inf``) or
+once they reach ``2Δ``. Breakpoints: ``-Δ``, ``Δ``, ``w ± Δ`` and
+``w − Δ + o_j`` for each start ``o_j < 2Δ`` of a cell behind; between them
+``E`` and ``P`` are smooth (exponentials). Each piece is integrated by
+adaptive Gauss–Kronrod 15/7 (bisection until the 7-point rule agrees with the
+15-point one to :data:`_RTOL` of the entropy scale; row 3 of ``work`` is the
+bisection stack). A piece where ``f`` or ``P`` vanishes at an end (the edges
+of the support, where ``P`` starts to rise) behaves like ``s ln s`` there and
+is integrated in ``t`` with ``z = a + (b − a) t³(10 − 15t + 6t²)``.
+
+Cost: ~(4 + cells within 2Δ) pieces × 15 points × (2 ``exp`` + 2 ``ln``)
+and their bisections per partly free cell and beam: ~1.5 µs per cell·beam on
+the benchmark map with Δ one cell wide, about the node grid's cost at its
+``Δ/64`` step, for a result exact to ~1e-8 instead of ~3e-4.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._numba import borrowing_jit, jit
+
+__all__ = ["EXACT_BOX", "GRID", "box_capacity", "box_piece", "box_push", "box_start"]
+
+#: ``params[MODE]`` of the node-grid quadrature (any noise).
+GRID = 0.0
+#: ``params[MODE]`` of the exact quadrature for uniform noise (this module).
+EXACT_BOX = 1.0
+
+# Gauss–Kronrod 15/7 on [-1, 1] (QUADPACK's dqk15): nodes 0..7 (the last is 0),
+# Kronrod weights, and the Gauss weights of the odd nodes 1, 3, 5, 7
+_XK = np.array(
+    [
+        0.991455371120812639206854697526329,
+        0.949107912342758524526189684047851,
+        0.864864423359769072789712788640926,
+        0.741531185599394439863864773280788,
+        0.586087235467691130294144845693013,
+        0.405845151377397166906606412076961,
+        0.207784955007898467600689403773245,
+        0.0,
+    ]
+)
+_WK = np.array(
+    [
+        0.022935322010529224963732008058970,
+        0.063092092629978553290700663189204,
+        0.104790010322250183839876322541518,
+        0.140653259715525918745189590510238,
+        0.169004726639267902826583426598550,
+        0.190350578064785409913256402421014,
+        0.204432940075298892414161999234649,
+        0.209482141084727828012999174891714,
+    ]
+)
+_WG = np.array(
+    [
+        0.0,
+        0.129484966168869693270611432679082,
+        0.0,
+        0.279705391489276667901467771423780,
+        0.0,
+        0.381830050505118944950369775488975,
+        0.0,
+        0.417959183673469387755102040816327,
+    ]
+)
+#: error asked of the 7-point Gauss rule on each part (relative to the entropy
+#: scale); the 15-point Kronrod result kept is far better than that (lines of
+#: ~1 m cells, Δ from 0.25 to 4 m: within 9e-9 of a refined brute force)
+_RTOL = 1e-7
+#: rows of ``work``: the stack of cells behind, the breakpoints, the bisection stack
+_WID, _RATE, _BP, _TODO = 0, 1, 2, 3
+
+
+def box_capacity(half_width_cells):
+    """Stack entries needed for lines traced across a grid of unit cells.
+
+    A straight line crosses at most ``~1.74 L + 3`` unit cells over a length
+    ``L`` (3-D; 2-D ``1.42 L + 2``); the stack holds the cells within
+    ``2Δ``, plus the current one and a wall.
+    """
+    return int(math.ceil(2.0 * (2.0 * half_width_cells))) + 8
+
+
+@jit(inline="always")
+def box_start(work):
+    """The stack of a beam aimed into a wall: one wall entry. Returns the count."""
+    work[_WID, 0] = 0.0
+    work[_RATE, 0] = math.inf
+    return 1
+
+
+@borrowing_jit
+def box_push(work, count, lam, w, two_delta):
+    """Put cell ``(lam, w)`` on top of the stack (it becomes ``b`` of the next
+    cell) and drop what lies beyond ``2Δ``. Returns the new count.
+
+    A free cell on top of a free cell merges with it (exactly: ``F`` is flat
+    on both).
+    """
+    if lam == 0.0 and count > 0 and work[_RATE, 0] == 0.0:
+        work[_WID, 0] += w
+    else:
+        cap = work.shape[1]
+        n = count if count < cap else cap - 1
+        for j in range(n, 0, -1):
+            ju = np.uint64(j)
+            work[_WID, ju] = work[_WID, ju - np.uint64(1)]
+            work[_RATE, ju] = work[_RATE, ju - np.uint64(1)]
+        work[_WID, 0] = w
+        work[_RATE, 0] = lam
+        count = n + 1
+    # keep the cells that start before 2Δ (the first one reaching it ends the stack)
+    o = 0.0
+    for j in range(count):
+        ju = np.uint64(j)
+        if work[_RATE, ju] == math.inf:
+            return j + 1
+        o += work[_WID, ju]
+        if o >= two_delta:
+            return j + 1
+    return count
+
+
+@jit(inline="always")
+def _phi(v):
+    return v * math.log(v) if v > 0.0 else 0.0
+
+
+@jit(inline="always")
+def _parts(z, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj):
+    """``(E, P)`` at ``z`` (see the module notes); ``P`` from stack cell
+    ``j`` (start ``oj``, rate ``rj``, CDF ``Fj`` and survival ``Sj`` there)."""
+    lo = z - delta
+    if lo < 0.0:
+        lo = 0.0
+    hi = z + delta
+    if hi > w:
+        hi = w
+    ev = 0.0
+    if hi > lo:
+        ev = c * math.exp(-lam * lo) * -math.expm1(-lam * (hi - lo))
+    pv = 0.0
+    if wall:
+        pv = pc * (Fj + Sj)
+    elif behind:
+        pv = pc * (Fj + Sj * -math.expm1(-rj * (z - w + delta - oj)))
+    return ev, pv
+
+
+@jit(inline="always")
+def _integrand(z, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj):
+    """``(φ(P) − φ(E + P), E)`` at ``z``."""
+    ev, pv = _parts(z, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj)
+    return _phi(pv) - _phi(ev + pv), ev
+
+
+@jit(inline="always")
+def _gk15(za, zb, ta, tb, mapped, k, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj):
+    """Kronrod sums of ``(Δφ, E) z^m`` (m = 0..2) over ``t ∈ [ta, tb]`` and an
+    error estimate of the ``z^k`` ones (|Kronrod − Gauss|).
+
+    ``z = za + t (zb - za)``, or with ``mapped`` ``z = za + g(t) (zb - za)``,
+    ``g(t) = t³(10 − 15t + 6t²)``: a piece whose integrand behaves like
+    ``s ln s`` at an end becomes ``t⁵ ln t`` there.
+    """
+    half = 0.5 * (tb - ta)
+    mid = 0.5 * (ta + tb)
+    span = zb - za
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    e0 = 0.0
+    e1 = 0.0
+    e2 = 0.0
+    gs = 0.0
+    ge = 0.0
+    for i in range(15):
+        q = i if i < 8 else i - 8  # nodes x_0..x_7 (x_7 = 0), then -x_0..-x_6
+        t = mid + half * (_XK[q] if i < 8 else -_XK[q])
+        if mapped:
+            u = 1.0 - t
+            z = za + span * t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
+            jac = span * 30.0 * t * t * u * u
+        else:
+            z = za + span * t
+            jac = span
+        dphi, ev = _integrand(z, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj)
+        dphi *= jac
+        ev *= jac
+        zk = 1.0 if k == 0 else (z if k == 1 else z * z)
+        wk = _WK[q]
+        s0 += wk * dphi
+        s1 += wk * dphi * z
+        s2 += wk * dphi * z * z
+        e0 += wk * ev
+        e1 += wk * ev * z
+        e2 += wk * ev * z * z
+        wd = wk - _WG[q]
+        gs += wd * dphi * zk
+        ge += wd * ev * zk
+    err = half * (abs(gs) + abs(ge))
+    return half * s0, half * s1, half * s2, half * e0, half * e1, half * e2, err
+
+
+@borrowing_jit
+def box_piece(work, count, params, lam, w, dimension):
+    """Window integrals of one partly free cell (rate ``0 < lam < inf``, width ``w``).
+
+    Returns ``(p, λw, W0, W1, W2, V0, V1, V2)`` for
+    :func:`rangemi.kernels.distorted._advance`; the stack in ``work`` (``count``
+    entries) describes the line behind the cell.
+    """
+    dr = params[0]
+    delta = params[1] * dr
+    c = 0.5 / delta
+    x = lam * w
+    p = math.exp(-x)
+    pc = p * c
+    # ---- breakpoints (row _BP): -Δ, then w - Δ + o_j and Δ merged, then w + Δ
+    cap = work.shape[1]
+    nb = 0
+    work[_BP, 0] = -delta
+    nb = 1
+    d_in = False  # Δ inserted yet
+    o = 0.0
+    for j in range(count):
+        ju = np.uint64(j)
+        if o >= 2.0 * delta:
+            break
+        z = w - delta + o
+        if not d_in and delta <= z:
+            if delta < z and delta > work[_BP, np.uint64(nb - 1)]:
+                work[_BP, np.uint64(nb)] = delta
+                nb += 1
+            d_in = True
+        if z > work[_BP, np.uint64(nb - 1)] and nb < cap - 2:
+            work[_BP, np.uint64(nb)] = z
+            nb += 1
+        if work[_RATE, ju] == math.inf:
+            break
+        o += work[_WID, ju]
+    if not d_in and delta > work[_BP, np.uint64(nb - 1)] and delta < w + delta:
+        work[_BP, np.uint64(nb)] = delta
+        nb += 1
+    work[_BP, np.uint64(nb)] = w + delta
+    nb += 1
+    # ---- integrate piece by piece (adaptive Gauss–Kronrod), walking the
+    # stack with x = z - w + Δ
+    k = dimension - 1
+    zmax = w + delta
+    # the scale of the entropy terms the window integrals feed
+    scale = c * (1.0 + abs(math.log(c))) * (w + 2.0 * delta) * max(1.0, zmax**k)
+    tol = _RTOL * scale / (w + 2.0 * delta)  # per unit length of a part
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    e0 = 0.0
+    e1 = 0.0
+    e2 = 0.0
+    j = 0  # stack cell containing x
+    oj = 0.0  # its start
+    Sj = 1.0  # survival at its start
+    Fj = 0.0  # CDF at its start
+    room = cap // 2
+    for i in range(nb - 1):
+        za = work[_BP, np.uint64(i)]
+        zb = work[_BP, np.uint64(i + 1)]
+        if zb <= za:
+            continue
+        xm = 0.5 * (za + zb) - w + delta
+        # advance the stack cell to the one holding the piece
+        while j < count - 1 and work[_RATE, np.uint64(j)] != math.inf:
+            wj = work[_WID, np.uint64(j)]
+            if xm < oj + wj:
+                break
+            rj = work[_RATE, np.uint64(j)]
+            Fj += Sj * -math.expm1(-rj * wj)
+            Sj *= math.exp(-rj * wj)
+            oj += wj
+            j += 1
+        rj = work[_RATE, np.uint64(j)]
+        behind = xm > 0.0
+        wall = behind and rj == math.inf
+        # does f or P vanish at an end of the piece (while not inside)? Then
+        # the integrand behaves like s ln s there: cluster the nodes
+        ea, pa = _parts(za, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj)
+        eb, pb = _parts(zb, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj)
+        em, pm = _parts(0.5 * (za + zb), lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj)
+        mapped = (ea + pa == 0.0 or eb + pb == 0.0 or pa == 0.0 < pm) and em + pm > 0.0
+        # bisect (in t) until each part meets its share of the tolerance
+        work[_TODO, 0] = 0.0
+        work[_TODO, 1] = 1.0
+        top = 1
+        span = zb - za
+        while top > 0:
+            top -= 1
+            a = work[_TODO, np.uint64(2 * top)]
+            b = work[_TODO, np.uint64(2 * top + 1)]
+            r0, r1, r2, v0, v1, v2, err = _gk15(
+                za, zb, a, b, mapped, k, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj
+            )
+            if err > tol * span * (b - a) and top + 2 <= room and (b - a) > 1e-14:
+                m = 0.5 * (a + b)
+                work[_TODO, np.uint64(2 * top)] = m
+                work[_TODO, np.uint64(2 * top + 1)] = b
+                work[_TODO, np.uint64(2 * top + 2)] = a
+                work[_TODO, np.uint64(2 * top + 3)] = m
+                top += 2
+                continue
+            s0 += r0
+            s1 += r1
+            s2 += r2
+            e0 += v0
+            e1 += v1
+            e2 += v2
+    return p, x, s0, s1, s2, e0, e1, e2
