@@ -1,7 +1,7 @@
 """Algorithm 2 accuracy survey: the line kernel against the brute force (issue 5).
 
 Run:  python benchmarks/accuracy_noise.py [--sigmas 0.5,1,2,4] [--truncate 4,6]
-      [--divs 4,8] [--dims 1,2,3] [--seeds 4] [--family steep]
+      [--divs 4,8] [--dims 1,2,3] [--seeds 4] [--family steep] [--uniform]
 
 For random lines of 7 cells about 1 m wide (``--family steep``: rates per
 metre drawn from {0, 0.1, 0.7, 4} x U(0.7, 1.3), i.e. free, unknown-ish, grey
@@ -11,7 +11,9 @@ width ``σ`` (metres = cell widths), each truncation, integration step
 ``σ/div`` and dimension, it prints the largest error over the line's cells
 relative to the largest MI of the line (the measure of the issue:
 <= 1e-4 at the default step σ/4), worst over the seeds, and the line's MI
-scale. The reference is :mod:`tests.reference.distorted` (direct
+scale. ``--uniform`` surveys uniform noise of half-width ``σ`` instead: the
+exact quadrature (its default) and the node grid at steps ``Δ/div`` (try
+``--divs 64,128``). The reference is :mod:`tests.reference.distorted` (direct
 convolution, Gauss–Legendre between all kinks), which knows nothing of the
 kernel. A few seconds per (σ, truncation, dimension).
 
@@ -34,7 +36,11 @@ sys.path.insert(0, str(_ROOT))
 import numpy as np  # noqa: E402
 from tests.reference.distorted import brute_force_line  # noqa: E402
 
-from rangemi.noise import GaussianNoise, distorted_beam_mutual_information  # noqa: E402
+from rangemi.noise import (  # noqa: E402
+    GaussianNoise,
+    UniformNoise,
+    distorted_beam_mutual_information,
+)
 
 FAMILIES = {
     "steep": (0.0, 0.1, 0.7, 4.0),
@@ -62,7 +68,10 @@ def main(argv=None):
     ap.add_argument("--dims", default="1,2,3")
     ap.add_argument("--seeds", type=int, default=4, help="random lines per σ")
     ap.add_argument("--family", choices=sorted(FAMILIES), default="steep")
+    ap.add_argument("--uniform", action="store_true", help="uniform noise, Δ = each σ")
     args = ap.parse_args(argv)
+    if args.uniform:
+        return _uniform(args)
     divs = _floats(args.divs)
     dims = [int(d) for d in _floats(args.dims)]
     head = " ".join(f"{'σ/' + format(d, 'g'):>9s}" for d in divs)
@@ -86,6 +95,33 @@ def main(argv=None):
                         worst[i] = max(worst[i], np.max(np.abs(got - ref)) / top)
                 cells = " ".join(f"{e:9.1e}" for e in worst)
                 print(f"{sigma:5g} {trunc:5g} {dim:2d} {cells} {scale:9.2g}", flush=True)
+
+
+def _uniform(args):
+    """The survey for uniform noise: exact quadrature, then the node grid at Δ/div."""
+    divs = _floats(args.divs)
+    dims = [int(d) for d in _floats(args.dims)]
+    head = " ".join(f"{'Δ/' + format(d, 'g'):>9s}" for d in divs)
+    print(f"family {args.family}, uniform noise, {args.seeds} lines of 7 cells per Δ")
+    print(f"{'Δ':>5s} {'n':>2s} {'exact':>9s} {head}")
+    for half_width in _floats(args.sigmas):
+        for dim in dims:
+            worst = np.zeros(len(divs) + 1)
+            for seed in range(args.seeds):
+                rates, widths = random_line(1000 + seed, args.family)
+                exact = UniformNoise(half_width)
+                ref = brute_force_line(rates, widths, exact.pdf, half_width, dim)
+                top = np.max(np.abs(ref))
+                runs = [(exact, None)] + [
+                    (UniformNoise(half_width, exact=False), half_width / d) for d in divs
+                ]
+                for i, (noise, step) in enumerate(runs):
+                    got = distorted_beam_mutual_information(
+                        np.exp(-rates), widths, noise=noise, dimension=dim, step=step
+                    )
+                    worst[i] = max(worst[i], np.max(np.abs(got - ref)) / top)
+            cells = " ".join(f"{e:9.1e}" for e in worst)
+            print(f"{half_width:5g} {dim:2d} {cells}", flush=True)
 
 
 if __name__ == "__main__":
