@@ -547,6 +547,21 @@ def test_api_errors(kwargs, match):
         distorted_beam_mutual_information(**kwargs)
 
 
+@pytest.mark.parametrize("noise", [GaussianNoise(0.05), UniformNoise(0.1)], ids=repr)
+def test_beam_mutual_information_takes_the_noise(noise):
+    """``rangemi.beam_mutual_information(..., noise=...)`` is Algorithm 2 (it once
+    ignored the noise and returned Algorithm 1)."""
+    from rangemi import beam_mutual_information
+
+    rates, widths = _line(3)
+    v = np.exp(-rates)
+    got = beam_mutual_information(v, widths, dimension=3, dtheta=0.1, noise=noise)
+    want = distorted_beam_mutual_information(v, widths, noise=noise, dimension=3, dtheta=0.1)
+    np.testing.assert_array_equal(got, want)
+    plain = beam_mutual_information(v, widths, dimension=3, dtheta=0.1)
+    assert np.max(np.abs(plain - got)) > 10 * np.max(np.abs(got))  # ln Λ vs h(N)
+
+
 def test_empty_beam():
     assert distorted_beam_mutual_information([], [], noise=GaussianNoise(0.1)).shape == (0,)
 

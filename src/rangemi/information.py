@@ -61,7 +61,7 @@ def beam_mutual_information(
     noise=None,
     step=None,
 ) -> np.ndarray:
-    """Algorithm 1 along one beam that the caller traced itself.
+    """Algorithm 1 (with ``noise``: Algorithm 2) along one beam traced by the caller.
 
     Parameters
     ----------
@@ -96,6 +96,12 @@ def beam_mutual_information(
     >>> mi.shape
     (3,)
     """
+    if noise is not None:
+        from .noise import distorted_beam_mutual_information
+
+        return distorted_beam_mutual_information(
+            vacancy, widths, noise=noise, dimension=dimension, dtheta=dtheta, step=step
+        )
     dimension = _check_dimension(dimension)
     v, w = check_beam_cells(vacancy, widths)
     dtheta = check_positive(dtheta, "dtheta")
