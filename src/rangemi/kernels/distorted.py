@@ -63,6 +63,10 @@ Numerics
 * **Logarithms.** One new ``ln f_Z`` per node and cell dominates the cost; it
   is computed by a branch-free vectorisable ``ln`` (exponent bits + odd
   series, |error| < 1e-15) over the window at once.
+* **Uniform noise** (``params[MODE] == EXACT_BOX``): the window integrals
+  ``W_k``, ``V_k`` come from :mod:`.box` (exact ``f_Z`` from the range CDF,
+  adaptive Gauss–Kronrod between the kinks) instead of the node grid; the
+  recursion, the start at a wall and the MI are the same.
 * Free cells (``λ = 0``) cost O(n²): ``f_Z`` does not change along the line.
   Occupied cells (``λ = ∞``) restart the line at a new wall. Cells wider
   than ``SUB_BINS`` steps are processed as equal pieces of the same rate.
