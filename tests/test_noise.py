@@ -19,6 +19,7 @@ from rangemi.noise import (
 from tests.reference.distorted import brute_force_line
 from tests.tolerances import (
     BRUTE_FORCE_RTOL,
+    CLOSED_FORM_RTOL,
     DISTORTED_ATOL_OF_ENTROPY,
     DISTORTED_EXACT_RTOL,
     DISTORTED_RTOL,
@@ -417,6 +418,44 @@ def test_uniform_exact_walls_wide_cells_and_splits(dimension):
     split = distorted_beam_mutual_information(np.exp(-r2), w2, noise=noise, dimension=dimension)
     keep = np.r_[0:5, 4 + k : 6 + k]
     np.testing.assert_allclose(split[keep], got, rtol=0, atol=SPLIT_RTOL * np.max(np.abs(got)))
+
+
+@pytest.mark.parametrize(
+    ("rates", "widths", "half_width", "dimension"),
+    [
+        ([1.0, 20.0, 0.5], [1.0, 300.0, 1.0], 0.5, 1),
+        ([5.0], [400.0], 0.5, 2),
+        ([0.5, 5.0, 1.0, 0.3], [1.0, 50.0, 1.0, 2.0], 0.5, 3),
+        ([700.0, 0.5], [1.0, 1.0], 1e-3, 3),
+    ],
+)
+def test_uniform_exact_sees_narrow_features_of_long_pieces(rates, widths, half_width, dimension):
+    """λw in the hundreds with w >> Δ, or λ >> 1/Δ: the cell's own mass sits
+    within 1/λ of a window piece hundreds of 1/λ long (review of session 5:
+    the first version of the quadrature saw none of it and erred up to 110 %)."""
+    rates, widths = np.array(rates), np.array(widths)
+    noise = UniformNoise(half_width)
+    got = distorted_beam_mutual_information(
+        np.exp(-rates), widths, noise=noise, dimension=dimension
+    )
+    ref = brute_force_line(rates, widths, noise.pdf, half_width, dimension)
+    np.testing.assert_allclose(got, ref, rtol=0, atol=DISTORTED_EXACT_RTOL * np.max(np.abs(ref)))
+
+
+@pytest.mark.parametrize("rate", [1e3, 1e4, 1e6])
+def test_uniform_exact_steep_cell_has_the_closed_form(rate):
+    """One cell with λΔ >> 1 before a wall, 1-D: f_Z rises as c(1 − e^{-λs}) at
+    the support's start and falls as c e^{-λs} at its end, so
+    MI = (c/λ)(1 − ∫(1 − e^{-u}) ln(1 − e^{-u}) du) = c π²/(6λ), c = 1/2Δ."""
+    from rangemi.kernels.distorted import STATE, WORK_ROWS, distorted_line
+
+    half_width = 0.5
+    t = noise_tables(UniformNoise(half_width), unit=1.0)
+    st, work, out = np.zeros(STATE), np.zeros((WORK_ROWS, t.cols)), np.empty(1)
+    distorted_line(
+        np.array([rate]), np.array([1.0]), 1, 1, 1.0, t.kern, t.wallv, t.params, st, work, out
+    )
+    assert out[0] == pytest.approx(math.pi**2 / (12 * half_width * rate), rel=CLOSED_FORM_RTOL)
 
 
 def test_three_dimensions_needs_the_second_moment_information_term():

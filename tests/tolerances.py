@@ -66,6 +66,8 @@ DISTORTED_UNIFORM_RTOL = 2e-4
 #: error (~1e-6 for noise several cells wide; the kernel agrees with a refined
 #: reference to 3e-8).
 DISTORTED_EXACT_RTOL = 1e-5
+#: Exact uniform quadrature against a closed form (measured 1e-12..1e-14).
+CLOSED_FORM_RTOL = 1e-10
 #: The same line with a cell cut into thin pieces of its rate: the same f_Z,
 #: integrated over another partition (measured 6e-9 of the line's largest MI).
 SPLIT_RTOL = 3e-8

@@ -274,8 +274,8 @@ class UniformNoise(NoiseModel):
     ``f_Z(z) = [F_R(z + Δ) − F_R(z − Δ)] / 2Δ`` with the range CDF ``F_R`` in
     closed form, so by default (``exact=True``) the window integrals are done
     by Gauss–Legendre between all its kinks with ``f_Z`` exact at every point
-    (:mod:`rangemi.kernels.box`): ~1e-9 of the MI, ~10-30x the work of the
-    node grid. ``exact=False`` uses the node grid (default step ``Δ/64``).
+    (:mod:`rangemi.kernels.box`): within ~2e-8 of the MI, 2-3 µs per
+    cell·beam. ``exact=False`` uses the node grid (default step ``Δ/64``).
 
     Parameters
     ----------

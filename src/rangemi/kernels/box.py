@@ -33,17 +33,20 @@ and the recursion needs ``W_k = ∫ z^k [φ(P) − φ(E + P)] dz`` and
 widths, row 1 rates; index 0 is ``b``), ending at a wall (rate ``inf``) or
 once they reach ``2Δ``. Breakpoints: ``-Δ``, ``Δ``, ``w ± Δ`` and
 ``w − Δ + o_j`` for each start ``o_j < 2Δ`` of a cell behind; between them
-``E`` and ``P`` are smooth (exponentials). Each piece is integrated by
-adaptive Gauss–Kronrod 15/7 (bisection until the 7-point rule agrees with the
-15-point one to :data:`_RTOL` of the entropy scale; row 3 of ``work`` is the
-bisection stack). A piece where ``f`` or ``P`` vanishes at an end (the edges
-of the support, where ``P`` starts to rise) behaves like ``s ln s`` there and
-is integrated in ``t`` with ``z = a + (b − a) t³(10 − 15t + 6t²)``.
+``E`` and ``P`` are smooth (exponentials, all starting at the piece's left
+end). Each piece is cut into parts of widths ``16, 32, 64, ... / r`` (``r`` its
+fastest rate), so that no feature narrower than the piece goes unseen, and
+each part is integrated by adaptive Gauss–Kronrod 15/7 (bisection until the
+7-point rule agrees with the 15-point one to :data:`_RTOL` of the part's
+absolute integral; row 3 of ``work`` is the stack of parts). A part where
+``f`` or ``P`` vanishes at an end (the edges of the support, where ``P``
+starts to rise) behaves like ``s ln s`` there and is integrated in ``t`` with
+``z = a + (b − a) t³(10 − 15t + 6t²)``.
 
 Cost: ~(4 + cells within 2Δ) pieces × 15 points × (2 ``exp`` + 2 ``ln``)
-and their bisections per partly free cell and beam: ~1.5 µs per cell·beam on
-the benchmark map with Δ one cell wide, about the node grid's cost at its
-``Δ/64`` step, for a result exact to ~1e-8 instead of ~3e-4.
+and their parts per partly free cell and beam: ~3 µs per cell·beam on the
+benchmark map with Δ one cell wide (the node grid at its ``Δ/64`` step: 1.2
+µs), for a result within ~2e-8 instead of ~3e-4.
 """
 
 from __future__ import annotations
@@ -99,10 +102,16 @@ _WG = np.array(
         0.417959183673469387755102040816327,
     ]
 )
-#: error asked of the 7-point Gauss rule on each part (relative to the entropy
-#: scale); the 15-point Kronrod result kept is far better than that (lines of
-#: ~1 m cells, Δ from 0.25 to 4 m: within 9e-9 of a refined brute force)
-_RTOL = 1e-7
+#: error asked of the 7-point Gauss rule on each part, relative to the part's
+#: absolute integral; the 15-point Kronrod result kept is far better than that
+#: (lines of ~1 m cells, Δ from 0.25 to 4 m: within 2e-8 of a refined brute force)
+_RTOL = 1e-6
+#: first part of a piece, in e-folds of its fastest exponential (15 Kronrod
+#: points integrate e^{-16t} on [0, 1] to 2e-13)
+_SEED = 16.0
+#: ...or to this fraction of the entropy density near the cell (parts that
+#: hardly contribute)
+_FLOOR = 1e-9
 #: rows of ``work``: the stack of cells behind, the breakpoints, the bisection stack
 _WID, _RATE, _BP, _TODO = 0, 1, 2, 3
 
@@ -192,8 +201,9 @@ def _integrand(z, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj):
 
 @jit(inline="always")
 def _gk15(za, zb, ta, tb, mapped, k, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj):
-    """Kronrod sums of ``(Δφ, E) z^m`` (m = 0..2) over ``t ∈ [ta, tb]`` and an
-    error estimate of the ``z^k`` ones (|Kronrod − Gauss|).
+    """Kronrod sums of ``(Δφ, E) z^m`` (m = 0..2) over ``t ∈ [ta, tb]``, an
+    error estimate of the ``z^k`` ones (|Kronrod − Gauss|) and the Kronrod sum
+    of their absolute values.
 
     ``z = za + t (zb - za)``, or with ``mapped`` ``z = za + g(t) (zb - za)``,
     ``g(t) = t³(10 − 15t + 6t²)``: a piece whose integrand behaves like
@@ -210,6 +220,7 @@ def _gk15(za, zb, ta, tb, mapped, k, lam, w, delta, c, pc, behind, wall, Fj, Sj,
     e2 = 0.0
     gs = 0.0
     ge = 0.0
+    ab = 0.0
     for i in range(15):
         q = i if i < 8 else i - 8  # nodes x_0..x_7 (x_7 = 0), then -x_0..-x_6
         t = mid + half * (_XK[q] if i < 8 else -_XK[q])
@@ -234,8 +245,9 @@ def _gk15(za, zb, ta, tb, mapped, k, lam, w, delta, c, pc, behind, wall, Fj, Sj,
         wd = wk - _WG[q]
         gs += wd * dphi * zk
         ge += wd * ev * zk
+        ab += wk * (abs(dphi) + abs(ev)) * abs(zk)
     err = half * (abs(gs) + abs(ge))
-    return half * s0, half * s1, half * s2, half * e0, half * e1, half * e2, err
+    return half * s0, half * s1, half * s2, half * e0, half * e1, half * e2, err, half * ab
 
 
 @borrowing_jit
@@ -283,10 +295,10 @@ def box_piece(work, count, params, lam, w, dimension):
     # ---- integrate piece by piece (adaptive Gauss–Kronrod), walking the
     # stack with x = z - w + Δ
     k = dimension - 1
-    zmax = w + delta
-    # the scale of the entropy terms the window integrals feed
-    scale = c * (1.0 + abs(math.log(c))) * (w + 2.0 * delta) * max(1.0, zmax**k)
-    tol = _RTOL * scale / (w + 2.0 * delta)  # per unit length of a part
+    # a part is done when |Kronrod − Gauss| <= _RTOL of its own absolute
+    # integral, or below _FLOOR of the entropy density near the cell
+    # (c |ln c| (2Δ)^k per unit length)
+    floor = _FLOOR * c * (1.0 + abs(math.log(c))) * max(1.0, (2.0 * delta) ** k)
     s0 = 0.0
     s1 = 0.0
     s2 = 0.0
@@ -297,7 +309,6 @@ def box_piece(work, count, params, lam, w, dimension):
     oj = 0.0  # its start
     Sj = 1.0  # survival at its start
     Fj = 0.0  # CDF at its start
-    room = cap // 2
     for i in range(nb - 1):
         za = work[_BP, np.uint64(i)]
         zb = work[_BP, np.uint64(i + 1)]
@@ -322,25 +333,55 @@ def box_piece(work, count, params, lam, w, dimension):
         ea, pa = _parts(za, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj)
         eb, pb = _parts(zb, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj)
         em, pm = _parts(0.5 * (za + zb), lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj)
-        mapped = (ea + pa == 0.0 or eb + pb == 0.0 or pa == 0.0 < pm) and em + pm > 0.0
-        # bisect (in t) until each part meets its share of the tolerance
-        work[_TODO, 0] = 0.0
-        work[_TODO, 1] = 1.0
-        top = 1
+        left = (ea + pa == 0.0 or pa == 0.0 < pm) and em + pm > 0.0
+        right = eb + pb == 0.0 and em + pm > 0.0
+        # every exponential of the piece starts at its left end: seed the
+        # bisection with parts growing geometrically from 1/r (r the fastest
+        # rate), so that no feature narrower than the piece goes unseen
         span = zb - za
+        r = 0.0
+        if za >= delta or zb <= w - delta:  # E varies (lo or hi moves)
+            r = lam
+        if behind and not wall and rj > r:
+            r = rj
+        top = 0
+        t_hi = 1.0
+        if r * span > _SEED:
+            t_hi = _SEED / (r * span)
+        t_lo = 0.0
+        while True:
+            if t_hi > 1.0 or 3 * top + 6 > cap:
+                t_hi = 1.0
+            work[_TODO, np.uint64(3 * top)] = t_lo
+            work[_TODO, np.uint64(3 * top + 1)] = t_hi
+            work[_TODO, np.uint64(3 * top + 2)] = (
+                1.0 if (left and t_lo == 0.0) or (right and t_hi == 1.0) else 0.0
+            )
+            top += 1
+            if t_hi >= 1.0:
+                break
+            t_lo, t_hi = t_hi, t_hi + 2.0 * (t_hi - t_lo)  # widths 1, 2, 4, ... x _SEED / r
+        # bisect until each part meets its tolerance
         while top > 0:
             top -= 1
-            a = work[_TODO, np.uint64(2 * top)]
-            b = work[_TODO, np.uint64(2 * top + 1)]
-            r0, r1, r2, v0, v1, v2, err = _gk15(
-                za, zb, a, b, mapped, k, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj
+            ta = work[_TODO, np.uint64(3 * top)]
+            tb = work[_TODO, np.uint64(3 * top + 1)]
+            mapped = work[_TODO, np.uint64(3 * top + 2)] != 0.0
+            a = za + span * ta
+            b = za + span * tb
+            r0, r1, r2, v0, v1, v2, err, ab = _gk15(
+                a, b, 0.0, 1.0, mapped, k, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj
             )
-            if err > tol * span * (b - a) and top + 2 <= room and (b - a) > 1e-14:
-                m = 0.5 * (a + b)
-                work[_TODO, np.uint64(2 * top)] = m
-                work[_TODO, np.uint64(2 * top + 1)] = b
-                work[_TODO, np.uint64(2 * top + 2)] = a
-                work[_TODO, np.uint64(2 * top + 3)] = m
+            if err > _RTOL * ab + floor * (b - a) and 3 * top + 6 <= cap and tb - ta > 1e-14:
+                m = 0.5 * (ta + tb)
+                flag = work[_TODO, np.uint64(3 * top + 2)]
+                # a mapped part splits into a mapped end and a plain middle
+                work[_TODO, np.uint64(3 * top)] = m
+                work[_TODO, np.uint64(3 * top + 1)] = tb
+                work[_TODO, np.uint64(3 * top + 2)] = flag if (right and tb == 1.0) else 0.0
+                work[_TODO, np.uint64(3 * top + 3)] = ta
+                work[_TODO, np.uint64(3 * top + 4)] = m
+                work[_TODO, np.uint64(3 * top + 5)] = flag if (left and ta == 0.0) else 0.0
                 top += 2
                 continue
             s0 += r0
