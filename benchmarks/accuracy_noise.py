@@ -81,20 +81,29 @@ def main(argv=None):
         for trunc in _floats(args.truncate):
             noise = GaussianNoise(sigma, truncate=trunc)
             for dim in dims:
-                worst = np.zeros(len(divs))
-                scale = np.inf
-                for seed in range(args.seeds):
-                    rates, widths = random_line(1000 + seed, args.family)
-                    ref = brute_force_line(rates, widths, noise.pdf, noise.half_width, dim)
-                    top = np.max(np.abs(ref))
-                    scale = min(scale, top)
-                    for i, div in enumerate(divs):
-                        got = distorted_beam_mutual_information(
-                            np.exp(-rates), widths, noise=noise, dimension=dim, step=sigma / div
-                        )
-                        worst[i] = max(worst[i], np.max(np.abs(got - ref)) / top)
+                runs = [(noise, sigma / div) for div in divs]
+                worst, scale = _worst(args, noise, runs, dim)
                 cells = " ".join(f"{e:9.1e}" for e in worst)
                 print(f"{sigma:5g} {trunc:5g} {dim:2d} {cells} {scale:9.2g}", flush=True)
+
+
+def _worst(args, reference, runs, dim):
+    """Largest error / largest MI over the random lines for each ``(noise,
+    step)`` of ``runs``, against the brute force of ``reference``; and the
+    smallest line's MI scale."""
+    worst = np.zeros(len(runs))
+    scale = np.inf
+    for seed in range(args.seeds):
+        rates, widths = random_line(1000 + seed, args.family)
+        ref = brute_force_line(rates, widths, reference.pdf, reference.half_width, dim)
+        top = np.max(np.abs(ref))
+        scale = min(scale, top)
+        for i, (noise, step) in enumerate(runs):
+            got = distorted_beam_mutual_information(
+                np.exp(-rates), widths, noise=noise, dimension=dim, step=step
+            )
+            worst[i] = max(worst[i], np.max(np.abs(got - ref)) / top)
+    return worst, scale
 
 
 def _uniform(args):
@@ -105,21 +114,11 @@ def _uniform(args):
     print(f"family {args.family}, uniform noise, {args.seeds} lines of 7 cells per Δ")
     print(f"{'Δ':>5s} {'n':>2s} {'exact':>9s} {head}")
     for half_width in _floats(args.sigmas):
+        exact = UniformNoise(half_width)
+        grid = UniformNoise(half_width, exact=False)
         for dim in dims:
-            worst = np.zeros(len(divs) + 1)
-            for seed in range(args.seeds):
-                rates, widths = random_line(1000 + seed, args.family)
-                exact = UniformNoise(half_width)
-                ref = brute_force_line(rates, widths, exact.pdf, half_width, dim)
-                top = np.max(np.abs(ref))
-                runs = [(exact, None)] + [
-                    (UniformNoise(half_width, exact=False), half_width / d) for d in divs
-                ]
-                for i, (noise, step) in enumerate(runs):
-                    got = distorted_beam_mutual_information(
-                        np.exp(-rates), widths, noise=noise, dimension=dim, step=step
-                    )
-                    worst[i] = max(worst[i], np.max(np.abs(got - ref)) / top)
+            runs = [(exact, None)] + [(grid, half_width / d) for d in divs]
+            worst, _ = _worst(args, exact, runs, dim)
             cells = " ".join(f"{e:9.1e}" for e in worst)
             print(f"{half_width:5g} {dim:2d} {cells}", flush=True)
 

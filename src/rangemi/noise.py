@@ -374,7 +374,10 @@ class NoiseTables:
     @property
     def exact(self) -> bool:
         """Whether the tables select the exact quadrature of uniform noise."""
-        return bool(self.params[6] == 1.0)
+        from .kernels.box import EXACT_BOX
+        from .kernels.distorted import MODE
+
+        return bool(self.params[MODE] == EXACT_BOX)
 
 
 def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
@@ -407,6 +410,7 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
 
     noise = _check_noise(noise)
     unit = check_positive(unit, "unit")
+    exact = isinstance(noise, UniformNoise) and noise.exact  # box noise: kernels.box
     delta = noise.half_width
     if step is None:
         step = noise.default_step
@@ -440,11 +444,11 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
             var,
             noise.second_moment_information / unit**2 - ln_u * var,
             1.0 / du,
-            EXACT_BOX if getattr(noise, "exact", False) else GRID,
+            EXACT_BOX if exact else GRID,
         ]
     )
     cols = work_columns(K)
-    if params[6] == EXACT_BOX:
+    if exact:
         cols = max(cols, box_capacity(delta / unit))
     return NoiseTables(
         du, K, np.ascontiguousarray(coef * unit), np.ascontiguousarray(fw), params, cols

@@ -616,8 +616,6 @@ def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
     if lam == 0.0:
         if w > 0.0:
             _free(st, w, dimension)
-            if exact:
-                st[_OFF] = box_push(work, int(st[_OFF]), lam, w, 2.0 * params[1] * params[0])
     elif lam == math.inf:
         distorted_start(st, work, wallv, params)
         return 0.0
@@ -625,11 +623,12 @@ def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
         if exact:
             p, x, W0, W1, W2, V0, V1, V2 = box_piece(work, int(st[_OFF]), params, lam, w, dimension)
             _advance(st, w, p, x, W0, W1, W2, V0, V1, V2, dimension)
-            st[_OFF] = box_push(work, int(st[_OFF]), lam, w, 2.0 * params[1] * params[0])
         elif w > SUB_BINS * params[0]:
             _wide_cell(st, work, kern, wallv, params, lam, w, dimension)
         else:
             _piece(st, work, kern, wallv, params, lam, w, dimension)
+    if exact and w > 0.0:  # the cell joins the stack of cells behind the next one
+        st[_OFF] = box_push(work, int(st[_OFF]), lam, w, 2.0 * params[1] * params[0])
     # Lemma 3.4 with E[R^k] = E[Z^k] (- E[N²] for k = 2) from the node sums
     EI = params[2]
     if dimension == 1:
