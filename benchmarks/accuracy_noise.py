@@ -36,11 +36,8 @@ sys.path.insert(0, str(_ROOT))
 import numpy as np  # noqa: E402
 from tests.reference.distorted import brute_force_line  # noqa: E402
 
-from rangemi.noise import (  # noqa: E402
-    GaussianNoise,
-    UniformNoise,
-    distorted_beam_mutual_information,
-)
+from rangemi.mi.distorted import distorted_beam_mutual_information  # noqa: E402
+from rangemi.mi.noise import GaussianNoise, UniformNoise  # noqa: E402
 
 FAMILIES = {
     "steep": (0.0, 0.1, 0.7, 4.0),

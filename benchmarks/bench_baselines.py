@@ -32,7 +32,7 @@ from rangemi.baselines import (
     no_volume_element,
 )
 from rangemi.experiments.speed import random_map
-from rangemi.information import mutual_information
+from rangemi.mi.information import mutual_information
 
 
 def best(fn, repeats: int, clock=time.perf_counter) -> float:

@@ -77,7 +77,7 @@ def main():
     args = parser.parse_args()
     b31 = args.maps / "building_31_incomplete.yaml"
     if b31.exists():
-        grid = rangemi.OccupancyGrid.load(b31, values="metre")
+        grid = rangemi.load_map(b31, values="metre")
         report("building_31_incomplete", grid, 200, args.repeat)
     else:
         print(f"{b31} not found: pass --maps DIR")

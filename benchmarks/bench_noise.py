@@ -13,7 +13,7 @@ default integrated exactly between its kinks (``kernels.box``), with
 ``--grid`` on the node grid at its default step ``Δ/64``. Prints
 
 * the full map: every cell, ``--beams`` directions, through
-  :func:`rangemi.noise.distorted_mutual_information` on one thread (and
+  :func:`rangemi.mi.information.distorted_mutual_information` on one thread (and
   ``rangemi.mutual_information(grid, beams, noise=...)`` once it takes it);
 * the line kernel alone on the rows of the map (ns per cell);
 * Algorithm 1 on the same map and core, and the ratio;
@@ -37,7 +37,8 @@ import numpy as np
 import rangemi
 from rangemi._numba import jit
 from rangemi.kernels.distorted import STATE, WORK_ROWS, distorted_line
-from rangemi.noise import GaussianNoise, UniformNoise, distorted_mutual_information, noise_tables
+from rangemi.mi.information import distorted_mutual_information
+from rangemi.mi.noise import GaussianNoise, UniformNoise, noise_tables
 
 AUTHOR_CPP_NS = 3900.0
 TARGET_NS = 200.0
@@ -74,7 +75,7 @@ def main(argv=None):
     ap.add_argument("--grid", action="store_true", help="uniform noise on the node grid")
     args = ap.parse_args(argv)
     path = args.maps / "classroom_incomplete_small.yaml"
-    grid = rangemi.OccupancyGrid.load(path, values="metre")
+    grid = rangemi.load_map(path, values="metre")
     ny, nx = grid.shape
     h = grid.resolution
     beams = args.beams

@@ -48,7 +48,7 @@ def main():
     )
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
-    grid = rangemi.OccupancyGrid.load(args.maps / "building_31_incomplete.yaml", values="metre")
+    grid = rangemi.load_map(args.maps / "building_31_incomplete.yaml", values="metre")
     free = np.argwhere(grid.vacancy.ravel().reshape(grid.shape) == 1.0)
     rng = np.random.default_rng(0)
     given = grid.cell_to_world(free[rng.choice(len(free), 5, replace=False)])

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 from click.testing import CliRunner
 
-from rangemi.cli_bench import command
+from rangemi.cli import main
+from rangemi.cli.bench import command
 
 
-def test_bench_speed_writes_results_and_refuses_to_overwrite(tmp_path):
+def test_bench_speed_writes_results_and_refuses_to_overwrite(tmp_path, capsys):
     runner = CliRunner()
     args = [
         "speed",
@@ -27,8 +28,8 @@ def test_bench_speed_writes_results_and_refuses_to_overwrite(tmp_path):
     for name in ("speed.csv", "speed.json", "speed.png"):
         assert (tmp_path / name).stat().st_size > 0
     assert "(extrapolated)" in result.output
-    again = runner.invoke(command, args)
-    assert again.exit_code != 0 and "--force" in again.output
+    assert main(["bench", *args]) != 0  # through the command line's error handling
+    assert "--force" in capsys.readouterr().err
     assert runner.invoke(command, [*args, "--force"]).exit_code == 0
 
 

@@ -10,7 +10,8 @@ from rangemi import (
     unmeasured_probability,
 )
 from rangemi.geometry import beam_directions
-from rangemi.information import DEFAULT_NOISE_RATE, _Sweeper
+from rangemi.defaults import DEFAULT_NOISE_RATE
+from rangemi.mi.engine import Sweeper as _Sweeper
 from tests.reference.monte_carlo import expected_entropy_reduction
 from tests.reference.serial import weighted_mutual_information_2d
 from tests.tolerances import MC_RATIO_INSIDE, MC_RATIO_MARGIN, TWIN_RTOL

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rangemi import load_map, mutual_information
-from rangemi.demo import DEMO_FILES, floor_plan, run_demo
+from rangemi.experiments.demo import DEMO_FILES, floor_plan, run_demo
 
 
 def test_floor_plan_is_deterministic_and_seeded():

@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from rangemi import OccupancyGrid, beam_mutual_information, mutual_information
-from rangemi.geometry.raycast import trace2d
+from rangemi.kernels.raycast import trace2d
 from rangemi.kernels.sweep import LINE_OFFSET, line_layout_2d, y_major
 from tests.reference.serial import mutual_information_2d, mutual_information_3d
 from tests.tolerances import MIRROR_RTOL, RESOLUTION_RTOL, SYMMETRY_RTOL

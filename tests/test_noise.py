@@ -8,11 +8,11 @@ import pytest
 from scipy.integrate import quad
 
 from rangemi import beam_mutual_information
-from rangemi.noise import (
+from rangemi.mi.distorted import distorted_beam_mutual_information
+from rangemi.mi.noise import (
     GaussianNoise,
     NoiseModel,
     UniformNoise,
-    distorted_beam_mutual_information,
     noise_tables,
     parse_noise,
 )
@@ -624,7 +624,7 @@ def test_map_sweep_equals_per_beam_sums_on_axis_beams(noise, rtol):
     the sum of the per-beam API along its row/column (checked above vs brute force).
     The exact uniform quadrature bisects to a tolerance that depends on the
     length unit (cells here, steps there): equal to its accuracy."""
-    from rangemi.noise import distorted_mutual_information
+    from rangemi.mi.information import distorted_mutual_information
 
     grid = _grid(1, (5, 7))
     got = distorted_mutual_information(grid, 4, noise=noise)
@@ -646,7 +646,7 @@ def test_uniform_noise_on_a_3d_map_is_the_limit_of_the_node_grid():
     stack of cells behind sized for them) against the node grid, which
     converges to it like step² (measured 3.8e-5, 9.5e-6 of the largest MI at
     Δ/64, Δ/128)."""
-    from rangemi.noise import distorted_mutual_information
+    from rangemi.mi.information import distorted_mutual_information
 
     grid = _grid(3, (4, 5, 6))
     exact = distorted_mutual_information(grid, 12, noise=UniformNoise(0.7))
@@ -662,7 +662,7 @@ def test_uniform_noise_on_a_3d_map_is_the_limit_of_the_node_grid():
 
 def test_one_dimensional_map_has_two_beams():
     from rangemi import OccupancyGrid
-    from rangemi.noise import distorted_mutual_information
+    from rangemi.mi.information import distorted_mutual_information
 
     grid = OccupancyGrid.from_occupancy(np.array([0.0, 0.3, np.nan, 1.0, 0.1, 0.0]), 0.2)
     noise = GaussianNoise(0.05)
@@ -683,7 +683,7 @@ def test_map_small_noise_approaches_algorithm_1(shape):
     their rate to Λ, so a beam grazing one (width ~1e-6 m) passes, while
     Algorithm 2 stops there, as an occupied cell should."""
     from rangemi import mutual_information
-    from rangemi.noise import distorted_mutual_information
+    from rangemi.mi.information import distorted_mutual_information
 
     grid = _grid(2, shape, occupied=0.999)
     errs = []

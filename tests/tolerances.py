@@ -47,7 +47,7 @@ FSMI_LIMIT_RTOL = 1e-8
 #: Monte Carlo means against their exact expectation: this many standard errors.
 MC_SIGMAS = 4.5
 
-# --- Algorithm 2 (rangemi.noise) ----------------------------------------------------
+# --- Algorithm 2 (rangemi.mi.noise) ----------------------------------------------------
 #: Algorithm 2 per beam against brute-force convolution + quadrature at the
 #: default step (issue 5: 1e-4 relative; measured ~1e-5), relative to the
 #: largest |MI| along the line.

@@ -52,7 +52,7 @@ from tests.reference.distorted import (  # noqa: E402
 )
 
 from accuracy_noise import random_line  # noqa: E402
-from rangemi.noise import GaussianNoise  # noqa: E402
+from rangemi.mi.noise import GaussianNoise  # noqa: E402
 
 _BN = bernoulli(40)
 

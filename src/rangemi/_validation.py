@@ -1,18 +1,36 @@
-"""Input checks shared by the public API: clear errors, never silent fixes."""
+"""Input checks shared by the public API: clear errors, never silent fixes.
+
+Every public function validates its arguments once, at the API edge, with
+these helpers; kernels below it trust their inputs. Each check returns the
+value converted to the plain Python/numpy type the code uses, or raises a
+``ValueError`` that names the argument, what was given and what is accepted.
+"""
 
 from __future__ import annotations
 
+import math
 import numbers
 
 import numpy as np
 
 __all__ = [
     "as_float_array",
+    "check_angle",
     "check_beam_cells",
+    "check_bool",
+    "check_choice",
     "check_dimensions",
+    "check_instance",
+    "check_int",
+    "check_nonnegative",
     "check_positive",
+    "check_real",
     "check_unit_interval",
+    "whole_steps",
 ]
+
+#: Slack of :func:`whole_steps`: a ratio within this of a whole number is that number.
+STEP_SLACK = 1e-9
 
 
 def as_float_array(values, name: str, *, allow_nan: bool = False) -> np.ndarray:
@@ -21,9 +39,11 @@ def as_float_array(values, name: str, *, allow_nan: bool = False) -> np.ndarray:
     Raises
     ------
     ValueError
-        If the values are not numeric, or hold NaN where ``allow_nan`` is
-        False, or hold infinities.
+        If the values are missing or not numeric, or hold NaN where
+        ``allow_nan`` is False, or hold infinities.
     """
+    if values is None:
+        raise ValueError(f"{name} is None; give an array of numbers")
     try:
         array = np.array(values, dtype=np.float64, order="C", copy=True)
     except (TypeError, ValueError) as exc:
@@ -60,13 +80,84 @@ def check_unit_interval(array: np.ndarray, name: str) -> None:
         )
 
 
+def _is_real(value) -> bool:
+    return not isinstance(value, bool) and isinstance(value, (numbers.Real, np.floating))
+
+
+def check_real(value, name: str, what: str = "a number") -> float:
+    """A finite real number (not a bool)."""
+    if not _is_real(value) or not math.isfinite(float(value)):
+        raise ValueError(f"{name} must be {what} (finite), got {value!r}")
+    return float(value)
+
+
 def check_positive(value, name: str) -> float:
     """A finite, strictly positive real number (a length in metres, a rate)."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+    if not _is_real(value):
         raise ValueError(f"{name} must be a positive number, got {value!r}")
     value = float(value)
-    if not np.isfinite(value) or value <= 0.0:
+    if not math.isfinite(value) or value <= 0.0:
         raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    return value
+
+
+def check_nonnegative(value, name: str) -> float:
+    """A finite real number ``>= 0``."""
+    if not _is_real(value):
+        raise ValueError(f"{name} must be a number >= 0, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value) or value < 0.0:
+        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+    return value
+
+
+def check_int(value, name: str, *, minimum=None, maximum=None) -> int:
+    """A whole number (Python or numpy integer, not a bool) within the bounds given."""
+    if isinstance(value, bool) or not isinstance(value, (numbers.Integral, np.integer)):
+        raise ValueError(f"{name} must be a whole number, got {value!r}")
+    value = int(value)
+    if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
+        if maximum is None:
+            need = f">= {minimum}"
+        elif minimum is None:
+            need = f"<= {maximum}"
+        elif minimum == maximum - 2:
+            need = f"{minimum}, {minimum + 1} or {maximum}"
+        else:
+            need = f"from {minimum} to {maximum}"
+        raise ValueError(f"{name} must be {need}, got {value}")
+    return value
+
+
+def check_bool(value, name: str) -> bool:
+    """``True`` or ``False`` (numpy bools too; not 0/1 or strings)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
+def check_choice(value, name: str, choices) -> str:
+    """One of ``choices`` (compared exactly)."""
+    if not isinstance(value, str) or value not in choices:
+        options = ", ".join(repr(c) for c in choices)
+        raise ValueError(f"{name} must be one of {options}, got {value!r}")
+    return value
+
+
+def check_angle(value, name: str, maximum: float) -> float:
+    """An angle in ``(0, maximum]`` radians (a field of view)."""
+    if not _is_real(value):
+        raise ValueError(f"{name} must be an angle in radians, got {value!r}")
+    value = float(value)
+    if not (0.0 < value <= maximum + 1e-12):
+        raise ValueError(f"{name} must be in (0, {maximum:g}] radians, got {value:g}")
+    return min(value, maximum)
+
+
+def check_instance(value, cls, name: str, hint: str):
+    """``value`` itself if it is a ``cls``; else a ValueError ending with ``hint``."""
+    if not isinstance(value, cls):
+        raise ValueError(f"{name} must be a {cls.__name__}, got {type(value).__name__}; {hint}")
     return value
 
 
@@ -85,3 +176,9 @@ def check_beam_cells(vacancy, widths) -> tuple[np.ndarray, np.ndarray]:
     if (w < 0).any():
         raise ValueError("widths must be >= 0 (metres)")
     return v, w
+
+
+def whole_steps(length: float, step: float) -> int:
+    """Whole steps of ``step`` needed to cover ``length``: ``ceil(length / step)``,
+    with ratios within :data:`STEP_SLACK` of a whole number taken as that number."""
+    return math.ceil(length / step - STEP_SLACK)

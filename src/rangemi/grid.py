@@ -21,19 +21,20 @@ from __future__ import annotations
 
 import math
 import numbers
-from pathlib import Path
 
 import numpy as np
 
-from ._validation import as_float_array, check_dimensions, check_positive, check_unit_interval
+from ._validation import (
+    as_float_array,
+    check_dimensions,
+    check_instance,
+    check_int,
+    check_positive,
+    check_unit_interval,
+)
+from .defaults import DEFAULT_MEAN_FREE_PATH
 
-__all__ = ["DEFAULT_MEAN_FREE_PATH", "OccupancyGrid", "unknown_rate"]
-
-#: Default prior for unknown space: a beam travels 3 m on average before it
-#: meets an obstacle, typical of indoor spaces (rooms and corridors of a few
-#: metres). Set ``unknown=`` to the environment's own figure; outdoor scenes
-#: want more, cluttered ones less.
-DEFAULT_MEAN_FREE_PATH = 3.0
+__all__ = ["DEFAULT_MEAN_FREE_PATH", "OccupancyGrid", "check_grid", "unknown_rate"]
 
 
 def unknown_rate(unknown, resolution: float) -> float:
@@ -52,7 +53,7 @@ def unknown_rate(unknown, resolution: float) -> float:
         if unknown == "half":
             return math.log(2.0) / resolution
         raise ValueError(f"unknown must be a mean free path in metres or 'half', got {unknown!r}")
-    if isinstance(unknown, bool) or not isinstance(unknown, numbers.Real):
+    if isinstance(unknown, bool) or not isinstance(unknown, (numbers.Real, np.floating)):
         raise ValueError(f"unknown must be a mean free path in metres or 'half', got {unknown!r}")
     unknown = float(unknown)
     if math.isnan(unknown) or unknown <= 0.0:
@@ -82,7 +83,7 @@ class OccupancyGrid:
     """An occupancy map: a rate λ per metre in every cell (SPEC §1).
 
     Build one with :meth:`from_vacancy`, :meth:`from_occupancy`,
-    :meth:`from_rate`, :meth:`from_ros` or :meth:`load`; the constructor takes
+    :meth:`from_rate`, :meth:`from_ros` or :func:`rangemi.load_map`; the constructor takes
     rates directly.
 
     Parameters
@@ -220,9 +221,8 @@ class OccupancyGrid:
         unknown : float or "half", optional
             Prior for the cells marked -1.
         """
-        for name, value in (("width", width), ("height", height)):
-            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value <= 0:
-                raise ValueError(f"{name} must be a positive integer, got {value!r}")
+        width = check_int(width, "width", minimum=1)
+        height = check_int(height, "height", minimum=1)
         values = np.asarray(data)
         if values.dtype.kind not in "iu":
             raise ValueError(f"data must be integers (int8 -1..100), got dtype {values.dtype}")
@@ -238,37 +238,6 @@ class OccupancyGrid:
         p = values.reshape(height, width).astype(np.float64) / 100.0
         p[values.reshape(height, width) == -1] = np.nan
         return cls.from_occupancy(p, resolution, unknown=unknown, origin=origin)
-
-    @classmethod
-    def load(cls, path, unknown=DEFAULT_MEAN_FREE_PATH, values="cell") -> OccupancyGrid:
-        """Read a map file: ROS map_server YAML, a PNG/PGM image or ``.npy``.
-
-        Parameters
-        ----------
-        path : str or Path
-            ``.yaml``/``.yml`` (map_server: image, resolution, origin, negate,
-            occupied_thresh, free_thresh, mode trinary/scale/raw), an image
-            (read as a YAML with resolution 1 m, origin 0, trinary thresholds
-            0.65/0.196), ``.npy`` (per-cell occupancy, NaN = unknown,
-            resolution 1 m) or ``.npz`` (``occupancy``, ``resolution``,
-            ``origin``). See :mod:`rangemi.io`.
-        unknown : float or "half", optional
-            Prior for unknown cells (mean free path in metres).
-        values : {"cell", "metre"}
-            ``"cell"`` reads levels as per-cell occupancy probabilities, as
-            ROS does; ``"metre"`` reads the grey level (0 black .. 1 white) as
-            the vacancy per metre, the convention of the thesis author's maps.
-
-        Raises
-        ------
-        FileNotFoundError
-            The map or the image it names does not exist.
-        ValueError
-            A malformed YAML (missing field, unknown mode) or image.
-        """
-        from .io import load_map
-
-        return load_map(path, unknown=unknown, values=values)
 
     # ------------------------------------------------------------------ properties
     @property
@@ -342,7 +311,19 @@ class OccupancyGrid:
         return float(self.cell_entropy().sum())
 
     # ------------------------------------------------------------------ coordinates
-    def _axes_world(self, points) -> np.ndarray:
+    def world_to_grid(self, points) -> np.ndarray:
+        """Continuous grid coordinates ``(x, y[, z])`` in cells of world points.
+
+        Cell ``[..., i]`` spans ``[i, i + 1)`` along its axis; coordinates are
+        in world axis order (not array order), relative to the origin corner
+        and rotated by the map's yaw. This is what the kernels take as ray
+        starts.
+
+        Parameters
+        ----------
+        points : array_like, shape ``(..., ndim)``
+            World coordinates ``(x, y[, z])`` in metres.
+        """
         pts = as_float_array(points, "points")
         if pts.shape[-1:] != (self.ndim,):
             raise ValueError(
@@ -372,7 +353,7 @@ class OccupancyGrid:
         numpy.ndarray of int64, shape ``(..., ndim)``
             Indices in array order, usable as ``grid.rate[tuple(idx.T)]``.
         """
-        cells = np.floor(self._axes_world(points)).astype(np.int64)[..., ::-1]
+        cells = np.floor(self.world_to_grid(points)).astype(np.int64)[..., ::-1]
         if check:
             inside = np.all((cells >= 0) & (cells < np.array(self.shape)), axis=-1)
             if not np.all(inside):
@@ -425,18 +406,6 @@ class OccupancyGrid:
         rate[mask] = unknown_rate(unknown, self._resolution)
         return self.with_rate(rate, known=self._known & ~mask)
 
-    def save(self, path) -> list[Path]:
-        """Write the map: ``.yaml`` (map_server YAML + image, per-cell
-        occupancy), ``.npy`` (per-cell occupancy, NaN = unknown) or ``.npz``
-        (occupancy, resolution and origin). See :func:`rangemi.save_map`.
-
-        Returns the paths written. Existing files are overwritten only by
-        this explicit call.
-        """
-        from .io import save_map
-
-        return save_map(self, path)
-
     # ------------------------------------------------------------------ dunder
     def __repr__(self) -> str:
         shape = " x ".join(str(s) for s in self.shape)
@@ -459,3 +428,15 @@ class OccupancyGrid:
         )
 
     __hash__ = None  # mutable-looking arrays inside: not hashable
+
+
+def check_grid(grid) -> OccupancyGrid:
+    """``grid`` itself if it is an :class:`OccupancyGrid`, else a ValueError saying how
+    to build one (the map argument of every whole-map function)."""
+    return check_instance(
+        grid,
+        OccupancyGrid,
+        "grid",
+        "build one with OccupancyGrid.from_occupancy / from_vacancy / from_rate, or "
+        "rangemi.load_map(path)",
+    )

@@ -19,7 +19,7 @@ from tests.reference.baselines import (
 from tests.tolerances import BASELINE_RTOL, FSMI_LIMIT_RTOL
 
 from rangemi.baselines import fsmi_beam
-from rangemi.baselines._fsmi_kernels import kl_update
+from rangemi.baselines.kernels.fsmi import kl_update
 
 probability = st.floats(0.0, 1.0)
 odds_ratio = st.floats(1e-3, 1e3)

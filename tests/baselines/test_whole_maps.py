@@ -11,7 +11,7 @@ from tests.tolerances import TWIN_RTOL
 
 from rangemi.baselines import csqmi, csqmi_beam, fsmi, fsmi_beam, no_volume_element
 from rangemi.grid import OccupancyGrid
-from rangemi.information import mutual_information
+from rangemi.mi.information import mutual_information
 
 
 def _grid(shape, seed, resolution=0.1):

@@ -8,7 +8,7 @@ import json
 import pytest
 from click.testing import CliRunner
 
-from rangemi.cli_explore import cli
+from rangemi.cli import cli
 from rangemi.explore.generate import world_from_spec
 from rangemi.explore.output import read_log_csv
 from rangemi.explore.run import LOG_COLUMNS

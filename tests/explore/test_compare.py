@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rangemi.explore.compare import markdown_table, summarise
-from rangemi.viz_explore import resample_curve
+from rangemi.viz.explore import resample_curve
 
 
 def _run(world, planner, d90, d95, cov=0.96, t=0.1):

@@ -121,16 +121,18 @@ def test_conditional_key_states_greedy_then_nearest():
     ctx = _context(info, source=(0, 0), conditional=_fake_conditional(info, 2.0))
     planner = ConditionalPlanner(eta=0.5)  # threshold e^-0.5 * 9 = 5.46
     keys = planner.key_states(ctx)
-    assert keys == [(0, 0, 4), (0, 0, 10), (0, 0, 16)]  # 3 is hidden by 4, 18 by 16
+    # rows (iy, ix, k), the order of Goal.cell: 3 is hidden by 4, 18 by 16
+    assert keys == [(0, 4, 0), (0, 10, 0), (0, 16, 0)]
+    assert [(s.iy, s.ix, s.k) for s in keys] == keys
     goal = planner.choose(ctx)
     assert goal.cell == (0, 4)  # the nearest key state
     assert goal.key_states == tuple(keys)
     # a smaller eta keeps fewer key states; hidden states never come back
-    assert ConditionalPlanner(eta=0.05).key_states(ctx) == [(0, 0, 4)]
+    assert ConditionalPlanner(eta=0.05).key_states(ctx) == [(0, 4, 0)]
     assert ConditionalPlanner(eta=5.0).key_states(ctx) == keys
     # scans that hide nothing else: every peak is a key state, by decreasing MI
     alone = _context(info, conditional=_fake_conditional(info, 0.5))
-    assert [s[2] for s in ConditionalPlanner(eta=5.0).key_states(alone)] == [4, 10, 16, 3, 18]
+    assert [s.ix for s in ConditionalPlanner(eta=5.0).key_states(alone)] == [4, 10, 16, 3, 18]
     assert len(ConditionalPlanner(eta=5.0, max_key_states=2).key_states(alone)) == 2
     # from the far end the nearest key state is another one
     ctx = _context(info, source=(0, 19), conditional=_fake_conditional(info, 2.0))

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rangemi.geometry.raycast import trace2d, trace3d
+from rangemi.kernels.raycast import trace2d, trace3d
 from tests.reference.serial import trace_python
 
 

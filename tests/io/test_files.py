@@ -216,10 +216,11 @@ def test_save_bad_requests(tmp_path):
         save_map(np.zeros((2, 2)), tmp_path / "out.npy")
 
 
-def test_grid_load_and_save_methods_delegate(tmp_path):
+def test_maps_load_and_save_by_one_spelling(tmp_path):
     grid = _trinary_grid()
-    assert grid.save(tmp_path / "m.yaml")[0] == tmp_path / "m.yaml"
-    assert OccupancyGrid.load(tmp_path / "m.yaml", unknown=2.0) == grid
+    assert save_map(grid, tmp_path / "m.yaml")[0] == tmp_path / "m.yaml"
+    assert load_map(tmp_path / "m.yaml", unknown=2.0) == grid
+    assert not hasattr(OccupancyGrid, "load") and not hasattr(OccupancyGrid, "save")
 
 
 # ---------------------------------------------------------------- the shared maps

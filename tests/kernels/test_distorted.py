@@ -20,7 +20,7 @@ from rangemi.kernels.distorted import (
     distorted_step,
 )
 from rangemi.kernels.fastlog import fast_ln
-from rangemi.noise import GaussianNoise, UniformNoise, noise_tables
+from rangemi.mi.noise import GaussianNoise, UniformNoise, noise_tables
 from tests.reference.distorted import _pieces, density_z
 from tests.tolerances import FAST_LN_ATOL, KERNEL_FIT_ATOL
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from rangemi.information import _cell_terms
+from rangemi.mi.engine import cell_terms as _cell_terms
 from rangemi.kernels.layouts import (
     TILE,
     add_layout,

@@ -14,7 +14,7 @@ from scipy.special import rel_entr
 from scipy.stats import norm
 
 from rangemi.geometry import beam_directions
-from rangemi.geometry.raycast import trace2d, trace3d
+from rangemi.kernels.raycast import trace2d, trace3d
 
 #: Cells a beam crosses for less than this (cell units) are corner touches.
 CORNER = 1e-9

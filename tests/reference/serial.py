@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from rangemi.geometry import beam_directions
-from rangemi.information import beam_mutual_information
+from rangemi.mi.information import beam_mutual_information
 
 
 def trace_python(ny, nx, x0, y0, dx, dy):
@@ -89,7 +89,7 @@ def mutual_information_2d(grid, beams, noise_rate, volume_element=True, tie_offs
 def weighted_beam_mi(rates, widths, weight, noise_rate):
     """2-D beam MI with each cell's information-bearing terms times ``weight``.
 
-    Plain Python from the conditional module's derivation (``rangemi.conditional``):
+    Plain Python from the conditional module's derivation (``rangemi.mi.conditional``):
     walking from the wall (``λ = Λ``, ``a = (0, 1/Λ)``) towards the sensor, a
     cell of rate ``λ`` and width ``w`` (``x = λw``, ``p = e^{-x}``) transports
     ``a_0 -> p a_0``, ``a_1 -> p (a_1 + w a_0)`` and adds ``weight`` times its
@@ -134,7 +134,7 @@ def weighted_mutual_information_2d(grid, beams, noise_rate, weight):
 def mutual_information_3d(grid, beams, noise_rate, volume_element=True):
     """The 3-D sweep in Python: lattice lines across each direction, every voxel
     the width-weighted mean of its crossings (SPEC §3)."""
-    from rangemi.geometry.raycast import trace3d
+    from rangemi.kernels.raycast import trace3d
     from rangemi.kernels.sweep import LATTICE_3D, LINE_OFFSET
 
     nz, ny, nx = grid.shape

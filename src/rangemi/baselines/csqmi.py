@@ -19,17 +19,13 @@ import math
 
 import numpy as np
 
-from ._cast import beam_capacity, beam_spacing, cast_map, scan_directions
-from ._cast_kernels import CSQMI
-from ._checks import (
-    beam_inputs,
-    check_count,
-    check_grid,
-    check_sigma,
-    truncation,
-)
-from ._csqmi_kernels import csqmi_beam_kernel, csqmi_terms
-from ._fsmi_kernels import REACH_CUTOFF
+from .._validation import check_int
+from ..grid import check_grid
+from .cast import beam_capacity, beam_spacing, cast_map, scan_directions
+from .inputs import beam_inputs, check_sigma, truncation
+from .kernels.cast import CSQMI
+from .kernels.csqmi import csqmi_beam_kernel, csqmi_terms
+from .kernels.fsmi import REACH_CUTOFF
 
 __all__ = ["csqmi", "csqmi_beam", "csqmi_cell_terms"]
 
@@ -113,7 +109,7 @@ def csqmi(grid, beams=200, *, sigma, truncate="auto"):
     computed once per map; the sweep is parallel over cells.
     """
     grid = check_grid(grid)
-    beams = check_count(beams, "beams")
+    beams = check_int(beams, "beams", minimum=1)
     sigma = check_sigma(sigma, allow_zero=False)
     dirs, _ = scan_directions(grid.ndim, beams)
     terms = csqmi_cell_terms(grid.occupancy)

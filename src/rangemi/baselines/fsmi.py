@@ -20,17 +20,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._cast import beam_capacity, beam_spacing, cast_map, scan_directions
-from ._cast_kernels import FSMI_GAUSS, FSMI_NOISELESS
-from ._checks import (
-    beam_inputs,
-    check_count,
-    check_delta,
-    check_grid,
-    check_sigma,
-    truncation,
-)
-from ._fsmi_kernels import REACH_CUTOFF, fsmi_beam_kernel, fsmi_terms
+from .._validation import check_int, check_positive
+from ..grid import check_grid
+from .cast import beam_capacity, beam_spacing, cast_map, scan_directions
+from .inputs import beam_inputs, check_sigma, truncation
+from .kernels.cast import FSMI_GAUSS, FSMI_NOISELESS
+from .kernels.fsmi import REACH_CUTOFF, fsmi_beam_kernel, fsmi_terms
 
 __all__ = ["fsmi", "fsmi_beam", "fsmi_cell_terms"]
 
@@ -47,7 +42,9 @@ def fsmi_cell_terms(occupancy, delta_occ=1.5, delta_emp=1 / 1.5) -> np.ndarray:
     """
     o = np.ascontiguousarray(occupancy, dtype=np.float64).ravel()
     out = np.empty((o.size, 4))
-    fsmi_terms(o, check_delta(delta_occ, "delta_occ"), check_delta(delta_emp, "delta_emp"), out)
+    fsmi_terms(
+        o, check_positive(delta_occ, "delta_occ"), check_positive(delta_emp, "delta_emp"), out
+    )
     return out
 
 
@@ -139,7 +136,7 @@ def fsmi(grid, beams=200, *, sigma=0.0, delta_occ=1.5, delta_emp=1 / 1.5, trunca
     Notes
     -----
     Every beam starts at the cell centre and runs to the map edge through the
-    cells of the exact traversal (:func:`rangemi.geometry.raycast.trace2d`),
+    cells of the exact traversal (:func:`rangemi.kernels.raycast.trace2d`),
     its own cell first; cells the beam only touches at a corner are skipped.
     With noise, the crossed cells are placed along the beam at the mean
     crossing length ``h / Σ|d_a|`` of the direction, so that ``G`` is one
@@ -147,7 +144,7 @@ def fsmi(grid, beams=200, *, sigma=0.0, delta_occ=1.5, delta_emp=1 / 1.5, trunca
     map; the sweep is parallel over cells (numba threads).
     """
     grid = check_grid(grid)
-    beams = check_count(beams, "beams")
+    beams = check_int(beams, "beams", minimum=1)
     sigma = check_sigma(sigma, allow_zero=True)
     dirs, _ = scan_directions(grid.ndim, beams)
     terms = fsmi_cell_terms(grid.occupancy, delta_occ, delta_emp)

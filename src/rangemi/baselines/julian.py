@@ -14,9 +14,10 @@ points per cell. Like FSMI it has no volume element (thesis Remark 3.1).
 
 from __future__ import annotations
 
-from ._checks import beam_inputs, check_count
-from ._julian_kernels import julian_beam_kernel
+from .._validation import check_int
 from .fsmi import fsmi_cell_terms
+from .inputs import beam_inputs
+from .kernels.julian import julian_beam_kernel
 
 __all__ = ["julian_beam"]
 
@@ -45,6 +46,6 @@ def julian_beam(occupancy, *, sigma, delta_occ, delta_emp, cell_size=1.0, points
         beam carry no information, as in FSMI).
     """
     o, sigma, edges = beam_inputs(occupancy, sigma, cell_size, None, allow_zero=False)
-    points = check_count(points_per_cell, "points_per_cell")
+    points = check_int(points_per_cell, "points_per_cell", minimum=1)
     terms = fsmi_cell_terms(o, delta_occ, delta_emp)
     return float(julian_beam_kernel(terms, edges, sigma, points))

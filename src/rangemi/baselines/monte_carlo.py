@@ -16,9 +16,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._cast import parallel_chunks, scan_directions
-from ._checks import check_count, check_grid
-from ._monte_carlo_kernels import revealed_entropy_2d, revealed_entropy_3d
+from .._validation import check_int
+from ..grid import check_grid
+from .cast import parallel_chunks, scan_directions
+from .kernels.monte_carlo import revealed_entropy_2d, revealed_entropy_3d
 
 __all__ = ["monte_carlo"]
 
@@ -80,8 +81,8 @@ def monte_carlo(grid, beams, samples, seed, *, cells=None, return_error=False):
     once per batch.
     """
     grid = check_grid(grid)
-    beams = check_count(beams, "beams")
-    samples = check_count(samples, "samples")
+    beams = check_int(beams, "beams", minimum=1)
+    samples = check_int(samples, "samples", minimum=1)
     rng = np.random.default_rng(seed)
     targets = _targets(grid, cells)
     dirs, _ = scan_directions(grid.ndim, beams)

@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..information import DEFAULT_NOISE_RATE, mutual_information
-from ._checks import check_grid
+from ..defaults import DEFAULT_NOISE_RATE
+from ..grid import check_grid
+from ..mi.information import mutual_information
 
 __all__ = ["no_volume_element"]
 

@@ -20,6 +20,12 @@ import math
 from pathlib import Path
 
 import numpy as np
+from scipy.integrate import quad
+from scipy.stats import spearmanr
+
+from ..baselines import monte_carlo, no_volume_element
+from ..grid import OccupancyGrid
+from ..mi.information import beam_mutual_information, mutual_information
 
 __all__ = [
     "beam_quadrature",
@@ -42,8 +48,6 @@ def beam_quadrature(rates, widths, dimension: int, noise_rate: float) -> float:
     ``MI = −∫ f ln f r^{n−1} dr − (1 − ln Λ) ∫ f r^{n−1} dr``, the second term
     being ``h(Z|M)`` for the barely distorted noise ``Λ e^{−Λr}``.
     """
-    from scipy.integrate import quad
-
     n1 = dimension - 1
     log_t = 0.0  # log probability of reaching the current cell
     start = 0.0
@@ -99,8 +103,6 @@ def quadrature_table(
     ``median_rel_error`` (over beams with MI above :data:`MEANINGFUL_MI`),
     ``mean_mi``.
     """
-    from ..information import beam_mutual_information
-
     rng = np.random.default_rng(seed)
     samples = [_random_beam(rng, cells) for _ in range(beams)]
     rows = []
@@ -138,8 +140,6 @@ def demo_room(side: int = 40, resolution: float = 0.1, seed: int = 0):
     boxes, the left part known free, the right third unknown (prior: the
     default mean free path).
     """
-    from ..grid import OccupancyGrid
-
     rng = np.random.default_rng(seed)
     p = np.zeros((side, side))
     p[0, :] = p[-1, :] = p[:, 0] = p[:, -1] = 1.0
@@ -159,8 +159,6 @@ def _pearson(a, b) -> float:
 
 
 def _spearman(a, b) -> float:
-    from scipy.stats import spearmanr
-
     return float(spearmanr(a, b).statistic)
 
 
@@ -173,9 +171,6 @@ def volume_element(grid=None, *, beams: int = 200, samples: int = 200, seed: int
     correlations of each method with Monte Carlo over the cells that are not
     certainly occupied.
     """
-    from ..baselines import monte_carlo, no_volume_element
-    from ..information import mutual_information
-
     grid = demo_room(seed=seed) if grid is None else grid
     mc, mc_err = monte_carlo(grid, beams, samples, seed, return_error=True)
     alg1 = mutual_information(grid, beams)

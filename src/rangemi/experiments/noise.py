@@ -1,44 +1,53 @@
 """Thesis §5.6: what range noise does to the MI surface (Algorithm 2 for several σ).
 
-``python -m rangemi.experiments.noise MAP.yaml -o docs/img`` computes the MI
-surface of one map for ``σ = 0`` (Algorithm 1, barely distorted) and for
-Gaussian noise of a small and a large ``σ``, prints how the surfaces differ
-(correlation with the noiseless one, how much of the information sits next
-to unknown space, where the best view is) and saves a figure
-(``noise_sigma.png``) and the numbers (``noise_sigma.json``).
+``rangemi bench noise MAP.yaml -o docs/img`` computes the MI surface of one
+map for ``σ = 0`` (Algorithm 1, barely distorted) and for Gaussian noise of a
+small and a large ``σ``, prints how the surfaces differ (correlation with
+the noiseless one, how much of the information sits next to unknown space,
+where the best view is) and saves a figure (``noise_sigma.png``) and the
+numbers (``noise_sigma.json``).
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["distortion_surfaces", "summarise"]
+from ..mi.information import mutual_information
+from ..mi.noise import GaussianNoise
+from ..progress import as_progress
+
+__all__ = ["DEFAULT_SIGMAS", "NOISE_FILES", "distortion_surfaces", "summarise", "write_noise"]
+
+#: σ (metres) of the default sweep: Algorithm 1, a small and a large noise.
+DEFAULT_SIGMAS = (0.0, 0.05, 0.25)
+
+#: What :func:`write_noise` writes.
+NOISE_FILES = ("noise_sigma.json",)
 
 
-def distortion_surfaces(grid, sigmas, beams=100):
+def distortion_surfaces(grid, sigmas, beams=100, progress=None):
     """MI surfaces of ``grid`` for each noise ``σ`` (metres; 0 = Algorithm 1).
+
+    ``progress(done, total, label)`` is told after each σ.
 
     Returns
     -------
     dict
         ``{σ: (surface, seconds)}``.
     """
-    from ..information import mutual_information
-    from ..noise import GaussianNoise, distorted_mutual_information
-
+    progress = as_progress(progress)
     out = {}
-    for sigma in sigmas:
+    for i, sigma in enumerate(sigmas):
         t0 = time.perf_counter()
-        if sigma == 0:
-            surface = mutual_information(grid, beams)
-        else:
-            surface = distorted_mutual_information(grid, beams, noise=GaussianNoise(sigma))
+        noise = None if sigma == 0 else GaussianNoise(sigma)
+        surface = mutual_information(grid, beams, noise=noise)
         out[sigma] = (surface, time.perf_counter() - t0)
+        if progress is not None:
+            progress(i + 1, len(sigmas), f"sigma {sigma:g} m")
     return out
 
 
@@ -78,32 +87,9 @@ def summarise(grid, surfaces):
     return rows
 
 
-def main(argv=None):
-    from .. import viz
-    from ..grid import OccupancyGrid
-
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("map", type=Path)
-    ap.add_argument("-o", "--out", type=Path, default=Path("."))
-    ap.add_argument("--values", default="metre", choices=["metre", "cell"])
-    ap.add_argument("--sigmas", default="0,0.05,0.25", help="comma-separated σ in metres")
-    ap.add_argument("--beams", type=int, default=100)
-    ap.add_argument("--dpi", type=int, default=80)
-    args = ap.parse_args(argv)
-    grid = OccupancyGrid.load(args.map, values=args.values)
-    sigmas = [float(s) for s in args.sigmas.split(",")]
-    surfaces = distortion_surfaces(grid, sigmas, args.beams)
-    rows = summarise(grid, surfaces)
-    for r in rows:
-        print(json.dumps(r))
-    args.out.mkdir(parents=True, exist_ok=True)
-    titles = [("σ = 0 (Algorithm 1)" if s == 0 else f"σ = {s:g} m") for s in sigmas]
-    fig = viz.surfaces_row(grid, [surfaces[s][0] for s in sigmas], titles)
-    viz.save_figure(fig, args.out / "noise_sigma.png", dpi=args.dpi)
-    (args.out / "noise_sigma.json").write_text(
-        json.dumps({"map": args.map.name, "beams": args.beams, "rows": rows}, indent=1)
-    )
-
-
-if __name__ == "__main__":
-    main()
+def write_noise(rows, out_dir, *, settings: dict) -> Path:
+    """Write the numbers of :func:`summarise` and the run's ``settings`` to
+    ``out_dir/noise_sigma.json``; returns the path."""
+    path = Path(out_dir) / NOISE_FILES[0]
+    path.write_text(json.dumps({**settings, "rows": rows}, indent=1) + "\n")
+    return path

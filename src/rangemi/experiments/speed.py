@@ -27,7 +27,13 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import numba
 import numpy as np
+
+from ..baselines import csqmi, fsmi
+from ..grid import OccupancyGrid
+from ..mi.information import mutual_information
+from ..progress import as_progress
 
 __all__ = [
     "BASELINE_SIDES",
@@ -75,16 +81,11 @@ class SpeedRow:
 
 def random_map(side: int, seed: int, resolution: float = 0.05):
     """A ``side x side`` map with per-cell occupancy uniform in [0, 1]."""
-    from ..grid import OccupancyGrid
-
     rng = np.random.default_rng(seed)
     return OccupancyGrid.from_occupancy(rng.uniform(0.0, 1.0, (side, side)), resolution)
 
 
 def _methods(beams: int, sigma: float):
-    from ..baselines import csqmi, fsmi
-    from ..information import mutual_information
-
     return {
         "algorithm1": lambda g: mutual_information(g, beams),
         "fsmi": lambda g: fsmi(g, beams),
@@ -146,7 +147,8 @@ def run_speed(
         which on a busy machine leaves out the time other programs held the
         cores; it adds up all threads, so compare it with one numba thread.
     progress : callable, optional
-        Called with a one-line message before each timing.
+        ``progress(done, total, label)`` before each timing (:mod:`rangemi.progress`;
+        the label names the method and the map).
 
     Returns
     -------
@@ -161,7 +163,9 @@ def run_speed(
     warm = random_map(8, seed, resolution)
     for fn in methods.values():  # compile (or load the cache) outside the timings
         fn(warm)
+    progress = as_progress(progress)
     rows = []
+    total = len(sides) + 2 * len(baseline_sides)
     for side in sorted(set(sides) | set(baseline_sides)):
         grid = random_map(side, seed, resolution)
         for name, fn in methods.items():
@@ -169,7 +173,7 @@ def run_speed(
             if side not in wanted:
                 continue
             if progress is not None:
-                progress(f"{name} {side}x{side}")
+                progress(len(rows), total, f"{name} {side}x{side}")
             seconds = _best_time(fn, grid, budget=3.0, clock=CLOCKS[clock])
             rows.append(SpeedRow(name, side, side * side, beams, seconds, True))
     for name in ("fsmi", "csqmi"):
@@ -217,8 +221,6 @@ def crossing_side(ratio_by_side: dict[int, float], target: float) -> float | Non
 
 def machine() -> dict:
     """What the timings ran on."""
-    import numba
-
     return {
         "platform": platform.platform(),
         "processor": platform.processor() or platform.machine(),

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..progress import as_progress
 from .run import ExplorationConfig, explore
 
 __all__ = ["TABLE_COLUMNS", "run_grid", "summarise", "write_table"]
@@ -53,6 +54,7 @@ def run_grid(worlds, planners, seeds, base: ExplorationConfig, *, on_result=None
     list of dict
         Per run: world, planner, seed, summary and log.
     """
+    progress = as_progress(progress)
     seeds = list(range(seeds)) if isinstance(seeds, int) else list(seeds)
     if not seeds:
         raise ValueError("seeds must name at least one start")

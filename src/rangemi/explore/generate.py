@@ -10,13 +10,12 @@ seed, options)`` always gives the same world.
 
 from __future__ import annotations
 
-import math
 import re
 
 import numpy as np
 from scipy import ndimage
 
-from .._validation import check_positive
+from .._validation import check_positive, whole_steps
 from .world import World, footprint, traversable_mask
 
 __all__ = ["KINDS", "generate_world", "world_from_spec"]
@@ -25,7 +24,7 @@ KINDS = ("rooms", "caves", "offices")
 
 
 def _cells(metres: float, resolution: float, minimum: int = 1) -> int:
-    return max(minimum, math.ceil(metres / resolution - 1e-9))
+    return max(minimum, whole_steps(metres, resolution))
 
 
 def _largest_component(free: np.ndarray) -> np.ndarray:

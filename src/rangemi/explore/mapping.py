@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..grid import OccupancyGrid
-from .scan_kernels import mark_beams
+from .kernels.scans import mark_beams
 from .sensor import Scan
 
 __all__ = ["InverseSensorModel", "coverage", "integrate_scan"]

@@ -13,24 +13,16 @@ from pathlib import Path
 
 import numpy as np
 
+from .._files import refuse_overwrite
 from .run import LOG_COLUMNS, ExplorationResult
 
-__all__ = ["check_writable", "read_log_csv", "write_log_csv", "write_run_json"]
-
-
-def check_writable(paths, overwrite: bool) -> None:
-    """Raise ``FileExistsError`` naming the first existing path unless ``overwrite``."""
-    if overwrite:
-        return
-    for p in paths:
-        if Path(p).exists():
-            raise FileExistsError(f"{p} exists; choose another output or pass --force")
+__all__ = ["read_log_csv", "write_log_csv", "write_run_json"]
 
 
 def write_log_csv(result: ExplorationResult, path, overwrite: bool = False) -> Path:
     """One row per scan with the columns of :data:`~rangemi.explore.run.LOG_COLUMNS`."""
     path = Path(path)
-    check_writable([path], overwrite)
+    refuse_overwrite([path], overwrite)
     with path.open("w", newline="") as f:
         w = csv.writer(f)
         w.writerow(LOG_COLUMNS)
@@ -73,7 +65,7 @@ def _clean(obj):
 def write_run_json(result: ExplorationResult, path, extra=None, overwrite: bool = False) -> Path:
     """Every parameter, the world, the summary and the goals of a run."""
     path = Path(path)
-    check_writable([path], overwrite)
+    refuse_overwrite([path], overwrite)
     world = result.world
     doc = {
         "parameters": result.config.to_dict(),

@@ -15,8 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._validation import whole_steps
 from ..grid import OccupancyGrid
-from .path_kernels import grid_dijkstra
+from .kernels.paths import grid_dijkstra
 from .world import traversable_mask
 
 __all__ = [
@@ -155,7 +156,7 @@ def resample_path(points: np.ndarray, spacing: float):
         return np.empty((0, 2)), np.empty(0), np.empty(0)
     cum = np.concatenate([[0.0], np.cumsum(length)])
     total = cum[-1]
-    n = max(1, math.ceil(total / spacing - 1e-9))
+    n = max(1, whole_steps(total, spacing))
     s = np.minimum(np.arange(1, n + 1) * spacing, total)
     s[-1] = total
     k = np.clip(np.searchsorted(cum, s, side="left") - 1, 0, length.size - 1)

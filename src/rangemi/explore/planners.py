@@ -31,24 +31,29 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import NamedTuple, Protocol
 
 import numpy as np
 from scipy import ndimage
 
+from .._validation import whole_steps
 from ..grid import OccupancyGrid
+from .kernels.planners import best_over_orientations
 from .paths import DistanceField, free_space
-from .planner_kernels import best_over_orientations
 
 __all__ = [
     "PLANNERS",
     "ConditionalPlanner",
     "Goal",
     "GonzalezBanosLatombe",
+    "KeyState",
     "NearestFrontier",
     "NextBestView",
+    "Planner",
     "PlanningContext",
     "RandomGoal",
     "make_planner",
+    "planner_from_config",
 ]
 
 #: ``conditional(given) -> (lower, upper, q)``: conditional MI bounds, each
@@ -131,12 +136,21 @@ class PlanningContext:
         return (best >= self.min_information) & (best > 0.0) & self.candidates
 
 
+class KeyState(NamedTuple):
+    """A state the conditional planner chose: cell ``(iy, ix)`` and orientation ``k``."""
+
+    iy: int
+    ix: int
+    k: int
+
+
 @dataclass(frozen=True)
 class Goal:
     """Where to go: cell ``(iy, ix)``, the yaw to scan at, and why.
 
-    ``key_states`` (conditional planner) lists the chosen key states as rows
-    ``(iy, ix, k)``; ``information`` is the MI of the goal state.
+    ``key_states`` (conditional planner) lists the chosen key states as
+    :class:`KeyState` rows ``(iy, ix, k)``; ``information`` is the MI of the
+    goal state.
     """
 
     cell: tuple[int, int]
@@ -250,8 +264,8 @@ class ConditionalPlanner:
             return np.asarray(upper)
         return 0.5 * (np.asarray(lower) + np.asarray(upper))
 
-    def key_states(self, ctx: PlanningContext) -> list[tuple[int, int, int]]:
-        """The key states ``(k, iy, ix)`` in the order they were chosen."""
+    def key_states(self, ctx: PlanningContext) -> list[KeyState]:
+        """The key states :class:`KeyState` ``(iy, ix, k)`` in the order they were chosen."""
         if ctx.conditional is None:
             raise ValueError("the conditional planner needs ctx.conditional (MI bounds)")
         valid = ctx.informative()
@@ -259,23 +273,23 @@ class ConditionalPlanner:
         cell = _argmax_cell(best, valid)
         if cell is None:
             return []
-        keys = [(int(kbest[cell]), *cell)]
+        keys = [KeyState(*cell, int(kbest[cell]))]
         threshold = math.exp(-self.eta) * float(best[cell])
         while len(keys) < self.max_key_states:
             given = np.array(
-                [(*ctx.grid.cell_to_world([iy, ix]), float(ctx.yaws[k])) for k, iy, ix in keys]
+                [(*ctx.grid.cell_to_world([iy, ix]), float(ctx.yaws[k])) for iy, ix, k in keys]
             )
             lower, upper, _ = ctx.conditional(given)
             cond = np.array(self._pick(lower, upper), dtype=np.float64)
             if cond.ndim == 2:
                 cond = cond[None]
-            for k, iy, ix in keys:  # a key state is never chosen twice
+            for iy, ix, k in keys:  # a key state is never chosen twice
                 cond[k, iy, ix] = -np.inf
             cbest, ck = _best_view(cond)
             cell = _argmax_cell(cbest, valid)
             if cell is None or not cbest[cell] >= threshold:
                 break
-            keys.append((int(ck[cell]), *cell))
+            keys.append(KeyState(*cell, int(ck[cell])))
         return keys
 
     def choose(self, ctx: PlanningContext) -> Goal | None:
@@ -283,7 +297,7 @@ class ConditionalPlanner:
         if not keys:
             return None
         d = ctx.distances.distance
-        k, iy, ix = min(keys, key=lambda s: (d[s[1], s[2]], s))
+        iy, ix, k = min(keys, key=lambda s: (d[s.iy, s.ix], s.k, s.iy, s.ix))
         return Goal(
             (iy, ix),
             float(ctx.yaws[k]),
@@ -365,24 +379,51 @@ class RandomGoal:
         return Goal((iy, ix), float(ctx.yaws[kbest[iy, ix]]), info, info)
 
 
-PLANNERS = ("nbv", "gbl", "conditional", "frontier", "random")
+class Planner(Protocol):
+    """What the exploration loop needs of a planner (:data:`PLANNERS` holds the classes).
+
+    ``name`` is its registry name; ``needs_information`` says whether the
+    loop must compute the MI surfaces for it; :meth:`choose` picks the next
+    goal (``None``: nothing informative is reachable).
+    """
+
+    name: str
+    needs_information: bool
+
+    def choose(self, ctx: PlanningContext) -> Goal | None: ...
+
+
+#: The planners by name, in the order the thesis's comparison lists them.
+PLANNERS = {
+    cls.name: cls
+    for cls in (NextBestView, GonzalezBanosLatombe, ConditionalPlanner, NearestFrontier, RandomGoal)
+}
 
 
 def make_planner(name: str, eta: float = 0.5, **options):
-    """A planner by name: ``nbv``, ``gbl``, ``conditional``, ``frontier`` or ``random``.
+    """A planner by name (a key of :data:`PLANNERS`).
 
     ``eta`` applies to ``gbl`` and ``conditional``; ``options`` go to the
     planner's constructor (``bound``, ``max_key_states`` for conditional,
     ``min_size`` for frontier).
     """
-    if name == "nbv":
-        return NextBestView(**options)
-    if name == "gbl":
-        return GonzalezBanosLatombe(eta=eta, **options)
-    if name == "conditional":
-        return ConditionalPlanner(eta=eta, **options)
-    if name == "frontier":
-        return NearestFrontier(**options)
-    if name == "random":
-        return RandomGoal(**options)
-    raise ValueError(f"unknown planner {name!r}; choose one of {', '.join(PLANNERS)}")
+    cls = PLANNERS.get(name)
+    if cls is None:
+        raise ValueError(f"unknown planner {name!r}; choose one of {', '.join(PLANNERS)}")
+    if cls in (GonzalezBanosLatombe, ConditionalPlanner):
+        options = {"eta": eta, **options}
+    return cls(**options)
+
+
+def planner_from_config(config, resolution: float) -> Planner:
+    """The planner an :class:`~rangemi.explore.ExplorationConfig` names, with its
+    options, for a map of cells of side ``resolution`` metres."""
+    options = {}
+    if config.planner == "conditional":
+        options = {"bound": config.conditional_bound, "max_key_states": config.max_key_states}
+    elif config.planner == "frontier":
+        size = config.frontier_min_size
+        # Yamauchi (1997) ignores frontier regions smaller than the robot
+        auto = max(1, whole_steps(2.0 * config.robot_radius, resolution))
+        options = {"min_size": auto if size is None else int(size)}
+    return make_planner(config.planner, eta=config.eta, **options)

@@ -30,10 +30,17 @@ import time
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+from scipy import ndimage
 
+from .._validation import whole_steps
+from ..defaults import EXPLORE
+from ..mi.conditional import conditional_mutual_information
+from ..mi.plan import SurfacePlan
+from ..mi.views import orientation_yaws
+from ..progress import as_progress
 from .mapping import InverseSensorModel, coverage, integrate_scan
 from .paths import geodesic, polyline_prefix, resample_path, traversable
-from .planners import PLANNERS, PlanningContext, make_planner
+from .planners import PLANNERS, PlanningContext, planner_from_config
 from .sensor import RangeSensor
 from .world import World, reachable_free, traversable_mask
 
@@ -100,18 +107,18 @@ class ExplorationConfig:
         Start position in metres (default: a random traversable cell).
     """
 
-    planner: str = "gbl"
-    eta: float = 0.5
-    beams: int = 100
-    fov: float = 2.0 * math.pi
-    max_range: float = 8.0
-    noise: float = 0.0
-    robot_radius: float = 0.2
-    scan_spacing: float = 0.25
-    unknown: float = 3.0
-    coverage_target: float = 0.95
+    planner: str = EXPLORE["planner"]
+    eta: float = EXPLORE["eta"]
+    beams: int = EXPLORE["beams"]
+    fov: float = EXPLORE["fov"]
+    max_range: float = EXPLORE["max_range"]
+    noise: float = EXPLORE["noise"]
+    robot_radius: float = EXPLORE["robot_radius"]
+    scan_spacing: float = EXPLORE["scan_spacing"]
+    unknown: float = EXPLORE["unknown"]
+    coverage_target: float = EXPLORE["coverage_target"]
     distance_budget: float = math.inf
-    orientations: int = 36
+    orientations: int = EXPLORE["orientations"]
     mi_beams: int | None = None
     min_information: float | None = None
     information_floor: float = 1e-3
@@ -200,8 +207,6 @@ def _distance_to(log, fraction):
 def random_start(world: World, radius: float, rng: np.random.Generator) -> tuple[float, float]:
     """A uniformly random cell centre where the robot fits, within the largest
     traversable region (so that there is something to explore)."""
-    from scipy import ndimage
-
     centres = traversable_mask(world.occupied, world.resolution, radius)
     labels, n = ndimage.label(centres)
     if n == 0:
@@ -214,18 +219,12 @@ def random_start(world: World, radius: float, rng: np.random.Generator) -> tuple
     return float(x), float(y)
 
 
-def _frontier_min_size(cfg: ExplorationConfig, resolution: float) -> int:
-    if cfg.frontier_min_size is not None:
-        return int(cfg.frontier_min_size)
-    return max(1, math.ceil(2.0 * cfg.robot_radius / resolution - 1e-9))
-
-
 # ---------------------------------------------------------------------- information
 def _mi_beams(cfg: ExplorationConfig, k: int) -> int:
     if cfg.mi_beams is not None:
         beams = int(cfg.mi_beams)
     else:
-        beams = math.ceil(cfg.beams * 2.0 * math.pi / cfg.fov - 1e-9)
+        beams = whole_steps(cfg.beams * 2.0 * math.pi, cfg.fov)
     return -(-beams // k) * k
 
 
@@ -238,8 +237,6 @@ def information_sources(cfg: ExplorationConfig):
     The conditional bounds take the given scans' yaws for a limited field of
     view.
     """
-    import rangemi
-
     sensor = cfg.sensor
     k = 1 if sensor.full_circle else int(cfg.orientations)
     beams = _mi_beams(cfg, k)
@@ -247,7 +244,7 @@ def information_sources(cfg: ExplorationConfig):
     yaws = np.array([0.0])
     if not sensor.full_circle:
         extra = {"fov": sensor.fov, "orientations": k}
-        yaws = np.asarray(rangemi.orientation_yaws(beams, k), dtype=np.float64)
+        yaws = np.asarray(orientation_yaws(beams, k), dtype=np.float64)
 
     plans = {}  # one SurfacePlan per map shape: the run's maps share their work arrays
     bound = cfg.conditional_bound if cfg.conditional_bound in ("lower", "upper") else "both"
@@ -255,7 +252,7 @@ def information_sources(cfg: ExplorationConfig):
     def information(grid):
         plan = plans.get(grid.shape)
         if plan is None:
-            plan = plans[grid.shape] = rangemi.SurfacePlan(grid.shape, beams, **extra)
+            plan = plans[grid.shape] = SurfacePlan(grid.shape, beams, **extra)
         mi = np.asarray(plan(grid), dtype=np.float64)
         return mi.reshape(k, *grid.shape)
 
@@ -263,7 +260,7 @@ def information_sources(cfg: ExplorationConfig):
         def conditional(given):
             pts = np.asarray(given, dtype=np.float64).reshape(-1, 3)
             yaws_given = None if sensor.full_circle else pts[:, 2]
-            lower, upper, q = rangemi.conditional_mutual_information(
+            lower, upper, q = conditional_mutual_information(
                 grid, pts[:, :2], beams, given_yaws=yaws_given, bound=bound, **extra
             )
             # the planner ranks by one bound (or their mean): only that is computed
@@ -303,27 +300,19 @@ def explore(
         ``(information, yaws, conditional_for)`` replacing
         :func:`information_sources` (tests pass cheap stand-ins).
     progress : callable, optional
-        ``progress(coverage, distance)`` after every scan.
+        ``progress(coverage, coverage_target, "12.3 m")`` after every scan
+        (:mod:`rangemi.progress`; the label is the distance travelled).
 
     Returns
     -------
     ExplorationResult
     """
     cfg = ExplorationConfig() if config is None else config
+    progress = as_progress(progress)
     rng = np.random.default_rng(cfg.seed)
     sensor = cfg.sensor
     model = InverseSensorModel() if sensor.noise > 0 else None
-    planner = make_planner(
-        cfg.planner,
-        eta=cfg.eta,
-        **(
-            {"bound": cfg.conditional_bound, "max_key_states": cfg.max_key_states}
-            if cfg.planner == "conditional"
-            else {"min_size": _frontier_min_size(cfg, world.resolution)}
-            if cfg.planner == "frontier"
-            else {}
-        ),
-    )
+    planner = planner_from_config(cfg, world.resolution)
     start = random_start(world, cfg.robot_radius, rng) if cfg.start is None else cfg.start
     target = reachable_free(world, start, cfg.robot_radius)
     if planner.needs_information:
@@ -362,11 +351,11 @@ def explore(
         for c, v in zip(LOG_COLUMNS, row, strict=True):
             log[c].append(v)
         if progress is not None:
-            progress(cov, state["distance"])
+            progress(cov, cfg.coverage_target, f"{state['distance']:.1f} m")
         return cov
 
     # initial look around: one scan, or a spin for a limited field of view
-    turns = 1 if sensor.full_circle else math.ceil(2.0 * math.pi / sensor.fov - 1e-9)
+    turns = 1 if sensor.full_circle else whole_steps(2.0 * math.pi, sensor.fov)
     for j in range(turns):
         state["yaw"] = 2.0 * math.pi * j / turns
         cov = sense()
@@ -413,7 +402,7 @@ def explore(
             "position": [float(v) for v in grid.cell_to_world([gy, gx])],
             "yaw": goal.yaw,
             "information": goal.information,
-            "key_states": [list(s) for s in goal.key_states],
+            "key_states": [s._asdict() for s in goal.key_states],
             "path_length": float(dist.distance[gy, gx]),
             "planning_time": planning_time,
             "reached": False,

@@ -16,7 +16,7 @@ import numpy as np
 
 from .._validation import check_positive
 from ..geometry.directions import circle_directions
-from .scan_kernels import cast_beams
+from .kernels.scans import cast_beams
 from .world import World
 
 __all__ = ["RangeSensor", "Scan"]

@@ -21,6 +21,8 @@ from scipy import ndimage
 
 from .._validation import as_float_array, check_positive
 from ..grid import DEFAULT_MEAN_FREE_PATH, OccupancyGrid, unknown_rate
+from ..io.images import read_pixels
+from ..io.ros import UNKNOWN_LEVEL, occupancy_from_pixels, read_map_yaml
 
 __all__ = [
     "World",
@@ -259,9 +261,6 @@ def load_world(path, name: str | None = None) -> World:
     ValueError
         Malformed YAML, an unknown mode, a rotated origin.
     """
-    from ..io.images import read_pixels
-    from ..io.ros import UNKNOWN_LEVEL, occupancy_from_pixels, read_map_yaml
-
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"world file {path} does not exist")
@@ -302,8 +301,6 @@ def world_from_image(
         Grey levels (0 black .. 1 white, the mean of the colour channels)
         below this are occupied.
     """
-    from ..io.images import read_pixels
-
     path = Path(path)
     if not 0.0 < threshold < 1.0:
         raise ValueError(f"threshold must lie strictly between 0 and 1, got {threshold!r}")

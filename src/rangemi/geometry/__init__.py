@@ -1,5 +1,9 @@
-"""Where beams go, independent of map values: directions, ray traversal, sweeps."""
+"""Where beams go, independent of map values: the directions of a scan.
 
-from .directions import beam_directions
+The exact grid traversal of single rays is a kernel:
+:mod:`rangemi.kernels.raycast`.
+"""
 
-__all__ = ["beam_directions"]
+from .directions import beam_directions, circle_directions
+
+__all__ = ["beam_directions", "circle_directions"]

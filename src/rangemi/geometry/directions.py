@@ -18,6 +18,8 @@ import math
 
 import numpy as np
 
+from .._validation import check_int
+
 __all__ = ["beam_directions", "circle_directions", "sphere_directions"]
 
 
@@ -66,9 +68,7 @@ def beam_directions(ndim: int, beams: int) -> tuple[np.ndarray, np.ndarray]:
         ``dθ`` of each direction: 1 in 1-D, radians in 2-D (``2π/B``),
         steradians in 3-D (``4π/B``).
     """
-    if isinstance(beams, bool) or not isinstance(beams, (int, np.integer)) or beams < 1:
-        raise ValueError(f"beams must be a positive integer, got {beams!r}")
-    beams = int(beams)
+    beams = check_int(beams, "beams", minimum=1)
     if ndim == 1:
         if beams != 2:
             raise ValueError("a 1-D scan has exactly 2 beams (towards -x and +x); pass beams=2")

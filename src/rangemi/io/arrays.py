@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .._files import check_file, check_folder
 from ..grid import OccupancyGrid
-from ._files import check_file, check_folder
 
 __all__ = ["load_npy", "load_npz", "save_npy", "save_npz"]
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._files import check_file
+from .._files import check_file
 
 __all__ = ["Pixels", "read_pixels"]
 

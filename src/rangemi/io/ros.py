@@ -43,8 +43,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .._files import check_file, check_folder
 from ..grid import OccupancyGrid
-from ._files import check_file, check_folder
 from .images import Pixels, read_pixels
 
 __all__ = [

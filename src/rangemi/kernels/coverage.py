@@ -15,7 +15,7 @@ import numpy as np
 from numba import prange
 
 from .._numba import jit, pjit
-from ..geometry.raycast import trace2d, trace3d
+from .raycast import trace2d, trace3d
 
 __all__ = ["cover_scan", "coverage2d", "coverage3d", "coverage_scans", "unmeasured_weights"]
 

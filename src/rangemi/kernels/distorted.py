@@ -79,9 +79,9 @@ import math
 import numpy as np
 
 from .._numba import borrowing_jit, jit
-from ..geometry.raycast import trace2d
 from .box import EXACT_BOX, box_piece, box_push, box_start
 from .fastlog import fast_ln
+from .raycast import trace2d
 
 __all__ = [
     "MODE",

@@ -15,13 +15,13 @@ import numpy as np
 from numba import prange
 
 from .._numba import pjit
-from ..geometry.raycast import trace3d
 from .distorted import (
     STATE,
     WORK_ROWS,
     distorted_crossings,
     distorted_trace_line_2d,
 )
+from .raycast import trace3d
 from .sweep import (
     LINE_OFFSET,
     _perpendicular_basis,

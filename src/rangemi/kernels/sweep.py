@@ -31,7 +31,6 @@ import numpy as np
 from numba import prange
 
 from .._numba import jit, pjit
-from ..geometry.raycast import trace3d
 from .lines import (
     LINE_OFFSET,
     band_count,
@@ -42,6 +41,7 @@ from .lines import (
     line_window,
     y_major,
 )
+from .raycast import trace3d
 from .recursion import step1, step2, step2_pair, step2_weighted, step3, wall1, wall2, wall3
 
 __all__ = [

@@ -1,0 +1,265 @@
+"""``rangemi bench speed|accuracy|noise``: the experiments of the thesis (chapter 5).
+
+A click group called ``command`` (listed as ``"bench"`` in
+:data:`rangemi.cli.COMMANDS`). Only click is imported at the top, so
+``rangemi --help`` stays instant.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..defaults import DEFAULT_BEAMS
+from .options import force_option, map_argument, values_option
+
+__all__ = ["command"]
+
+
+def _check_outputs(out_dir: Path, names, force: bool) -> None:
+    from .._files import refuse_overwrite
+
+    refuse_overwrite([out_dir / n for n in names], force)
+
+
+def _sides(ctx, param, value):
+    if value is None:
+        return None
+    try:
+        sides = tuple(int(v) for v in value.split(","))
+    except ValueError:
+        raise click.BadParameter(f"give comma-separated integers, got {value!r}") from None
+    if any(s < 2 for s in sides):
+        raise click.BadParameter("map sides must be >= 2 cells")
+    return sides
+
+
+def _output_option(default: str, what: str):
+    return click.option(
+        "-o",
+        "--output",
+        "out_dir",
+        type=click.Path(file_okay=False, path_type=Path),
+        default=Path(default),
+        show_default=True,
+        help=f"Folder for {what}.",
+    )
+
+
+def _say(done, total, label: str) -> None:
+    """A :class:`rangemi.progress.Progress` that prints each step's label."""
+    click.echo(f"  {label}", err=True)
+
+
+@click.group("bench")
+def command():
+    """Measure rangemi against the baselines (thesis chapter 5)."""
+
+
+@command.command("speed")
+@click.option(
+    "--full",
+    is_flag=True,
+    help="Time the baselines on every map size too "
+    "(tens of minutes) instead of extrapolating beyond 256 x 256.",
+)
+@_output_option("bench-speed", "CSV/JSON/PNG")
+@click.option("--beams", type=click.IntRange(min=1), default=DEFAULT_BEAMS, show_default=True)
+@click.option(
+    "--sigma-cells",
+    type=click.FloatRange(min=0.0, min_open=True),
+    default=0.5,
+    show_default=True,
+    help="CSQMI range noise σ in cells.",
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random maps.")
+@click.option(
+    "--sides",
+    callback=_sides,
+    default=None,
+    help="Comma-separated map sides to time Algorithm 1 on (overrides the default).",
+)
+@click.option(
+    "--baseline-sides",
+    callback=_sides,
+    default=None,
+    help="Comma-separated map sides to time the baselines on.",
+)
+@click.option(
+    "--threads",
+    type=click.IntRange(min=1),
+    default=None,
+    help="numba threads for every method [default: numba's, all cores].",
+)
+@click.option(
+    "--clock",
+    type=click.Choice(["wall", "cpu"]),
+    default="wall",
+    show_default=True,
+    help="Elapsed time, or the CPU time of the process (on a busy machine, with --threads 1).",
+)
+@force_option
+def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, threads, clock, force):
+    """Time of a full-map MI vs map size: Algorithm 1, noiseless FSMI, truncated CSQMI."""
+    names = ("speed.csv", "speed.json", "speed.png")
+    _check_outputs(out_dir, names, force)
+    from ..experiments.speed import (
+        THESIS_CPP_RATIOS,
+        crossing_side,
+        ratios,
+        run_speed,
+        write_speed,
+    )
+    from ..viz import save_figure
+    from ..viz.bench import speed_figure
+
+    if threads is not None:
+        import numba
+
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    rows = run_speed(
+        full=full,
+        beams=beams,
+        sigma_cells=sigma_cells,
+        seed=seed,
+        sides=sides,
+        baseline_sides=baseline_sides,
+        clock=clock,
+        progress=_say,
+    )
+    settings = {
+        "full": full,
+        "beams": beams,
+        "sigma_cells": sigma_cells,
+        "seed": seed,
+        "threads": threads,
+        "clock": clock,
+    }
+    paths = write_speed(rows, out_dir, settings=settings)
+    extrapolated = any(not r.measured for r in rows)
+    note = (
+        "open markers: baselines extrapolated ∝ side³ from the largest timed map"
+        if extrapolated
+        else ""
+    )
+    figure = speed_figure(rows, ratios(rows), thesis_ratios=THESIS_CPP_RATIOS, note=note)
+    paths.append(save_figure(figure, out_dir / "speed.png", dpi=120))
+    click.echo(f"{'side':>6} {'method':>11} {'seconds':>10} {'ns/cell·beam':>13}  ratio")
+    by = ratios(rows)
+    for r in sorted(rows, key=lambda r: (r.side, r.method)):
+        ratio = "" if r.method == "algorithm1" else f"{by[r.method].get(r.side, float('nan')):.0f}x"
+        mark = "" if r.measured else " (extrapolated)"
+        click.echo(
+            f"{r.side:>6} {r.method:>11} {r.seconds:>10.4g} "
+            f"{r.ns_per_cell_beam:>13.4g}  {ratio}{mark}"
+        )
+    for name, d in by.items():
+        reach = {t: crossing_side(d, t) for t in (200, 1500)}
+        text = ", ".join(
+            f"{t}x at side ≈ {s:.0f}" if s else f"{t}x: not reached" for t, s in reach.items()
+        )
+        click.echo(f"{name}: {text}")
+    click.echo("wrote " + ", ".join(str(p) for p in paths))
+
+
+@command.command("accuracy")
+@_output_option("bench-accuracy", "CSV/JSON/NPZ/PNG")
+@click.option(
+    "--samples",
+    type=click.IntRange(min=1),
+    default=200,
+    show_default=True,
+    help="Monte Carlo samples for the volume-element figure.",
+)
+@click.option("--beams", type=click.IntRange(min=1), default=DEFAULT_BEAMS, show_default=True)
+@click.option(
+    "--side",
+    type=click.IntRange(min=8),
+    default=40,
+    show_default=True,
+    help="Side (cells) of the generated room of the volume-element figure.",
+)
+@click.option("--seed", type=int, default=0, show_default=True)
+@force_option
+def accuracy(out_dir, samples, beams, side, seed, force):
+    """Algorithm 1 vs quadrature (n = 1..3) and the volume element vs Monte Carlo."""
+    names = ("accuracy_quadrature.csv", "volume_element.npz", "accuracy.json", "volume_element.png")
+    _check_outputs(out_dir, names, force)
+    from ..experiments.accuracy import demo_room, quadrature_table, volume_element, write_accuracy
+    from ..viz import save_figure
+    from ..viz.bench import volume_element_figure
+
+    _say(0, 2, "quadrature")
+    table = quadrature_table(seed=seed)
+    _say(1, 2, f"volume element: Monte Carlo with {samples} samples")
+    volume = volume_element(demo_room(side, seed=seed), beams=beams, samples=samples, seed=seed)
+    paths = write_accuracy(table, volume, out_dir)
+    figure = volume_element_figure(volume)
+    paths.append(save_figure(figure, out_dir / "volume_element.png", dpi=110))
+    click.echo(f"{'n':>2} {'Λ':>8} {'max abs err':>12} {'max rel err':>12} {'median rel':>11}")
+    for row in table:
+        click.echo(
+            f"{row['dimension']:>2} {row['noise_rate']:>8.2g} {row['max_abs_error']:>12.2e} "
+            f"{row['max_rel_error']:>12.2e} {row['median_rel_error']:>11.2e}"
+        )
+    for name, corr in volume["correlation"].items():
+        click.echo(
+            f"Monte Carlo vs {name}: Pearson {corr['pearson']:.4f}, Spearman {corr['spearman']:.4f}"
+        )
+    click.echo("wrote " + ", ".join(str(p) for p in paths))
+
+
+@command.command("noise")
+@map_argument
+@_output_option("bench-noise", "noise_sigma.png and noise_sigma.json")
+@values_option
+@click.option(
+    "--sigmas",
+    default=None,
+    help="Comma-separated σ in metres (0: Algorithm 1) [default: 0,0.05,0.25].",
+)
+@click.option("--beams", type=click.IntRange(min=1), default=100, show_default=True)
+@click.option("--dpi", type=click.IntRange(min=10), default=80, show_default=True)
+@force_option
+def noise(map_path, out_dir, values, sigmas, beams, dpi, force):
+    """What range noise does to the MI surface of MAP (thesis §5.6, Algorithm 2)."""
+    from ..experiments.noise import (
+        DEFAULT_SIGMAS,
+        NOISE_FILES,
+        distortion_surfaces,
+        summarise,
+        write_noise,
+    )
+    from ..viz import save_figure, surfaces_row
+    from .options import load_grid
+    from .progress import progress_bar
+
+    if sigmas is None:
+        levels = list(DEFAULT_SIGMAS)
+    else:
+        try:
+            levels = [float(v) for v in sigmas.split(",")]
+        except ValueError:
+            raise click.BadParameter(
+                f"give comma-separated σ in metres, got {sigmas!r}", param_hint="--sigmas"
+            ) from None
+        if any(not (v >= 0.0) or v == float("inf") for v in levels):
+            raise click.BadParameter("every σ must be a finite number >= 0", param_hint="--sigmas")
+    _check_outputs(out_dir, (*NOISE_FILES, "noise_sigma.png"), force)
+    grid = load_grid(map_path, values, None)
+    with progress_bar(f"MI for {len(levels)} noise levels", unit="level") as progress:
+        surfaces = distortion_surfaces(grid, levels, beams, progress=progress)
+    rows = summarise(grid, surfaces)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    titles = [("σ = 0 (Algorithm 1)" if s == 0 else f"σ = {s:g} m") for s in levels]
+    figure = surfaces_row(grid, [surfaces[s][0] for s in levels], titles)
+    paths = [save_figure(figure, out_dir / "noise_sigma.png", dpi=dpi)]
+    settings = {"map": Path(map_path).name, "beams": beams, "values": values}
+    paths.append(write_noise(rows, out_dir, settings=settings))
+    for row in rows:
+        click.echo(
+            f"σ = {row['sigma_m']:g} m: {row['seconds']:.2f} s, correlation with σ = 0 "
+            f"{row['correlation_with_sigma0']:.4f}, frontier share {row['frontier_share']:.3f}"
+        )
+    click.echo("wrote " + ", ".join(str(p) for p in paths))

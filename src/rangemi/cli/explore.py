@@ -1,0 +1,82 @@
+"""``rangemi explore WORLD -o RUN``: one robot explores a world; log, map and curves.
+
+A WORLD is a ROS map_server YAML (or an image, read at 1 m per pixel) or a
+generated world ``KIND[:NYxNX[:RESOLUTION[:SEED]]]`` with KIND one of
+``rooms``, ``caves``, ``offices`` (e.g. ``rooms:80x80:0.1:3``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..defaults import EXPLORE
+from .options import (
+    PlannerChoice,
+    exploration_config,
+    load_world,
+    parse_start,
+    sensor_options,
+)
+
+__all__ = ["RUN_FILES", "command"]
+
+#: The files a run writes into its folder.
+RUN_FILES = ("log.csv", "run.json", "map.png", "entropy.png")
+
+
+@click.command("explore")
+@click.argument("world")
+@click.option("--planner", type=PlannerChoice(), default=EXPLORE["planner"], show_default=True)
+@sensor_options
+@click.option(
+    "--seed",
+    type=int,
+    default=0,
+    show_default=True,
+    help="Seeds the start, the random planner and the noise.",
+)
+@click.option("--start", default=None, help="Start X,Y in metres (default: random, seeded).")
+@click.option(
+    "-o",
+    "--output",
+    "run_dir",
+    type=click.Path(file_okay=False),
+    required=True,
+    help="Run folder for log.csv, run.json, map.png, entropy.png.",
+)
+@click.option("--force", is_flag=True, help="Overwrite the files of an earlier run.")
+@click.option("--progress/--no-progress", default=True, show_default=True)
+def command(world, planner, seed, start, run_dir, force, progress, coarsen, **sensor):
+    """Explore WORLD with one robot and write the log, the map and the curves.
+
+    WORLD is a map_server YAML or a generated world KIND[:NYxNX[:RES[:SEED]]].
+    """
+    from .._files import refuse_overwrite
+    from ..explore.output import write_log_csv, write_run_json
+    from ..explore.run import explore
+    from ..viz import save_figure
+    from ..viz.explore import curves_figure, run_figure
+    from .progress import progress_bar
+
+    out = Path(run_dir)
+    refuse_overwrite([out / name for name in RUN_FILES], force)
+    w = load_world(world, coarsen)
+    cfg = exploration_config(planner, seed, parse_start(start), **sensor)
+    with progress_bar(f"{w.name}/{planner}", percent=True, enabled=progress) as tick:
+        result = explore(w, cfg, progress=tick)
+    out.mkdir(parents=True, exist_ok=True)
+    write_log_csv(result, out / "log.csv", overwrite=force)
+    write_run_json(
+        result, out / "run.json", extra={"source": world, "coarsen": coarsen}, overwrite=force
+    )
+    save_figure(run_figure(result), out / "map.png")
+    save_figure(curves_figure(result), out / "entropy.png")
+    s = result.summary
+    d95 = "-" if s["distance_to_95"] is None else f"{s['distance_to_95']:.1f} m"
+    click.echo(
+        f"{w.name}: {planner} travelled {s['distance']:.1f} m, coverage {s['coverage']:.1%} "
+        f"(95 % at {d95}), {s['decisions']} decisions, stopped: {s['stop_reason']}; "
+        f"wrote {out}"
+    )

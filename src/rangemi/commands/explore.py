@@ -1,7 +1,0 @@
-"""``rangemi explore WORLD``: defined in :mod:`rangemi.cli_explore`."""
-
-from __future__ import annotations
-
-from ..cli_explore import explore_command as command
-
-__all__ = ["command"]

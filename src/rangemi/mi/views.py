@@ -1,0 +1,158 @@
+"""Sensors with a limited field of view, at every orientation (SPEC §4, Remark 3.3).
+
+A sensor pointing at yaw φ with field of view Θ sees ``I(x, φ) = Σ_{θ ∈ φ+Θ}
+I_θ(x) dθ``. Yaws are quantised to the beam directions of the full scan, so
+each orientation's field of view is a window of consecutive directions (2-D:
+by angle; 3-D: by azimuth, within an elevation band), and the MI of every
+orientation follows from prefix sums over the directions in that order: the
+window's sum is ``P_end − P_start``. All ``K`` orientations then cost one pass
+over the directions plus ``O(K |M|)`` additions, not ``K`` full computations.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._validation import check_angle, check_int
+
+__all__ = ["ViewWindows", "best_view", "orientation_yaws", "view_windows"]
+
+
+class ViewWindows:
+    """Directions in sweep order and, per orientation, a cyclic window of them.
+
+    Attributes
+    ----------
+    order : ndarray of int
+        Indices of the beam directions in the order they are swept.
+    start, length : ndarray of int
+        Orientation ``k`` sees ``order[start[k] : start[k] + length[k]]``
+        (cyclic).
+    yaws : ndarray
+        The (quantised) yaw of each orientation, radians.
+    """
+
+    def __init__(self, order, start, length, yaws):
+        self.order = np.asarray(order, dtype=np.int64)
+        self.start = np.asarray(start, dtype=np.int64)
+        self.length = np.asarray(length, dtype=np.int64)
+        self.yaws = np.asarray(yaws, dtype=np.float64)
+
+    def events(self):
+        """``{position: [(k, sign), ...]}``: after sweeping ``position`` directions,
+        add ``sign`` times the running prefix sum to orientation ``k``."""
+        n = self.order.size
+        ev = {}
+        for k, (a, m) in enumerate(zip(self.start, self.length, strict=True)):
+            end = a + m
+            ev.setdefault(int(a), []).append((k, -1))
+            if end <= n:
+                ev.setdefault(int(end), []).append((k, +1))
+            else:  # wraps: P_n - P_a + P_(end-n)
+                ev.setdefault(n, []).append((k, +1))
+                ev.setdefault(int(end - n), []).append((k, +1))
+        ev.pop(0, None)  # P_0 = 0
+        return ev
+
+
+def orientation_yaws(beams: int, orientations: int) -> np.ndarray:
+    """The yaws (radians) of ``orientations`` evenly spaced sensor headings,
+    quantised to the nearest of ``beams`` evenly spaced beam angles."""
+    beams = check_int(beams, "beams", minimum=1)
+    orientations = check_int(orientations, "orientations", minimum=1)
+    centre = np.rint(np.arange(orientations) * beams / orientations).astype(np.int64) % beams
+    return 2.0 * math.pi * centre / beams
+
+
+def view_windows(ndim, directions, fov, orientations) -> ViewWindows:
+    """Windows of beam directions seen at each of ``orientations`` yaws.
+
+    Parameters
+    ----------
+    ndim : {2, 3}
+    directions : ndarray, shape (B, ndim)
+        The full scan's directions (:func:`rangemi.geometry.beam_directions`).
+    fov : float or (float, float)
+        2-D: the field of view in radians, covered by the ``round(fov B / 2π)``
+        beams nearest the yaw. 3-D: ``(horizontal, vertical)`` in radians, a
+        frustum of azimuth within ±h/2 of the yaw and elevation within ±v/2.
+    orientations : int
+        Number of yaws, evenly spaced from 0.
+    """
+    orientations = check_int(orientations, "orientations", minimum=1)
+    beams = directions.shape[0]
+    if ndim == 2:
+        fov = check_angle(fov, "fov", 2.0 * math.pi)
+        width = int(round(fov * beams / (2.0 * math.pi)))
+        if width < 1:
+            raise ValueError(
+                f"fov={fov:g} rad is narrower than one beam ({2 * math.pi / beams:g} rad); "
+                "use more beams"
+            )
+        centre = np.rint(np.arange(orientations) * beams / orientations).astype(np.int64) % beams
+        start = (centre - width // 2) % beams
+        return ViewWindows(
+            np.arange(beams), start, np.full(orientations, width), 2.0 * math.pi * centre / beams
+        )
+    if ndim == 3:
+        if np.ndim(fov) != 1 or len(fov) != 2:
+            raise ValueError("fov of a 3-D sensor is (horizontal, vertical) in radians")
+        hfov = check_angle(fov[0], "horizontal fov", 2.0 * math.pi)
+        vfov = check_angle(fov[1], "vertical fov", math.pi)
+        az = np.arctan2(directions[:, 1], directions[:, 0]) % (2.0 * math.pi)
+        el = np.arcsin(np.clip(directions[:, 2], -1.0, 1.0))
+        band = np.flatnonzero(np.abs(el) <= 0.5 * vfov + 1e-12)
+        if band.size == 0:
+            raise ValueError(
+                "no beam direction inside the vertical field of view; widen it or use more beams"
+            )
+        order = band[np.argsort(az[band], kind="stable")]
+        saz = az[order]
+        yaws = 2.0 * math.pi * np.arange(orientations) / orientations
+        n = order.size
+        start = np.empty(orientations, np.int64)
+        length = np.empty(orientations, np.int64)
+        for k, yaw in enumerate(yaws):
+            if hfov >= 2.0 * math.pi:
+                start[k], length[k] = 0, n
+                continue
+            lo = (yaw - 0.5 * hfov) % (2.0 * math.pi)
+            a = int(np.searchsorted(saz, lo, side="left")) % n if n else 0
+            inside = ((saz - lo) % (2.0 * math.pi)) < hfov
+            start[k], length[k] = a, int(inside.sum())
+        return ViewWindows(order, start, length, yaws)
+    raise ValueError("fields of view are defined for 2-D and 3-D maps")
+
+
+def best_view(surfaces, yaws=None):
+    """The best orientation at every cell.
+
+    Parameters
+    ----------
+    surfaces : ndarray, shape (K, ...)
+        MI per orientation, as returned by ``mutual_information(...,
+        orientations=K)``.
+    yaws : array_like, optional
+        Yaw of each orientation (radians); default ``2πk/K``. Pass
+        :func:`orientation_yaws` when ``beams`` is not a multiple of ``K``.
+
+    Returns
+    -------
+    mi : ndarray
+        The largest MI over orientations, shaped like one surface.
+    yaw : ndarray
+        The yaw (radians) that attains it.
+    """
+    surfaces = np.asarray(surfaces, dtype=np.float64)
+    if surfaces.ndim < 2:
+        raise ValueError("surfaces must have shape (orientations, *grid.shape)")
+    k = surfaces.shape[0]
+    if yaws is None:
+        yaws = 2.0 * math.pi * np.arange(k) / k
+    yaws = np.asarray(yaws, dtype=np.float64)
+    if yaws.shape != (k,):
+        raise ValueError(f"yaws must have one angle per orientation ({k}), got {yaws.shape}")
+    best = np.argmax(surfaces, axis=0)
+    return np.take_along_axis(surfaces, best[None], axis=0)[0], yaws[best]

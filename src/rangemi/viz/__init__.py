@@ -1,0 +1,35 @@
+"""Pictures: every function returns a matplotlib Figure (or draws into ``ax=``).
+
+Figures are made on their own Agg canvas by :func:`new_figure` — no pyplot,
+no global backend switch — so nothing here has import-time side effects or
+needs a display; :func:`save_figure` writes one. No algorithm draws: the
+modules here only draw what the API computed.
+
+* :mod:`~rangemi.viz.maps` — maps and MI surfaces (re-exported here);
+* :mod:`~rangemi.viz.bench` — the speed and volume-element experiments;
+* :mod:`~rangemi.viz.explore` — exploration runs and planner comparisons.
+"""
+
+from .maps import (
+    OCCUPIED_COLOUR,
+    UNKNOWN_COLOUR,
+    bounds_side_by_side,
+    map_and_surface,
+    new_figure,
+    plot_map,
+    plot_surface,
+    save_figure,
+    surfaces_row,
+)
+
+__all__ = [
+    "OCCUPIED_COLOUR",
+    "UNKNOWN_COLOUR",
+    "bounds_side_by_side",
+    "map_and_surface",
+    "new_figure",
+    "plot_map",
+    "plot_surface",
+    "save_figure",
+    "surfaces_row",
+]
