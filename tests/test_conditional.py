@@ -9,8 +9,8 @@ from rangemi import (
     mutual_information,
     unmeasured_probability,
 )
-from rangemi.geometry import beam_directions
 from rangemi.defaults import DEFAULT_NOISE_RATE
+from rangemi.geometry import beam_directions
 from rangemi.mi.engine import Sweeper as _Sweeper
 from tests.reference.monte_carlo import expected_entropy_reduction
 from tests.reference.serial import weighted_mutual_information_2d

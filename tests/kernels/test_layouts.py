@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-from rangemi.mi.engine import cell_terms as _cell_terms
 from rangemi.kernels.layouts import (
     TILE,
     add_layout,
@@ -12,6 +11,7 @@ from rangemi.kernels.layouts import (
     fill_layouts,
     merge_layouts,
 )
+from rangemi.mi.engine import cell_terms as _cell_terms
 
 SHAPES = [(1, 1), (3, 5), (TILE, TILE + 1), (2 * TILE + 3, 7), (5, 3 * TILE - 1)]
 
