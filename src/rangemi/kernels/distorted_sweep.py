@@ -24,13 +24,13 @@ from .distorted import (
 from .raycast import trace3d
 from .sweep import (
     LINE_OFFSET,
-    _perpendicular_basis,
     add_chunks,
     fold_direction,
     lattice_3d,
     lattice_scratch,
     lattice_start,
     line_layout_2d,
+    perpendicular_basis,
     y_major,
 )
 
@@ -123,7 +123,7 @@ def sweep3d_distorted(
         centre, far, steps = lattice_3d(nz, ny, nx)
         for d in range(c, dirs.shape[0], chunks):
             u = dirs[d].copy()
-            e1, e2 = _perpendicular_basis(u)
+            e1, e2 = perpendicular_basis(u)
             for ia in range(-steps, steps + 1):
                 for ib in range(-steps, steps + 1):
                     px, py, pz = lattice_start(centre, far, u, e1, e2, ia, ib)

@@ -45,13 +45,23 @@ from .raycast import trace3d
 from .recursion import step1, step2, step2_pair, step2_weighted, step3, wall1, wall2, wall3
 
 __all__ = [
+    "B1",
+    "HI0",
+    "HI1",
     "LATTICE_3D",
     "LINE_OFFSET",
+    "LO0",
+    "LO1",
+    "NO_VOLUME",
+    "STATE_2D",
+    "VOLUME",
+    "WEIGHTED_ONE",
+    "WEIGHTED_PAIR",
     "line_layout_2d",
     "opposite_directions",
+    "perpendicular_basis",
     "sweep1d",
     "sweep2d",
-    "sweep2d_weighted",
     "sweep3d",
     "y_major",
 ]
@@ -94,12 +104,27 @@ def _segment(k, b, my, mx, cols, rows, geometry):
     return j0, j1, o
 
 
+#: Modes of :func:`sweep2d`: what each line carries.
+#: ``VOLUME``: Algorithm 1 with the volume element (one state ``a0, a1, b1``);
+#: ``NO_VOLUME``: each beam summed as a 1-D measurement (``a0``);
+#: ``WEIGHTED_PAIR``: conditional bounds, two states weighted by ``q_lo`` and
+#: ``q_hi``; ``WEIGHTED_ONE``: one state weighted by ``q_lo``.
+VOLUME, NO_VOLUME, WEIGHTED_PAIR, WEIGHTED_ONE = 0, 1, 2, 3
+
+#: Slots of a line's recursion state in every mode (the widest: two weighted states).
+LO0, LO1, HI0, HI1, B1 = 0, 1, 2, 3, 4
+STATE_2D = 5
+
+
 @jit(inline="always")
-def _start_at_wall(state, lam_max, volume):
-    """Set a line's recursion ``state`` to that of a beam aimed into the wall."""
-    state[0], state[1], state[2] = wall2(lam_max)
-    if not volume:
-        state[0] = wall1(lam_max)
+def _start_at_wall(st, lam_max, mode):
+    """Set a line's recursion state ``st`` to that of a beam aimed into the wall."""
+    if mode == NO_VOLUME:
+        st[LO0] = wall1(lam_max)
+    else:
+        st[LO0], st[LO1], st[B1] = wall2(lam_max)
+        st[HI0] = st[LO0]
+        st[HI1] = st[LO1]
 
 
 @jit
@@ -113,40 +138,122 @@ def _sweep_segment(lam, logr, rel, width, i0, i1, off, wt, out, state, volume, r
     """
     first, last, step = (i1 - 1, i0 - 1, -1) if reverse else (i0, i1, 1)
     if volume:
-        a0 = state[0]
-        a1 = state[1]
-        b1 = state[2]
+        a0 = state[LO0]
+        a1 = state[LO1]
+        b1 = state[B1]
         for i in range(first, last, step):
             n = np.uint64(i)  # unsigned indices: no negative-index wrap-around code
             c = np.uint64(rel[n] + off)
             a0, a1, b1 = step2(a0, a1, b1, lam[c], width[n], logr[c])
             out[c] += a1 * wt
-        state[0] = a0
-        state[1] = a1
-        state[2] = b1
+        state[LO0] = a0
+        state[LO1] = a1
+        state[B1] = b1
     else:
-        a0 = state[0]
+        a0 = state[LO0]
         for i in range(first, last, step):
             n = np.uint64(i)
             c = np.uint64(rel[n] + off)
             a0 = step1(a0, lam[c], width[n], logr[c])
             out[c] += a0 * wt
-        state[0] = a0
+        state[LO0] = a0
+
+
+@jit
+def _sweep_segment_pair(
+    lam, logr, q_lo, q_hi, rel, width, i0, i1, off, wt, out_lo, out_hi, st, reverse
+):
+    """:func:`_sweep_segment` carrying two states weighted by ``q_lo`` and ``q_hi``
+    (``st`` slots :data:`LO0` .. :data:`B1`)."""
+    first, last, step = (i1 - 1, i0 - 1, -1) if reverse else (i0, i1, 1)
+    lo0 = st[LO0]
+    lo1 = st[LO1]
+    hi0 = st[HI0]
+    hi1 = st[HI1]
+    b1 = st[B1]
+    for i in range(first, last, step):
+        n = np.uint64(i)
+        c = np.uint64(rel[n] + off)
+        lo0, lo1, hi0, hi1, b1 = step2_pair(
+            lo0, lo1, hi0, hi1, b1, lam[c], width[n], logr[c], q_lo[c], q_hi[c]
+        )
+        out_lo[c] += lo1 * wt
+        out_hi[c] += hi1 * wt
+    st[LO0] = lo0
+    st[LO1] = lo1
+    st[HI0] = hi0
+    st[HI1] = hi1
+    st[B1] = b1
+
+
+@jit
+def _sweep_segment_one(lam, logr, q, rel, width, i0, i1, off, wt, out, st, reverse):
+    """:func:`_sweep_segment` with one state weighted by ``q`` (``st`` slots
+    :data:`LO0`, :data:`LO1`, :data:`B1`)."""
+    first, last, step = (i1 - 1, i0 - 1, -1) if reverse else (i0, i1, 1)
+    a0 = st[LO0]
+    a1 = st[LO1]
+    b1 = st[B1]
+    for i in range(first, last, step):
+        n = np.uint64(i)
+        c = np.uint64(rel[n] + off)
+        a0, a1, b1 = step2_weighted(a0, a1, b1, lam[c], width[n], logr[c], q[c])
+        out[c] += a1 * wt
+    st[LO0] = a0
+    st[LO1] = a1
+    st[B1] = b1
+
+
+@jit(inline="always")
+def _sweep_line(
+    lam, logr, q_lo, q_hi, rel, width, i0, i1, off, wt, out_lo, out_hi, st, reverse, mode
+):
+    """Walk entries ``[i0, i1)`` of one line in ``mode``, from state ``st``."""
+    if mode == WEIGHTED_PAIR:
+        _sweep_segment_pair(
+            lam, logr, q_lo, q_hi, rel, width, i0, i1, off, wt, out_lo, out_hi, st, reverse
+        )
+    elif mode == WEIGHTED_ONE:
+        _sweep_segment_one(lam, logr, q_lo, rel, width, i0, i1, off, wt, out_lo, st, reverse)
+    else:
+        _sweep_segment(lam, logr, rel, width, i0, i1, off, wt, out_lo, st, mode == VOLUME, reverse)
 
 
 @pjit
-def sweep2d(lam, logr, ny, nx, dirs, partner, weights, lam_max, scale, out, chunks, volume):
-    """Add ``Σ_d weights[d] scale I_d(x)`` to ``out`` for every cell (2-D).
+def sweep2d(
+    lam,
+    logr,
+    q_lo,
+    q_hi,
+    ny,
+    nx,
+    dirs,
+    partner,
+    weights,
+    lam_max,
+    scale,
+    out_lo,
+    out_hi,
+    chunks,
+    mode,
+):
+    """Add ``Σ_d weights[d] scale I_d(x)`` to ``out_lo`` for every cell (2-D).
 
-    ``lam``, ``logr`` and ``out`` are ``(4, ny * nx)``: the grid in the four
-    memory layouts of :func:`.lines.direction_frame`; the caller adds the
-    layouts of ``out`` back together. Lines of a direction are shared among
-    ``chunks`` parallel workers; all of them read one table of the direction
-    (:func:`.lines.line_table`) and run band by band. ``partner[d]`` is the
-    index of the direction opposite to ``d`` (``-1`` if none, or at 45°
-    where the tie-breaking offset makes the lines differ): the pair shares
-    one table and each line is walked both ways at once (see
-    :func:`opposite_directions`).
+    ``lam``, ``logr``, the weights ``q_lo``, ``q_hi`` and the outputs are
+    ``(4, ny * nx)``: the grid in the four memory layouts of
+    :func:`.lines.direction_frame`; the caller adds the layouts of the outputs
+    back together. ``mode`` (:data:`VOLUME`, :data:`NO_VOLUME`,
+    :data:`WEIGHTED_PAIR`, :data:`WEIGHTED_ONE`) says what each line carries:
+    the conditional modes weight the cells' information terms by ``q_lo``
+    (into ``out_lo``) and ``q_hi`` (into ``out_hi``); the others ignore
+    ``q_lo``, ``q_hi`` and ``out_hi``.
+
+    Lines of a direction are shared among ``chunks`` parallel workers; all of
+    them read one table of the direction (:func:`.lines.line_table`) and run
+    band by band. ``partner[d]`` is the index of the direction opposite to
+    ``d`` (``-1`` if none, or at 45° where the tie-breaking offset makes the
+    lines differ): the pair shares one table and each line is walked both
+    ways at once (see :func:`opposite_directions`).
     """
     for d in range(dirs.shape[0]):
         q = partner[d]
@@ -159,60 +266,66 @@ def sweep2d(lam, logr, ny, nx, dirs, partner, weights, lam_max, scale, out, chun
         count = geometry[0]
         lam_l = lam[layout]
         logr_l = logr[layout]
-        out_l = out[layout]
+        q_lo_l = q_lo[layout]
+        q_hi_l = q_hi[layout]
+        out_lo_l = out_lo[layout]
+        out_hi_l = out_hi[layout]
         if q >= 0:
             # each line for u, then (its cells in cache) backwards for -u
             wt_back = weights[q] * scale
             for c in prange(chunks):
-                state = np.empty(3)
+                st = np.empty(STATE_2D)
                 for k in range(c * count // chunks, (c + 1) * count // chunks):
                     i0, i1, o = line_window(k, my, mx, cols, rows, geometry)
                     if i0 < i1:
-                        _start_at_wall(state, lam_max, volume)
-                        _sweep_segment(
-                            lam_l, logr_l, rel, width, i0, i1, o, wt, out_l, state, volume, False
-                        )
-                        _start_at_wall(state, lam_max, volume)
-                        _sweep_segment(
-                            lam_l,
-                            logr_l,
-                            rel,
-                            width,
-                            i0,
-                            i1,
-                            o,
-                            wt_back,
-                            out_l,
-                            state,
-                            volume,
-                            True,
-                        )
+                        for back in (False, True):
+                            _start_at_wall(st, lam_max, mode)
+                            _sweep_line(
+                                lam_l,
+                                logr_l,
+                                q_lo_l,
+                                q_hi_l,
+                                rel,
+                                width,
+                                i0,
+                                i1,
+                                o,
+                                wt_back if back else wt,
+                                out_lo_l,
+                                out_hi_l,
+                                st,
+                                back,
+                                mode,
+                            )
             continue
         for c in prange(chunks):
             # a contiguous block of lines per worker: neighbouring lines write
             # neighbouring cells, so interleaving them would share cache lines
             k0 = c * count // chunks
             k1 = (c + 1) * count // chunks
-            state = np.empty((k1 - k0, 3))
+            state = np.empty((k1 - k0, STATE_2D))
             for k in range(k1 - k0):
-                _start_at_wall(state[k], lam_max, volume)
+                _start_at_wall(state[k], lam_max, mode)
             for b in range(bands):
                 for k in range(k0, k1):
                     j0, j1, o = _segment(k, b, my, mx, cols, rows, geometry)
                     if j0 < j1:
-                        _sweep_segment(
+                        _sweep_line(
                             lam_l,
                             logr_l,
+                            q_lo_l,
+                            q_hi_l,
                             rel,
                             width,
                             j0,
                             j1,
                             o,
                             wt,
-                            out_l,
+                            out_lo_l,
+                            out_hi_l,
                             state[k - k0],
-                            volume,
                             False,
+                            mode,
                         )
 
 
@@ -235,167 +348,7 @@ def opposite_directions(dirs):
 
 
 @jit
-def _sweep_segment_pair(
-    lam, logr, q_lo, q_hi, rel, width, i0, i1, off, wt, out_lo, out_hi, st, reverse
-):
-    """:func:`_sweep_segment` carrying two states weighted by ``q_lo`` and ``q_hi``
-    (``st`` = ``(lo0, lo1, hi0, hi1, b1)``)."""
-    first, last, step = (i1 - 1, i0 - 1, -1) if reverse else (i0, i1, 1)
-    lo0 = st[0]
-    lo1 = st[1]
-    hi0 = st[2]
-    hi1 = st[3]
-    b1 = st[4]
-    for i in range(first, last, step):
-        n = np.uint64(i)
-        c = np.uint64(rel[n] + off)
-        lo0, lo1, hi0, hi1, b1 = step2_pair(
-            lo0, lo1, hi0, hi1, b1, lam[c], width[n], logr[c], q_lo[c], q_hi[c]
-        )
-        out_lo[c] += lo1 * wt
-        out_hi[c] += hi1 * wt
-    st[0] = lo0
-    st[1] = lo1
-    st[2] = hi0
-    st[3] = hi1
-    st[4] = b1
-
-
-@jit
-def _sweep_segment_one(lam, logr, q, rel, width, i0, i1, off, wt, out, st, reverse):
-    """:func:`_sweep_segment` with one state weighted by ``q`` (``st`` = ``(a0, a1, -,
-    -, b1)``)."""
-    first, last, step = (i1 - 1, i0 - 1, -1) if reverse else (i0, i1, 1)
-    a0 = st[0]
-    a1 = st[1]
-    b1 = st[4]
-    for i in range(first, last, step):
-        n = np.uint64(i)
-        c = np.uint64(rel[n] + off)
-        a0, a1, b1 = step2_weighted(a0, a1, b1, lam[c], width[n], logr[c], q[c])
-        out[c] += a1 * wt
-    st[0] = a0
-    st[1] = a1
-    st[4] = b1
-
-
-@jit(inline="always")
-def _sweep_segment_weighted(
-    lam, logr, q_lo, q_hi, rel, width, i0, i1, off, wt, out_lo, out_hi, st, reverse, pair
-):
-    """Two weighted states (``pair``) or one (``q_lo`` into ``out_lo``)."""
-    if pair:
-        _sweep_segment_pair(
-            lam, logr, q_lo, q_hi, rel, width, i0, i1, off, wt, out_lo, out_hi, st, reverse
-        )
-    else:
-        _sweep_segment_one(lam, logr, q_lo, rel, width, i0, i1, off, wt, out_lo, st, reverse)
-
-
-@jit(inline="always")
-def _start_pair_at_wall(st, lam_max):
-    """Set both states of a weighted line to that of a beam aimed into the wall."""
-    st[0], st[1], st[4] = wall2(lam_max)
-    st[2] = st[0]
-    st[3] = st[1]
-
-
-@pjit
-def sweep2d_weighted(
-    lam,
-    logr,
-    q_lo,
-    q_hi,
-    ny,
-    nx,
-    dirs,
-    partner,
-    weights,
-    lam_max,
-    scale,
-    out_lo,
-    out_hi,
-    chunks,
-    pair,
-):
-    """:func:`sweep2d` for conditional bounds: two surfaces in one pass, the cells'
-    information terms weighted by ``q_lo`` (lower bound) and ``q_hi`` (upper),
-    or with ``pair=False`` one surface weighted by ``q_lo`` (``q_hi``/``out_hi``
-    unused); all arrays in the four layouts. Opposite directions (``partner``)
-    walk each line both ways, as in :func:`sweep2d`."""
-    for d in range(dirs.shape[0]):
-        q = partner[d]
-        if 0 <= q < d:
-            continue  # swept with its partner
-        wt = weights[d] * scale
-        layout, my, mx, rel, width, cols, rows, geometry, bands = _direction_plan(
-            ny, nx, dirs[d, 0], dirs[d, 1]
-        )
-        count = geometry[0]
-        lam_l = lam[layout]
-        logr_l = logr[layout]
-        q_lo_l = q_lo[layout]
-        q_hi_l = q_hi[layout]
-        out_lo_l = out_lo[layout]
-        out_hi_l = out_hi[layout]
-        if q >= 0:
-            wt_back = weights[q] * scale
-            for c in prange(chunks):
-                st = np.empty(5)
-                for k in range(c * count // chunks, (c + 1) * count // chunks):
-                    i0, i1, o = line_window(k, my, mx, cols, rows, geometry)
-                    if i0 < i1:
-                        for back in (False, True):
-                            _start_pair_at_wall(st, lam_max)
-                            _sweep_segment_weighted(
-                                lam_l,
-                                logr_l,
-                                q_lo_l,
-                                q_hi_l,
-                                rel,
-                                width,
-                                i0,
-                                i1,
-                                o,
-                                wt_back if back else wt,
-                                out_lo_l,
-                                out_hi_l,
-                                st,
-                                back,
-                                pair,
-                            )
-            continue
-        for c in prange(chunks):
-            k0 = c * count // chunks
-            k1 = (c + 1) * count // chunks
-            state = np.empty((k1 - k0, 5))
-            for k in range(k1 - k0):
-                _start_pair_at_wall(state[k], lam_max)
-            for b in range(bands):
-                for k in range(k0, k1):
-                    j0, j1, o = _segment(k, b, my, mx, cols, rows, geometry)
-                    if j0 < j1:
-                        _sweep_segment_weighted(
-                            lam_l,
-                            logr_l,
-                            q_lo_l,
-                            q_hi_l,
-                            rel,
-                            width,
-                            j0,
-                            j1,
-                            o,
-                            wt,
-                            out_lo_l,
-                            out_hi_l,
-                            state[k - k0],
-                            False,
-                            pair,
-                        )
-
-
-@jit
-def _perpendicular_basis(u):
+def perpendicular_basis(u):
     """Two unit vectors orthogonal to ``u`` and to each other."""
     ax = np.abs(u)
     if ax[0] <= ax[1] and ax[0] <= ax[2]:
@@ -473,7 +426,7 @@ def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out, v
         centre, far, steps = lattice_3d(nz, ny, nx)
         for d in range(c, dirs.shape[0], chunks):
             u = dirs[d].copy()
-            e1, e2 = _perpendicular_basis(u)
+            e1, e2 = perpendicular_basis(u)
             for ia in range(-steps, steps + 1):
                 for ib in range(-steps, steps + 1):
                     px, py, pz = lattice_start(centre, far, u, e1, e2, ia, ib)

@@ -250,39 +250,28 @@ class Sweeper:
 
     def _run_2d(self, dirs, weights):
         ny, nx = self.shape
-        partner = sweep.opposite_directions(dirs)
         if self.q is None:
-            sweep.sweep2d(
-                self.lam_l,
-                self.logr_l,
-                ny,
-                nx,
-                dirs,
-                partner,
-                weights,
-                self.lam_max,
-                self.scale,
-                self.out[0],
-                self.chunks,
-                self.volume,
-            )
-            return
-        sweep.sweep2d_weighted(
+            mode = sweep.VOLUME if self.volume else sweep.NO_VOLUME
+            q_lo = q_hi = self.lam_l  # not read in these modes
+        else:
+            mode = sweep.WEIGHTED_PAIR if len(self.q_l) == 2 else sweep.WEIGHTED_ONE
+            q_lo, q_hi = self.q_l[0], self.q_l[-1]
+        sweep.sweep2d(
             self.lam_l,
             self.logr_l,
-            self.q_l[0],
-            self.q_l[-1],
+            q_lo,
+            q_hi,
             ny,
             nx,
             dirs,
-            partner,
+            sweep.opposite_directions(dirs),
             weights,
             self.lam_max,
             self.scale,
             self.out[0],
             self.out[-1],
             self.chunks,
-            len(self.q_l) == 2,
+            mode,
         )
 
     def _run_distorted(self, dirs, weights):
