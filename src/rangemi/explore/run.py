@@ -44,7 +44,14 @@ from .planners import PLANNERS, PlanningContext, planner_from_config
 from .sensor import RangeSensor
 from .world import World, reachable_free, traversable_mask
 
-__all__ = ["LOG_COLUMNS", "ExplorationConfig", "ExplorationResult", "explore", "random_start"]
+__all__ = [
+    "LOG_COLUMNS",
+    "ExplorationConfig",
+    "ExplorationResult",
+    "distance_to",
+    "explore",
+    "random_start",
+]
 
 LOG_COLUMNS = (
     "step",
@@ -193,12 +200,10 @@ class ExplorationResult:
     world: World = field(repr=False)
     trajectory: np.ndarray = field(default_factory=lambda: np.empty((0, 2)), repr=False)
 
-    def distance_to(self, fraction: float) -> float | None:
-        """Distance travelled when coverage first reached ``fraction`` (None if never)."""
-        return _distance_to(self.log, fraction)
 
-
-def _distance_to(log, fraction):
+def distance_to(log, fraction: float) -> float | None:
+    """Distance travelled (metres) when coverage first reached ``fraction`` in a run's
+    ``log`` (None if never)."""
     cov = np.asarray(log["coverage"])
     reached = np.flatnonzero(cov >= fraction - 1e-12)
     return None if reached.size == 0 else float(np.asarray(log["distance"])[reached[0]])
@@ -452,8 +457,8 @@ def explore(
         "coverage": log["coverage"][-1],
         "entropy_start": log["entropy"][0],
         "entropy_end": log["entropy"][-1],
-        "distance_to_90": _distance_to(log, 0.90),
-        "distance_to_95": _distance_to(log, 0.95),
+        "distance_to_90": distance_to(log, 0.90),
+        "distance_to_95": distance_to(log, 0.95),
         "planning_time_total": float(np.sum(log["planning_time"])),
         "planning_time_mean": float(np.mean([g["planning_time"] for g in goals]) if goals else 0.0),
         "wall_time": time.perf_counter() - t_start,

@@ -56,13 +56,10 @@ import math
 import numpy as np
 
 from .._numba import borrowing_jit, jit
+from .params import STEP, STEPS
 
-__all__ = ["EXACT_BOX", "GRID", "box_capacity", "box_piece", "box_push", "box_start"]
+__all__ = ["box_capacity", "box_piece", "box_push", "box_start"]
 
-#: ``params[MODE]`` of the node-grid quadrature (any noise).
-GRID = 0.0
-#: ``params[MODE]`` of the exact quadrature for uniform noise (this module).
-EXACT_BOX = 1.0
 
 # Gauss–Kronrod 15/7 on [-1, 1] (QUADPACK's dqk15): nodes 0..7 (the last is 0),
 # Kronrod weights, and the Gauss weights of the odd nodes 1, 3, 5, 7
@@ -258,8 +255,8 @@ def box_piece(work, count, params, lam, w, dimension):
     :func:`rangemi.kernels.distorted._advance`; the stack in ``work`` (``count``
     entries) describes the line behind the cell.
     """
-    dr = params[0]
-    delta = params[1] * dr
+    dr = params[STEP]
+    delta = params[STEPS] * dr
     c = 0.5 / delta
     x = lam * w
     p = math.exp(-x)

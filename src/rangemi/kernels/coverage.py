@@ -2,9 +2,9 @@
 
 A scan at ``p`` casts its beams; beam ``θ`` reaches the entry of its ``i``-th
 cell with probability ``T_i = Π_{l<i} e^{-λ_l w_l}``. Every beam stands for a
-wedge of angle ``dθ`` (2-D) or solid angle ``dΩ`` (3-D); the part of a cell
-it sweeps has area ``r dθ w`` (2-D) or volume ``r² dΩ w`` (3-D), ``r`` the
-distance of the crossing's midpoint. The measured share of the cell is the
+wedge of angle ``dθ``; the part of a cell it sweeps has area ``r dθ w``, ``r``
+the distance of the crossing's midpoint (2-D maps: the conditional bounds are
+2-D only). The measured share of the cell is the
 reach-weighted swept area over the cell's area, summed over beams, at most 1.
 All in cell units.
 """
@@ -15,9 +15,9 @@ import numpy as np
 from numba import prange
 
 from .._numba import jit, pjit
-from .raycast import trace2d, trace3d
+from .raycast import trace2d
 
-__all__ = ["cover_scan", "coverage2d", "coverage3d", "coverage_scans", "unmeasured_weights"]
+__all__ = ["cover_scan", "coverage2d", "coverage_scans", "unmeasured_weights"]
 
 
 @jit
@@ -40,25 +40,6 @@ def coverage2d(lam, ny, nx, x0, y0, dirs, dtheta, measured, visible, idx, wid):
             area = (r + 0.5 * w) * dtheta * w
             measured[j] += reach * area
             visible[j] += area
-            r += w
-            if w > 0.0:  # (an occupied cell touched at a point: inf * 0)
-                reach *= np.exp(-lam[j] * w)
-            if reach == 0.0:
-                break
-
-
-@jit
-def coverage3d(lam, nz, ny, nx, x0, y0, z0, dirs, domega, out, idx, wid):
-    """Add the share of every voxel measured by a 3-D scan from ``(x0, y0, z0)``."""
-    for b in range(dirs.shape[0]):
-        m = trace3d(nz, ny, nx, x0, y0, z0, dirs[b, 0], dirs[b, 1], dirs[b, 2], np.inf, idx, wid)
-        reach = 1.0
-        r = 0.0
-        for i in range(m):
-            j = idx[i]
-            w = wid[i]
-            rm = r + 0.5 * w
-            out[j] += reach * rm * rm * domega * w
             r += w
             if w > 0.0:  # (an occupied cell touched at a point: inf * 0)
                 reach *= np.exp(-lam[j] * w)

@@ -79,14 +79,22 @@ import math
 import numpy as np
 
 from .._numba import borrowing_jit, jit
-from .box import EXACT_BOX, box_piece, box_push, box_start
+from .box import box_piece, box_push, box_start
 from .fastlog import fast_ln
+from .params import (
+    ENTROPY,
+    EXACT_BOX,
+    INV_STEP,
+    MODE,
+    STEP,
+    STEPS,
+    VARIANCE,
+    VARIANCE_INFO,
+)
 from .raycast import trace2d
 
 __all__ = [
-    "MODE",
     "ORDERS",
-    "PARAMS",
     "STATE",
     "SUB_BINS",
     "WORK_ROWS",
@@ -118,12 +126,6 @@ REGRID_X = 0.5
 WORK_ROWS = 4
 #: Length of the ``state`` array.
 STATE = 10
-#: Length of the ``params`` array: ``[dr, K, E[I(N)], E[N²], E[N² I(N)], 1/dr,
-#: mode]``; ``mode`` is :data:`.box.GRID` (the node grid) or
-#: :data:`.box.EXACT_BOX` (uniform noise integrated exactly, :mod:`.box`).
-PARAMS = 7
-#: Slot of the quadrature mode in ``params``.
-MODE = 6
 
 # state slots
 _A0, _A1, _A2, _M0, _M1, _M2, _U, _OFF, _HI, _OPEN = range(STATE)
@@ -173,17 +175,17 @@ def distorted_start(st, work, wallv, params):
     ``A = (E[I(N)], 0, E[N² I(N)])``, ``M = (1, 0, E[N²])``. The wall's
     ``f_Z`` is written to ``work`` when the first piece needs it.
     """
-    K = int(params[1])
-    st[_A0] = params[2]
+    K = int(params[STEPS])
+    st[_A0] = params[ENTROPY]
     st[_A1] = 0.0
-    st[_A2] = params[4]
+    st[_A2] = params[VARIANCE_INFO]
     st[_M0] = 1.0
     st[_M1] = 0.0
-    st[_M2] = params[3]
+    st[_M2] = params[VARIANCE]
     st[_OPEN] = 0.0
     st[_OFF] = -K + 1
     st[_HI] = K
-    st[_U] = 0.5 * params[0]  # the wall, half a step above node 0
+    st[_U] = 0.5 * params[STEP]  # the wall, half a step above node 0
     if params[MODE] == EXACT_BOX:
         st[_OFF] = box_start(work)  # the stack of cells behind, see .box
 
@@ -388,14 +390,14 @@ def _resample(work, phi, m_from, m_to, off, hi):
 @jit(inline="always")
 def _piece(st, work, kern, wallv, params, lam, w, dimension):
     """Advance the state over one piece (rate ``lam`` finite > 0, width ``w``)."""
-    dr = params[0]
-    K = int(params[1])
+    dr = params[STEP]
+    K = int(params[STEPS])
     n2 = 2 * K
     cap = work.shape[1]
     if st[_OPEN] == 0.0:
         _write_wall(st, work, wallv, K)
         st[_OPEN] = 1.0
-    inv_dr = params[5]
+    inv_dr = params[INV_STEP]
     inv_h = 2.0 * inv_dr
     u_lo = st[_U]  # far boundary of the piece (distance before the wall)
     u_hi = u_lo + w  # where the beam enters the piece
@@ -580,7 +582,7 @@ def _free(st, w, dimension):
 @borrowing_jit
 def _wide_cell(st, work, kern, wallv, params, lam, w, dimension):
     """A cell wider than :data:`SUB_BINS` steps: equal pieces of the same rate."""
-    pieces = int(math.ceil(w / (SUB_BINS * params[0])))
+    pieces = int(math.ceil(w / (SUB_BINS * params[STEP])))
     ws = w / pieces
     for _ in range(pieces):
         _piece(st, work, kern, wallv, params, lam, ws, dimension)
@@ -623,19 +625,19 @@ def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
         if exact:
             p, x, W0, W1, W2, V0, V1, V2 = box_piece(work, int(st[_OFF]), params, lam, w, dimension)
             _advance(st, w, p, x, W0, W1, W2, V0, V1, V2, dimension)
-        elif w > SUB_BINS * params[0]:
+        elif w > SUB_BINS * params[STEP]:
             _wide_cell(st, work, kern, wallv, params, lam, w, dimension)
         else:
             _piece(st, work, kern, wallv, params, lam, w, dimension)
     if exact and w > 0.0:  # the cell joins the stack of cells behind the next one
-        st[_OFF] = box_push(work, int(st[_OFF]), lam, w, 2.0 * params[1] * params[0])
+        st[_OFF] = box_push(work, int(st[_OFF]), lam, w, 2.0 * params[STEPS] * params[STEP])
     # Lemma 3.4 with E[R^k] = E[Z^k] (- E[N²] for k = 2) from the node sums
-    EI = params[2]
+    EI = params[ENTROPY]
     if dimension == 1:
         return st[_A0] - EI * st[_M0]
     if dimension == 2:
         return st[_A1] - EI * st[_M1]
-    return st[_A2] - EI * (st[_M2] - params[3] * st[_M0]) - params[4] * st[_M0]
+    return st[_A2] - EI * (st[_M2] - params[VARIANCE] * st[_M0]) - params[VARIANCE_INFO] * st[_M0]
 
 
 @borrowing_jit

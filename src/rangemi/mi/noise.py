@@ -32,8 +32,20 @@ from ..defaults import (
     GAUSSIAN_TRUNCATE,
     UNIFORM_STEPS_PER_HALF_WIDTH,
 )
-from ..kernels.box import EXACT_BOX, GRID, box_capacity
-from ..kernels.distorted import MODE, ORDERS, work_columns
+from ..kernels.box import box_capacity
+from ..kernels.distorted import ORDERS, work_columns
+from ..kernels.params import (
+    ENTROPY,
+    EXACT_BOX,
+    GRID,
+    INV_STEP,
+    MODE,
+    PARAMS,
+    STEP,
+    STEPS,
+    VARIANCE,
+    VARIANCE_INFO,
+)
 
 __all__ = [
     "GaussianNoise",
@@ -364,9 +376,8 @@ class NoiseTables:
         ``f_N((m - 1/2) dr)`` for ``m = -K+1..K``: a wall's ``f_Z`` at the
         nodes (walls sit half a step off the node grid).
     params : numpy.ndarray, shape (7,)
-        ``[dr, K, E[I(N)], E[N²], E[N² I(N)], 1/dr, mode]``, ``mode`` 0 for
-        the node grid, 1 for uniform noise integrated exactly
-        (:mod:`rangemi.kernels.box`).
+        The step, ``K``, the noise constants and the quadrature mode, slot by
+        slot as :mod:`rangemi.kernels.params` names them.
     cols : int
         Columns of the kernel's ``work`` scratch for lines traced across a
         grid of cells of side ``unit``.
@@ -441,17 +452,14 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
     var = noise.variance / unit**2
     du = dr / unit
     fw = wallv * unit
-    params = np.array(
-        [
-            du,
-            float(K),
-            noise.entropy - ln_u,
-            var,
-            noise.second_moment_information / unit**2 - ln_u * var,
-            1.0 / du,
-            EXACT_BOX if exact else GRID,
-        ]
-    )
+    params = np.empty(PARAMS)
+    params[STEP] = du
+    params[STEPS] = float(K)
+    params[ENTROPY] = noise.entropy - ln_u
+    params[VARIANCE] = var
+    params[VARIANCE_INFO] = noise.second_moment_information / unit**2 - ln_u * var
+    params[INV_STEP] = 1.0 / du
+    params[MODE] = EXACT_BOX if exact else GRID
     cols = work_columns(K)
     if exact:
         cols = max(cols, box_capacity(delta / unit))
