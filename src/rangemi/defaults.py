@@ -57,7 +57,7 @@ EXPLORE = {
     "beams": 100,
     "fov": 2.0 * math.pi,
     "max_range": 8.0,
-    "noise": 0.0,
+    "noise": None,
     "robot_radius": 0.2,
     "scan_spacing": 0.25,
     "unknown": DEFAULT_MEAN_FREE_PATH,

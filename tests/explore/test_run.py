@@ -138,9 +138,9 @@ def test_config_validation():
         ExplorationConfig(scan_spacing=0.0)
 
 
-def test_conditional_loop_with_stand_in_bounds():
-    """The loop's wiring of the conditional planner, with cheap stand-in bounds:
-    MI given scans is the MI with a 1.5 m disc around each given position removed."""
+def _conditional_run():
+    """A conditional exploration with cheap stand-in bounds: MI given scans is the
+    MI with a 1.5 m disc around each given position removed."""
     world = generate_world("rooms", (40, 40), 0.25, seed=3)
 
     def information(grid):
@@ -159,10 +159,30 @@ def test_conditional_loop_with_stand_in_bounds():
         return conditional
 
     cfg = ExplorationConfig(planner="conditional", beams=60, seed=2)
-    result = explore(world, cfg, information=(information, np.array([0.0]), conditional_for))
+    return explore(world, cfg, information=(information, np.array([0.0]), conditional_for))
+
+
+def test_conditional_loop_with_stand_in_bounds():
+    """The loop's wiring of the conditional planner."""
+    result = _conditional_run()
     assert result.summary["coverage"] >= 0.95
     _check_safe(result)
     assert max(len(g["key_states"]) for g in result.goals) > 1
+
+
+def test_run_json_records_key_states_by_name(tmp_path):
+    """run.json names the key states' fields (iy, ix, k: row, column, orientation), and the
+    goal's cell is one of them, in that order."""
+    import json
+
+    from rangemi.explore.output import write_run_json
+
+    result = _conditional_run()
+    doc = json.loads(write_run_json(result, tmp_path / "run.json").read_text())
+    for goal in doc["goals"]:
+        keys = goal["key_states"]
+        assert keys and all(set(k) == {"iy", "ix", "k"} for k in keys)
+        assert goal["cell"] in [[k["iy"], k["ix"]] for k in keys]
 
 
 @pytest.mark.parametrize("bound", ["upper", "lower", "mean"])

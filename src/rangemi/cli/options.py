@@ -152,7 +152,14 @@ _SENSOR_OPTIONS = (
         "Maximum range in metres. The MI has no range limit: in open worlds a range that "
         "covers the world keeps the MI planners from chasing space the sensor cannot reach.",
     ),
-    ("--noise", click.FloatRange(0), EXPLORE["noise"], "Range noise sigma in metres (0: exact)."),
+    (
+        "--noise",
+        str,
+        EXPLORE["noise"],
+        "Range noise of the simulated sensor, as for 'rangemi mi --noise': "
+        "gaussian:SIGMA[:TRUNCATE] or uniform:HALF_WIDTH in metres (a bare number is a "
+        "Gaussian sigma) [default: exact ranges].",
+    ),
     ("--radius", click.FloatRange(0), EXPLORE["robot_radius"], "Robot radius in metres."),
     ("--spacing", _POSITIVE, EXPLORE["scan_spacing"], "Metres travelled between scans."),
     (

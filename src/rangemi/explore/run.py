@@ -35,6 +35,7 @@ from scipy import ndimage
 from .._validation import whole_steps
 from ..defaults import EXPLORE
 from ..mi.conditional import conditional_mutual_information
+from ..mi.noise import as_noise
 from ..mi.plan import SurfacePlan
 from ..mi.views import orientation_yaws
 from ..progress import as_progress
@@ -78,7 +79,9 @@ class ExplorationConfig:
         η of ``gbl`` (per metre) and ``conditional`` (the threshold ``e^-η``).
     beams, fov, max_range, noise
         The sensor (:class:`~rangemi.explore.sensor.RangeSensor`): beams,
-        field of view in **radians**, metres, range noise σ in metres.
+        field of view in **radians**, metres, and its range noise (a
+        :class:`~rangemi.NoiseModel`, a spec such as ``"gaussian:0.05"`` or a
+        Gaussian σ in metres; ``None`` or 0: exact ranges).
     robot_radius : float
         Metres.
     scan_spacing : float
@@ -119,7 +122,7 @@ class ExplorationConfig:
     beams: int = EXPLORE["beams"]
     fov: float = EXPLORE["fov"]
     max_range: float = EXPLORE["max_range"]
-    noise: float = EXPLORE["noise"]
+    noise: object = EXPLORE["noise"]
     robot_radius: float = EXPLORE["robot_radius"]
     scan_spacing: float = EXPLORE["scan_spacing"]
     unknown: float = EXPLORE["unknown"]
@@ -137,6 +140,7 @@ class ExplorationConfig:
     start: tuple[float, float] | None = None
 
     def __post_init__(self):
+        object.__setattr__(self, "noise", as_noise(self.noise))
         if self.planner not in PLANNERS:
             raise ValueError(f"planner must be one of {', '.join(PLANNERS)}, got {self.planner!r}")
         if not 0.0 < self.coverage_target <= 1.0:
@@ -161,6 +165,7 @@ class ExplorationConfig:
         """Parameters as plain JSON-ready values."""
         d = asdict(self)
         d["start"] = None if self.start is None else [float(v) for v in self.start]
+        d["noise"] = None if self.noise is None else self.noise.spec
         for key in ("distance_budget",):
             if math.isinf(d[key]):
                 d[key] = None
@@ -316,7 +321,7 @@ def explore(
     progress = as_progress(progress)
     rng = np.random.default_rng(cfg.seed)
     sensor = cfg.sensor
-    model = InverseSensorModel() if sensor.noise > 0 else None
+    model = InverseSensorModel() if sensor.noise is not None else None
     planner = planner_from_config(cfg, world.resolution)
     start = random_start(world, cfg.robot_radius, rng) if cfg.start is None else cfg.start
     target = reachable_free(world, start, cfg.robot_radius)

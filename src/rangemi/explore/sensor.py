@@ -14,8 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import check_positive
+from .._validation import check_int, check_positive
+from ..defaults import EXPLORE
 from ..geometry.directions import circle_directions
+from ..mi.noise import NoiseModel, as_noise
 from .kernels.scans import cast_beams
 from .world import World
 
@@ -68,27 +70,25 @@ class RangeSensor:
         Field of view in radians, in ``(0, 2π]``.
     max_range : float
         Maximum range in metres; beams that hit nothing report it.
-    noise : float
-        Standard deviation (metres) of Gaussian noise added to the ranges of
-        beams that hit; 0 for exact ranges.
+    noise : NoiseModel, optional
+        Range noise added to the ranges of beams that hit (``None``: exact
+        ranges). Also accepted, as everywhere a setting names the noise
+        (:func:`rangemi.mi.noise.as_noise`): a spec such as ``"gaussian:0.05"``
+        or a Gaussian σ in metres (0: exact).
     """
 
-    beams: int = 100
+    beams: int = EXPLORE["beams"]
     fov: float = _TWO_PI
-    max_range: float = 8.0
-    noise: float = 0.0
+    max_range: float = EXPLORE["max_range"]
+    noise: NoiseModel | None = None
 
     def __post_init__(self):
-        if isinstance(self.beams, bool) or not isinstance(self.beams, (int, np.integer)):
-            raise ValueError(f"beams must be a positive integer, got {self.beams!r}")
-        if self.beams < 1:
-            raise ValueError(f"beams must be >= 1, got {self.beams}")
+        check_int(self.beams, "beams", minimum=1)
         fov = check_positive(self.fov, "fov")
         if fov > _TWO_PI * (1 + 1e-12):
             raise ValueError(f"fov must be at most 2π radians (a full circle), got {fov!r}")
         check_positive(self.max_range, "max_range")
-        if not (math.isfinite(self.noise) and self.noise >= 0):
-            raise ValueError(f"noise must be a standard deviation >= 0 in metres, got {self.noise}")
+        object.__setattr__(self, "noise", as_noise(self.noise))
         object.__setattr__(self, "fov", min(fov, _TWO_PI))
 
     @property
@@ -118,7 +118,7 @@ class RangeSensor:
         pose : (float, float, float)
             Sensor position in metres and yaw in radians.
         rng : numpy.random.Generator, optional
-            Source of the range noise; required when ``noise > 0``.
+            Source of the range noise; required for a noisy sensor.
 
         Returns
         -------
@@ -129,7 +129,7 @@ class RangeSensor:
         x, y, yaw = (float(v) for v in pose)
         if not all(math.isfinite(v) for v in (x, y, yaw)):
             raise ValueError(f"pose must be finite (x, y, yaw), got {pose!r}")
-        if self.noise > 0 and rng is None:
+        if self.noise is not None and rng is None:
             raise ValueError("a noisy sensor needs rng=numpy.random.default_rng(seed)")
         h = world.resolution
         dirs = self._directions(yaw)
@@ -139,8 +139,8 @@ class RangeSensor:
         cast_beams(world.occupied, x0, y0, dirs, self.max_range / h, ranges, hits)
         ranges *= h
         ranges[~hits] = self.max_range
-        if self.noise > 0:
-            noisy = ranges[hits] + self.noise * rng.standard_normal(int(hits.sum()))
+        if self.noise is not None:
+            noisy = ranges[hits] + self.noise.sample(rng, int(hits.sum()))
             noisy = np.maximum(noisy, 0.0)
             beyond = noisy >= self.max_range
             ranges[hits] = np.where(beyond, self.max_range, noisy)

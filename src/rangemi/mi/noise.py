@@ -22,6 +22,7 @@ command line's ``gaussian:0.05`` / ``uniform:0.1``.
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 
@@ -52,6 +53,7 @@ __all__ = [
     "NoiseModel",
     "NoiseTables",
     "UniformNoise",
+    "as_noise",
     "check_noise",
     "noise_tables",
     "parse_noise",
@@ -179,6 +181,21 @@ class NoiseModel:
                 "normalise the density"
             )
 
+    def sample(self, rng, size) -> np.ndarray:
+        """``size`` draws of ``N`` (metres) from ``rng`` (a numpy Generator), by
+        inverting the distribution function tabulated on 4096 steps of ``[-Δ, Δ]``."""
+        d = self.half_width
+        x = np.linspace(-d, d, 4097)
+        f = np.maximum(np.asarray(self.pdf(x), dtype=np.float64), 0.0)
+        cdf = np.concatenate(([0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(x))))
+        return np.interp(rng.random(size) * cdf[-1], cdf, x)
+
+    @property
+    def spec(self) -> str:
+        """How the command line writes this noise (:func:`parse_noise` reads it back),
+        or its ``repr`` for a model the command line has no name for."""
+        return repr(self)
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}(half_width={self.half_width!r})"
 
@@ -273,6 +290,17 @@ class GaussianNoise(NoiseModel):
         of ``σ``."""
         return self._sigma / GAUSSIAN_STEPS_PER_SIGMA
 
+    def sample(self, rng, size) -> np.ndarray:
+        """``size`` draws of the truncated normal (metres) from ``rng``."""
+        from scipy.special import ndtr, ndtri
+
+        c = ndtr(self._truncate)
+        return self._sigma * ndtri(1.0 - c + (2.0 * c - 1.0) * rng.random(size))
+
+    @property
+    def spec(self) -> str:
+        return f"gaussian:{self._sigma!r}:{self._truncate!r}"
+
     def __repr__(self) -> str:
         return f"GaussianNoise(sigma={self._sigma!r}, truncate={self._truncate!r})"
 
@@ -314,6 +342,14 @@ class UniformNoise(NoiseModel):
     def exact(self) -> bool:
         """Whether Algorithm 2 integrates exactly between the kinks."""
         return self._exact
+
+    def sample(self, rng, size) -> np.ndarray:
+        """``size`` draws, uniform on ``[-Δ, Δ]`` (metres), from ``rng``."""
+        return rng.uniform(-self.half_width, self.half_width, size)
+
+    @property
+    def spec(self) -> str:
+        return f"uniform:{self.half_width!r}"
 
     def __repr__(self) -> str:
         extra = "" if self._exact else ", exact=False"
@@ -505,3 +541,41 @@ def parse_noise(spec: str) -> NoiseModel:
         return _NOISE_KINDS[kind](*numbers_)
     except ValueError as exc:
         raise ValueError(f"noise spec {spec!r}: {exc}") from None
+
+
+def as_noise(value) -> NoiseModel | None:
+    """The one reading of a ``noise`` setting: a :class:`NoiseModel` or ``None``.
+
+    ``None`` and ``0`` mean no noise; a :class:`NoiseModel` is checked and
+    kept; a string is a command-line spec (:func:`parse_noise`); a positive
+    number is the σ (metres) of a :class:`GaussianNoise` at the default
+    truncation. Used wherever a setting rather than the API names the noise
+    (the command line, the exploration simulator's sensor).
+
+    Examples
+    --------
+    >>> as_noise("uniform:0.1"), as_noise(0.05), as_noise(0)
+    (UniformNoise(half_width=0.1), GaussianNoise(sigma=0.05, truncate=6.0), None)
+    """
+    if value is None:
+        return None
+    if isinstance(value, NoiseModel):
+        return check_noise(value)
+    if isinstance(value, str):
+        text = value.strip()
+        try:
+            number = float(text)
+        except ValueError:
+            return parse_noise(text)
+        return as_noise(number)
+    if isinstance(value, bool) or not isinstance(value, (numbers.Real, np.floating)):
+        raise ValueError(
+            f"noise must be a NoiseModel, a spec such as 'gaussian:0.05', a σ in metres or "
+            f"None, got {value!r}"
+        )
+    sigma = float(value)
+    if sigma == 0.0:
+        return None
+    if not (math.isfinite(sigma) and sigma > 0.0):
+        raise ValueError(f"noise σ must be a finite number of metres >= 0, got {value!r}")
+    return GaussianNoise(sigma)
