@@ -135,7 +135,8 @@ def mutual_information_3d(grid, beams, noise_rate, volume_element=True):
     """The 3-D sweep in Python: lattice lines across each direction, every voxel
     the width-weighted mean of its crossings (SPEC §3)."""
     from rangemi.kernels.raycast import trace3d
-    from rangemi.kernels.sweep import LATTICE_3D, LINE_OFFSET
+    from rangemi.kernels.lattice import LATTICE_3D
+    from rangemi.kernels.lines import LINE_OFFSET
 
     nz, ny, nx = grid.shape
     h = grid.resolution

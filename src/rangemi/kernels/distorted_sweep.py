@@ -3,9 +3,8 @@ distorted line kernel of :mod:`.distorted` (issue 5).
 
 Same geometry as Algorithm 1's sweeps (SPEC §3): in 2-D the lines of one
 direction cross every cell exactly once and run in parallel, directions
-closer to the y axis on the transposed arrays; in 3-D lines on a lattice
-across each direction, each voxel taking the width-weighted mean of its
-crossings. Inputs are in cell units (rates ``λh``, the noise tables built
+closer to the y axis on the transposed arrays (3-D: :mod:`.lattice`, shared
+with Algorithm 1). Inputs are in cell units (rates ``λh``, the noise tables built
 with ``unit = h``); ``out`` receives ``Σ_d weights[d] scale I_d(x)``.
 """
 
@@ -18,23 +17,11 @@ from .._numba import pjit
 from .distorted import (
     STATE,
     WORK_ROWS,
-    distorted_crossings,
     distorted_trace_line_2d,
 )
-from .raycast import trace3d
-from .sweep import (
-    LINE_OFFSET,
-    add_chunks,
-    fold_direction,
-    lattice_3d,
-    lattice_scratch,
-    lattice_start,
-    line_layout_2d,
-    perpendicular_basis,
-    y_major,
-)
+from .sweep import LINE_OFFSET, line_layout_2d, y_major
 
-__all__ = ["sweep2d_distorted", "sweep3d_distorted"]
+__all__ = ["sweep2d_distorted"]
 
 
 @pjit
@@ -104,32 +91,3 @@ def sweep2d_distorted(
                     work,
                     dimension,
                 )
-
-
-@pjit
-def sweep3d_distorted(
-    rate, nz, ny, nx, dirs, weights, scale, chunks, out, kern, wallv, params, work_cols, dimension
-):
-    """Add ``Σ_d weights[d] scale I_d(x)`` (Algorithm 2) to ``out`` for every voxel (3-D).
-
-    Directions are shared among ``chunks`` workers with private accumulators.
-    ``dimension`` 3, or 1 for no volume element.
-    """
-    acc = np.zeros((chunks, nz * ny * nx))
-    for c in prange(chunks):
-        num, den, idx, wid = lattice_scratch(nz, ny, nx)
-        st = np.zeros(STATE)
-        work = np.zeros((WORK_ROWS, work_cols))
-        centre, far, steps = lattice_3d(nz, ny, nx)
-        for d in range(c, dirs.shape[0], chunks):
-            u = dirs[d].copy()
-            e1, e2 = perpendicular_basis(u)
-            for ia in range(-steps, steps + 1):
-                for ib in range(-steps, steps + 1):
-                    px, py, pz = lattice_start(centre, far, u, e1, e2, ia, ib)
-                    m = trace3d(nz, ny, nx, px, py, pz, -u[0], -u[1], -u[2], np.inf, idx, wid)
-                    distorted_crossings(
-                        rate, idx, wid, m, kern, wallv, params, st, work, dimension, num, den
-                    )
-            fold_direction(acc[c], num, den, weights[d] * scale)
-    add_chunks(acc, out)

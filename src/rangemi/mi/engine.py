@@ -27,8 +27,8 @@ import numpy as np
 from .._validation import check_bool, check_int, check_positive
 from ..defaults import DEFAULT_BEAMS
 from ..geometry import beam_directions
-from ..kernels import sweep
-from ..kernels.distorted_sweep import sweep2d_distorted, sweep3d_distorted
+from ..kernels import lattice, sweep
+from ..kernels.distorted_sweep import sweep2d_distorted
 from ..kernels.layouts import add_layout, add_rows, cell_layouts, fill_layouts, merge_layouts
 from ..kernels.lines import direction_frame
 from .noise import check_noise, noise_tables
@@ -141,6 +141,10 @@ def layouts(flat, shape):
     return out
 
 
+#: Stands in for the noise tables in the kernels' Algorithm 1 modes (not read).
+_NO_TABLE = np.zeros((1, 1))
+
+
 class Sweeper:
     """Runs the direction sweeps of one map, accumulating one or two surfaces.
 
@@ -227,26 +231,43 @@ class Sweeper:
         weights = np.ascontiguousarray(weights, dtype=np.float64)
         if dirs.shape[0] == 0:
             return
-        if self.noise is not None:
+        if self.ndim == 3:
+            self._run_3d(dirs, weights)
+        elif self.noise is not None:
             self._run_distorted(dirs, weights)
         elif self.ndim == 2:
             self._run_2d(dirs, weights)
         else:
-            nz, ny, nx = self.shape
-            sweep.sweep3d(
-                self.lam,
-                self.logr,
-                nz,
-                ny,
-                nx,
-                dirs,
-                weights,
-                self.lam_max,
-                self.scale,
-                min(self.chunks, dirs.shape[0]),
-                self.out[0],
-                self.volume,
-            )
+            self._run_3d(dirs, weights)
+
+    def _run_3d(self, dirs, weights):
+        nz, ny, nx = self.shape
+        t = self.noise
+        if t is None:
+            mode = lattice.VOLUME if self.volume else lattice.NO_VOLUME
+            rate, kern, wallv, params, cols = self.lam, _NO_TABLE, _NO_TABLE[0], _NO_TABLE[0], 1
+        else:
+            mode = lattice.DISTORTED if self.volume else lattice.DISTORTED_NO_VOLUME
+            rate, kern, wallv, params, cols = self.rate, t.kern, t.wallv, t.params, t.cols
+        lattice.sweep3d(
+            self.lam,
+            self.logr,
+            rate,
+            nz,
+            ny,
+            nx,
+            dirs,
+            weights,
+            self.lam_max,
+            self.scale,
+            min(self.chunks, dirs.shape[0]),
+            self.out[0],
+            mode,
+            kern,
+            wallv,
+            params,
+            cols,
+        )
 
     def _run_2d(self, dirs, weights):
         ny, nx = self.shape
@@ -277,44 +298,25 @@ class Sweeper:
     def _run_distorted(self, dirs, weights):
         t = self.noise
         dimension = self.ndim if self.volume else 1
-        if self.ndim == 2:
-            ny, nx = self.shape
-            sweep2d_distorted(
-                self.rate,
-                self.rate_t,
-                ny,
-                nx,
-                dirs,
-                weights,
-                self.scale,
-                self.out[0, 0],
-                self.out[0, 2],
-                self.idx,
-                self.wid,
-                t.kern,
-                t.wallv,
-                t.params,
-                t.cols,
-                dimension,
-            )
-        else:
-            nz, ny, nx = self.shape
-            sweep3d_distorted(
-                self.rate,
-                nz,
-                ny,
-                nx,
-                dirs,
-                weights,
-                self.scale,
-                min(self.chunks, dirs.shape[0]),
-                self.out[0],
-                t.kern,
-                t.wallv,
-                t.params,
-                t.cols,
-                dimension,
-            )
+        ny, nx = self.shape
+        sweep2d_distorted(
+            self.rate,
+            self.rate_t,
+            ny,
+            nx,
+            dirs,
+            weights,
+            self.scale,
+            self.out[0, 0],
+            self.out[0, 2],
+            self.idx,
+            self.wid,
+            t.kern,
+            t.wallv,
+            t.params,
+            t.cols,
+            dimension,
+        )
 
     def layouts(self, dirs):
         """The memory layouts the kernels write for directions ``dirs`` (2-D; ``{0}`` in 3-D)."""
