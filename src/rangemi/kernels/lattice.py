@@ -25,11 +25,7 @@ from .raycast import trace3d
 from .recursion import step1, step3, wall1, wall3
 
 __all__ = [
-    "DISTORTED",
-    "DISTORTED_NO_VOLUME",
     "LATTICE_3D",
-    "NO_VOLUME",
-    "VOLUME",
     "add_chunks",
     "fold_direction",
     "lattice_3d",
@@ -37,15 +33,11 @@ __all__ = [
     "lattice_start",
     "perpendicular_basis",
     "sweep3d",
+    "sweep3d_distorted",
 ]
 
 #: Lattice spacing (cells) of the 3-D lines across a direction.
 LATTICE_3D = 0.7
-
-#: Modes of :func:`sweep3d`: Algorithm 1 with and without the volume element,
-#: Algorithm 2 with and without it.
-VOLUME, NO_VOLUME, DISTORTED, DISTORTED_NO_VOLUME = 0, 1, 2, 3
-
 
 @jit
 def perpendicular_basis(u):
@@ -137,41 +129,16 @@ def _crossings(lam, logr, idx, wid, m, lam_max, volume, num, den):
 
 
 @pjit
-def sweep3d(
-    lam,
-    logr,
-    rate,
-    nz,
-    ny,
-    nx,
-    dirs,
-    weights,
-    lam_max,
-    scale,
-    chunks,
-    out,
-    mode,
-    kern,
-    wallv,
-    params,
-    work_cols,
-):
-    """Add ``Σ_d weights[d] scale I_d(x)`` to ``out`` for every voxel (3-D).
+def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out, volume):
+    """Add ``Σ_d weights[d] scale I_d(x)`` (Algorithm 1) to ``out`` for every voxel.
 
-    ``mode`` :data:`VOLUME` or :data:`NO_VOLUME` runs Algorithm 1 on ``lam``,
-    ``logr`` (clipped at ``lam_max``); :data:`DISTORTED` and
-    :data:`DISTORTED_NO_VOLUME` run Algorithm 2 on ``rate`` with the noise
-    tables ``kern``, ``wallv``, ``params`` (:mod:`.distorted`; ``work_cols``
-    columns of scratch). The arrays a mode does not read may be dummies.
-    Directions are shared among ``chunks`` workers with private accumulators.
+    ``lam``, ``logr`` are clipped at ``lam_max`` (cell units); ``volume=False``
+    drops the volume element. Directions are shared among ``chunks`` workers
+    with private accumulators.
     """
-    distorted = mode >= DISTORTED
-    dimension = 1 if mode == DISTORTED_NO_VOLUME else 3
     acc = np.zeros((chunks, nz * ny * nx))
     for c in prange(chunks):
         num, den, idx, wid = lattice_scratch(nz, ny, nx)
-        st = np.zeros(STATE)
-        work = np.zeros((WORK_ROWS, work_cols if distorted else 1))
         centre, far, steps = lattice_3d(nz, ny, nx)
         for d in range(c, dirs.shape[0], chunks):
             u = dirs[d].copy()
@@ -180,11 +147,38 @@ def sweep3d(
                 for ib in range(-steps, steps + 1):
                     px, py, pz = lattice_start(centre, far, u, e1, e2, ia, ib)
                     m = trace3d(nz, ny, nx, px, py, pz, -u[0], -u[1], -u[2], np.inf, idx, wid)
-                    if distorted:
-                        distorted_crossings(
-                            rate, idx, wid, m, kern, wallv, params, st, work, dimension, num, den
-                        )
-                    else:
-                        _crossings(lam, logr, idx, wid, m, lam_max, mode == VOLUME, num, den)
+                    _crossings(lam, logr, idx, wid, m, lam_max, volume, num, den)
+            fold_direction(acc[c], num, den, weights[d] * scale)
+    add_chunks(acc, out)
+
+
+@pjit
+def sweep3d_distorted(
+    rate, nz, ny, nx, dirs, weights, scale, chunks, out, kern, wallv, params, work_cols, dimension
+):
+    """Add ``Σ_d weights[d] scale I_d(x)`` (Algorithm 2) to ``out`` for every voxel.
+
+    ``rate`` in cell units, the noise tables ``kern``, ``wallv``, ``params``
+    of :mod:`.distorted` with ``work_cols`` columns of scratch; ``dimension``
+    3, or 1 for no volume element. The twin of :func:`sweep3d`: one driver
+    for both, branching per line, measured 5 % slower (and ``numba.literally``
+    specialisation 50 % slower), so each algorithm keeps its own loop.
+    """
+    acc = np.zeros((chunks, nz * ny * nx))
+    for c in prange(chunks):
+        num, den, idx, wid = lattice_scratch(nz, ny, nx)
+        st = np.zeros(STATE)
+        work = np.zeros((WORK_ROWS, work_cols))
+        centre, far, steps = lattice_3d(nz, ny, nx)
+        for d in range(c, dirs.shape[0], chunks):
+            u = dirs[d].copy()
+            e1, e2 = perpendicular_basis(u)
+            for ia in range(-steps, steps + 1):
+                for ib in range(-steps, steps + 1):
+                    px, py, pz = lattice_start(centre, far, u, e1, e2, ia, ib)
+                    m = trace3d(nz, ny, nx, px, py, pz, -u[0], -u[1], -u[2], np.inf, idx, wid)
+                    distorted_crossings(
+                        rate, idx, wid, m, kern, wallv, params, st, work, dimension, num, den
+                    )
             fold_direction(acc[c], num, den, weights[d] * scale)
     add_chunks(acc, out)

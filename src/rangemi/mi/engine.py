@@ -141,10 +141,6 @@ def layouts(flat, shape):
     return out
 
 
-#: Stands in for the noise tables in the kernels' Algorithm 1 modes (not read).
-_NO_TABLE = np.zeros((1, 1))
-
-
 class Sweeper:
     """Runs the direction sweeps of one map, accumulating one or two surfaces.
 
@@ -242,31 +238,39 @@ class Sweeper:
 
     def _run_3d(self, dirs, weights):
         nz, ny, nx = self.shape
+        chunks = min(self.chunks, dirs.shape[0])
         t = self.noise
         if t is None:
-            mode = lattice.VOLUME if self.volume else lattice.NO_VOLUME
-            rate, kern, wallv, params, cols = self.lam, _NO_TABLE, _NO_TABLE[0], _NO_TABLE[0], 1
-        else:
-            mode = lattice.DISTORTED if self.volume else lattice.DISTORTED_NO_VOLUME
-            rate, kern, wallv, params, cols = self.rate, t.kern, t.wallv, t.params, t.cols
-        lattice.sweep3d(
-            self.lam,
-            self.logr,
-            rate,
+            lattice.sweep3d(
+                self.lam,
+                self.logr,
+                nz,
+                ny,
+                nx,
+                dirs,
+                weights,
+                self.lam_max,
+                self.scale,
+                chunks,
+                self.out[0],
+                self.volume,
+            )
+            return
+        lattice.sweep3d_distorted(
+            self.rate,
             nz,
             ny,
             nx,
             dirs,
             weights,
-            self.lam_max,
             self.scale,
-            min(self.chunks, dirs.shape[0]),
+            chunks,
             self.out[0],
-            mode,
-            kern,
-            wallv,
-            params,
-            cols,
+            t.kern,
+            t.wallv,
+            t.params,
+            t.cols,
+            3 if self.volume else 1,
         )
 
     def _run_2d(self, dirs, weights):
