@@ -16,6 +16,7 @@ from .options import (
     exploration_config,
     load_world,
     planner_names,
+    run_folder_options,
     sensor_options,
 )
 
@@ -38,16 +39,7 @@ __all__ = ["command"]
     help="Starts per world (seeds 0..N-1; every planner gets the same starts).",
 )
 @sensor_options
-@click.option(
-    "-o",
-    "--output",
-    "out_dir",
-    type=click.Path(file_okay=False),
-    required=True,
-    help="Folder for the runs, curves and table.",
-)
-@click.option("--force", is_flag=True, help="Overwrite an earlier comparison's files.")
-@click.option("--progress/--no-progress", default=True, show_default=True)
+@run_folder_options("the runs, curves and table")
 def command(worlds, planners, seeds, out_dir, force, progress, coarsen, **sensor):
     """Run every planner from the same starts in each WORLD; overlay the curves and
     tabulate the distance to 90 % and 95 % coverage (CSV + markdown)."""

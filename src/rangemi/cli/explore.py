@@ -17,6 +17,7 @@ from .options import (
     exploration_config,
     load_world,
     parse_start,
+    run_folder_options,
     sensor_options,
 )
 
@@ -38,17 +39,8 @@ RUN_FILES = ("log.csv", "run.json", "map.png", "entropy.png")
     help="Seeds the start, the random planner and the noise.",
 )
 @click.option("--start", default=None, help="Start X,Y in metres (default: random, seeded).")
-@click.option(
-    "-o",
-    "--output",
-    "run_dir",
-    type=click.Path(file_okay=False),
-    required=True,
-    help="Run folder for log.csv, run.json, map.png, entropy.png.",
-)
-@click.option("--force", is_flag=True, help="Overwrite the files of an earlier run.")
-@click.option("--progress/--no-progress", default=True, show_default=True)
-def command(world, planner, seed, start, run_dir, force, progress, coarsen, **sensor):
+@run_folder_options("the run: log.csv, run.json, map.png, entropy.png")
+def command(world, planner, seed, start, out_dir, force, progress, coarsen, **sensor):
     """Explore WORLD with one robot and write the log, the map and the curves.
 
     WORLD is a map_server YAML or a generated world KIND[:NYxNX[:RES[:SEED]]].
@@ -60,7 +52,7 @@ def command(world, planner, seed, start, run_dir, force, progress, coarsen, **se
     from ..viz.explore import curves_figure, run_figure
     from .progress import progress_bar
 
-    out = Path(run_dir)
+    out = Path(out_dir)
     refuse_overwrite([out / name for name in RUN_FILES], force)
     w = load_world(world, coarsen)
     cfg = exploration_config(planner, seed, parse_start(start), **sensor)

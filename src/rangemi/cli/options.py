@@ -24,6 +24,7 @@ __all__ = [
     "load_world",
     "map_argument",
     "parse_start",
+    "run_folder_options",
     "sensor_options",
     "unknown_option",
     "values_option",
@@ -192,6 +193,25 @@ def sensor_options(f):
             flag, type=kind, default=default, show_default=default is not None, help=text
         )(f)
     return f
+
+
+def run_folder_options(what: str):
+    """``-o/--output`` (a folder, required), ``--force`` and ``--progress/--no-progress``
+    of the commands that write a folder of results; ``what`` says what goes in it."""
+
+    def decorate(f):
+        f = click.option("--progress/--no-progress", default=True, show_default=True)(f)
+        f = force_option(f)
+        return click.option(
+            "-o",
+            "--output",
+            "out_dir",
+            type=click.Path(file_okay=False),
+            required=True,
+            help=f"Folder for {what}.",
+        )(f)
+
+    return decorate
 
 
 def load_world(spec: str, coarsen: int):

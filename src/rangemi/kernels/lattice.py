@@ -39,6 +39,7 @@ __all__ = [
 #: Lattice spacing (cells) of the 3-D lines across a direction.
 LATTICE_3D = 0.7
 
+
 @jit
 def perpendicular_basis(u):
     """Two unit vectors orthogonal to ``u`` and to each other."""
