@@ -65,3 +65,33 @@ def test_plan_refuses_other_shapes_and_bad_arguments():
         SurfacePlan((4, 4), noise_rate=-1.0)
     assert "SurfacePlan" in rangemi.__all__
     assert repr(plan) == "SurfacePlan(shape=(13, 17), beams=12)"
+
+
+def test_noise_is_checked_once_and_its_tables_built_once_per_plan():
+    """A user's noise model is validated once per call, and a plan builds its kernel
+    tables once for all the maps it computes (not at every surface)."""
+    from rangemi import NoiseModel
+
+    class Counting(NoiseModel):
+        checks = 0
+        pdfs = 0
+
+        def pdf(self, x):
+            Counting.pdfs += 1
+            x = np.abs(np.asarray(x, dtype=float))
+            return np.where(x < self.half_width, 1.0 / (2 * self.half_width), 0.0)
+
+        def check(self):
+            Counting.checks += 1
+            super().check()
+
+    noise = Counting(0.2)
+    grid = rangemi.OccupancyGrid.from_occupancy(np.full((6, 7), 0.3), 0.1)
+    rangemi.mutual_information(grid, 8, noise=noise)
+    assert Counting.checks == 1
+    plan = rangemi.SurfacePlan(grid.shape, 8, noise=noise)
+    plan(grid)
+    pdfs = Counting.pdfs
+    plan(grid)
+    assert Counting.checks == 2  # once for the plan
+    assert Counting.pdfs == pdfs  # the second surface reused the tables
