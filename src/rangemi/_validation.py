@@ -22,6 +22,7 @@ __all__ = [
     "check_dimensions",
     "check_instance",
     "check_int",
+    "check_max_range",
     "check_nonnegative",
     "check_positive",
     "check_real",
@@ -98,6 +99,21 @@ def check_positive(value, name: str) -> float:
     value = float(value)
     if not math.isfinite(value) or value <= 0.0:
         raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    return value
+
+
+def check_max_range(value, name: str = "max_range") -> float | None:
+    """A sensor's maximum range in metres: a finite number > 0, or ``None`` (unlimited)."""
+    if value is None:
+        return None
+    hint = "metres, or None for an unlimited range"
+    if not _is_real(value):
+        raise ValueError(f"{name} must be a number of {hint}; got {value!r}")
+    value = float(value)
+    if math.isinf(value) and value > 0:
+        raise ValueError(f"{name} = inf: pass None for an unlimited range")
+    if not math.isfinite(value) or value <= 0.0:
+        raise ValueError(f"{name} must be > 0 {hint}; got {value!r}")
     return value
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from .._validation import check_max_range
 from ..geometry import beam_directions
 from .kernels.cast import cast_cells_2d, cast_cells_3d
 
@@ -13,6 +14,7 @@ __all__ = [
     "beam_spacing",
     "cast_map",
     "parallel_chunks",
+    "reach_cells",
     "scan_directions",
     "tiles",
 ]
@@ -72,14 +74,21 @@ def tiles(shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate(blocks), starts
 
 
-def cast_map(grid, dirs, weights, method, terms, tables, truncs) -> np.ndarray:
-    """Run the casting kernel over every cell of ``grid``; result shaped like it."""
+def reach_cells(grid, max_range) -> float:
+    """A (checked) maximum range in metres as a reach in cells (``inf``: unlimited)."""
+    max_range = check_max_range(max_range)
+    return np.inf if max_range is None else max_range / grid.resolution
+
+
+def cast_map(grid, dirs, weights, method, terms, tables, truncs, reach=np.inf) -> np.ndarray:
+    """Run the casting kernel over every cell of ``grid``, beams ending ``reach``
+    cells from the cell centres (or at the map edge); result shaped like the grid."""
     shape = grid.shape
     out = np.empty(grid.size)
     truncs = np.ascontiguousarray(truncs, dtype=np.int64)
     grid_shape = (1, shape[0]) if grid.ndim == 1 else shape
     order, starts = tiles(grid_shape)
-    args = (dirs, weights, method, terms, tables, truncs, order, starts, out)
+    args = (dirs, weights, method, terms, tables, truncs, order, starts, float(reach), out)
     if grid.ndim == 3:
         cast_cells_3d(*shape, *args)
     else:

@@ -21,7 +21,7 @@ import numpy as np
 
 from .._validation import check_int
 from ..grid import check_grid
-from .cast import beam_capacity, beam_spacing, cast_map, scan_directions
+from .cast import beam_capacity, beam_spacing, cast_map, reach_cells, scan_directions
 from .inputs import beam_inputs, check_sigma, truncation
 from .kernels.cast import CSQMI
 from .kernels.csqmi import csqmi_beam_kernel, csqmi_terms
@@ -79,7 +79,7 @@ def csqmi_beam(occupancy, *, sigma, cell_size=1.0, widths=None, truncate=None) -
     return float(csqmi_beam_kernel(csqmi_cell_terms(o), centres, edges[-1], sigma, trunc))
 
 
-def csqmi(grid, beams=200, *, sigma, truncate="auto"):
+def csqmi(grid, beams=200, *, sigma, truncate="auto", max_range=None):
     """CSQMI at every cell of a map: each cell casts its own beams from its centre.
 
     Parameters
@@ -111,6 +111,7 @@ def csqmi(grid, beams=200, *, sigma, truncate="auto"):
     grid = check_grid(grid)
     beams = check_int(beams, "beams", minimum=1)
     sigma = check_sigma(sigma, allow_zero=False)
+    reach = reach_cells(grid, max_range)
     dirs, _ = scan_directions(grid.ndim, beams)
     terms = csqmi_cell_terms(grid.occupancy)
     cap = beam_capacity(grid.shape)
@@ -125,4 +126,4 @@ def csqmi(grid, beams=200, *, sigma, truncate="auto"):
         tables[b, 1] = norm * np.exp(-(((d - 0.5) * s) ** 2) / (4.0 * sigma * sigma))
         truncs[b] = truncation(truncate, sigma, s, TRUNCATE_STDS, cap)
     tables[tables < REACH_CUTOFF * norm] = 0.0  # no denormal arithmetic in the far tails
-    return cast_map(grid, dirs, np.ones(beams), CSQMI, terms, tables, truncs)
+    return cast_map(grid, dirs, np.ones(beams), CSQMI, terms, tables, truncs, reach)

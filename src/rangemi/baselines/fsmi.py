@@ -22,7 +22,7 @@ import numpy as np
 
 from .._validation import check_int, check_positive
 from ..grid import check_grid
-from .cast import beam_capacity, beam_spacing, cast_map, scan_directions
+from .cast import beam_capacity, beam_spacing, cast_map, reach_cells, scan_directions
 from .inputs import beam_inputs, check_sigma, truncation
 from .kernels.cast import FSMI_GAUSS, FSMI_NOISELESS
 from .kernels.fsmi import REACH_CUTOFF, fsmi_beam_kernel, fsmi_terms
@@ -113,7 +113,16 @@ def gaussian_mass_table(spacing: float, sigma: float, size: int) -> np.ndarray:
     return mass
 
 
-def fsmi(grid, beams=200, *, sigma=0.0, delta_occ=1.5, delta_emp=1 / 1.5, truncate=None):
+def fsmi(
+    grid,
+    beams=200,
+    *,
+    sigma=0.0,
+    delta_occ=1.5,
+    delta_emp=1 / 1.5,
+    truncate=None,
+    max_range=None,
+):
     """FSMI at every cell of a map: each cell casts its own beams from its centre.
 
     Parameters
@@ -126,6 +135,10 @@ def fsmi(grid, beams=200, *, sigma=0.0, delta_occ=1.5, delta_emp=1 / 1.5, trunca
         evenly spaced angles in 2-D, a Fibonacci lattice in 3-D, 2 in 1-D.
     sigma, delta_occ, delta_emp, truncate
         As in :func:`fsmi_beam`. The default is the noiseless O(n) form.
+    max_range : float, optional
+        The sensor's range in metres: beams stop this far from the cell
+        centre (the cells they reach are the beam, as in Zhang et al.);
+        ``None`` runs them to the map edge.
 
     Returns
     -------
@@ -146,6 +159,7 @@ def fsmi(grid, beams=200, *, sigma=0.0, delta_occ=1.5, delta_emp=1 / 1.5, trunca
     grid = check_grid(grid)
     beams = check_int(beams, "beams", minimum=1)
     sigma = check_sigma(sigma, allow_zero=True)
+    reach = reach_cells(grid, max_range)
     dirs, _ = scan_directions(grid.ndim, beams)
     terms = fsmi_cell_terms(grid.occupancy, delta_occ, delta_emp)
     cap = beam_capacity(grid.shape)
@@ -153,11 +167,11 @@ def fsmi(grid, beams=200, *, sigma=0.0, delta_occ=1.5, delta_emp=1 / 1.5, trunca
     if sigma == 0.0:
         truncation(truncate, 1.0, 1.0, TRUNCATE_STDS, cap)  # validate only
         tables = np.zeros((beams, 2, 1))
-        return cast_map(grid, dirs, weights, FSMI_NOISELESS, terms, tables, np.zeros(beams))
+        return cast_map(grid, dirs, weights, FSMI_NOISELESS, terms, tables, np.zeros(beams), reach)
     spacing = beam_spacing(dirs, grid.resolution)
     tables = np.zeros((beams, 2, cap))
     truncs = np.empty(beams, dtype=np.int64)
     for b in range(beams):
         tables[b, 0] = gaussian_mass_table(spacing[b], sigma, cap)
         truncs[b] = truncation(truncate, sigma, spacing[b], TRUNCATE_STDS, cap)
-    return cast_map(grid, dirs, weights, FSMI_GAUSS, terms, tables, truncs)
+    return cast_map(grid, dirs, weights, FSMI_GAUSS, terms, tables, truncs, reach)

@@ -18,7 +18,7 @@ import numpy as np
 
 from .._validation import check_int
 from ..grid import check_grid
-from .cast import parallel_chunks, scan_directions
+from .cast import parallel_chunks, reach_cells, scan_directions
 from .kernels.monte_carlo import revealed_entropy_2d, revealed_entropy_3d
 
 __all__ = ["monte_carlo"]
@@ -41,7 +41,7 @@ def _targets(grid, cells) -> np.ndarray:
     return np.ascontiguousarray(np.ravel_multi_index(tuple(idx.T), grid.shape), dtype=np.int64)
 
 
-def monte_carlo(grid, beams, samples, seed, *, cells=None, return_error=False):
+def monte_carlo(grid, beams, samples, seed, *, cells=None, return_error=False, max_range=None):
     """Expected entropy reduction of a scan at every cell (or at ``cells``), by sampling.
 
     Parameters
@@ -62,6 +62,10 @@ def monte_carlo(grid, beams, samples, seed, *, cells=None, return_error=False):
         Array indices (``[z,] [y,] x``) of the cells to evaluate; default all.
     return_error : bool
         Also return the standard error of each estimate.
+    max_range : float, optional
+        The sensor's range in metres: a beam reveals the cells it crosses
+        until it hits an occupied cell or has run ``max_range`` from the cell
+        centre (the cell it stops in is revealed); ``None``: to the map edge.
 
     Returns
     -------
@@ -85,6 +89,7 @@ def monte_carlo(grid, beams, samples, seed, *, cells=None, return_error=False):
     samples = check_int(samples, "samples", minimum=1)
     rng = np.random.default_rng(seed)
     targets = _targets(grid, cells)
+    reach = reach_cells(grid, max_range)
     dirs, _ = scan_directions(grid.ndim, beams)
     occupancy = grid.occupancy
     entropy = np.ascontiguousarray(grid.cell_entropy()).ravel()
@@ -98,10 +103,14 @@ def monte_carlo(grid, beams, samples, seed, *, cells=None, return_error=False):
         k = min(batch, samples - done)
         occupied = (rng.random((k, *shape)) < occupancy).astype(np.uint8).reshape(k, -1)
         if grid.ndim == 3:
-            revealed_entropy_3d(*shape, dirs, occupied, entropy, targets, chunks, total, total_sq)
+            revealed_entropy_3d(
+                *shape, dirs, reach, occupied, entropy, targets, chunks, total, total_sq
+            )
         else:
             ny, nx = (1, shape[0]) if grid.ndim == 1 else shape
-            revealed_entropy_2d(ny, nx, dirs, occupied, entropy, targets, chunks, total, total_sq)
+            revealed_entropy_2d(
+                ny, nx, dirs, reach, occupied, entropy, targets, chunks, total, total_sq
+            )
         done += k
     mean = total / samples
     out = mean.reshape(shape) if cells is None else mean

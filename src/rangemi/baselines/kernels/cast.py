@@ -49,13 +49,14 @@ def line_value(method, idx, w, n, terms, table, trunc, buf):
 
 
 @pjit
-def cast_cells_2d(ny, nx, dirs, weights, method, terms, tables, truncs, order, starts, out):
+def cast_cells_2d(ny, nx, dirs, weights, method, terms, tables, truncs, order, starts, reach, out):
     """``out[c] = Σ_b weights[b] · value(beam b from the centre of cell c)``.
 
     ``dirs`` (B, 2) unit vectors ``(x, y)``; ``tables[b]`` (2, cap) and
     ``truncs[b]`` the per-direction kernel tables and truncation of the
     method (see :func:`line_value`); ``out`` flat ``ny * nx``, cell ``(y, x)``
     at ``y * nx + x``. Tile ``t`` holds the cells ``order[starts[t]:starts[t+1]]``.
+    Beams end at the map edge or ``reach`` cells from the centre (``inf``: unlimited).
     """
     cap = nx + ny + 2
     for tile in prange(starts.shape[0] - 1):
@@ -74,6 +75,7 @@ def cast_cells_2d(ny, nx, dirs, weights, method, terms, tables, truncs, order, s
             order,
             starts,
             tile,
+            reach,
             out,
             idx,
             w,
@@ -83,7 +85,22 @@ def cast_cells_2d(ny, nx, dirs, weights, method, terms, tables, truncs, order, s
 
 @borrowing_jit
 def _tile_2d(
-    ny, nx, dirs, weights, method, terms, tables, truncs, order, starts, tile, out, idx, w, buf
+    ny,
+    nx,
+    dirs,
+    weights,
+    method,
+    terms,
+    tables,
+    truncs,
+    order,
+    starts,
+    tile,
+    reach,
+    out,
+    idx,
+    w,
+    buf,
 ):
     """The cells of one tile of :func:`cast_cells_2d` (scratch ``idx``, ``w``, ``buf``
     borrowed from the worker: no reference counting per cell and beam)."""
@@ -92,12 +109,14 @@ def _tile_2d(
         out[c] = 0.0
     for b in range(dirs.shape[0]):  # beams outside: neighbours' beams share cache lines
         for c in cells:
-            n = trace_from_cell_2d(ny, nx, c, dirs[b, 0], dirs[b, 1], idx, w)
+            n = trace_from_cell_2d(ny, nx, c, dirs[b, 0], dirs[b, 1], reach, idx, w)
             out[c] += weights[b] * line_value(method, idx, w, n, terms, tables[b], truncs[b], buf)
 
 
 @pjit
-def cast_cells_3d(nz, ny, nx, dirs, weights, method, terms, tables, truncs, order, starts, out):
+def cast_cells_3d(
+    nz, ny, nx, dirs, weights, method, terms, tables, truncs, order, starts, reach, out
+):
     """3-D twin of :func:`cast_cells_2d`; ``dirs`` (B, 3), ``out`` flat ``nz*ny*nx``."""
     cap = nx + ny + nz + 3
     for tile in prange(starts.shape[0] - 1):
@@ -110,7 +129,7 @@ def cast_cells_3d(nz, ny, nx, dirs, weights, method, terms, tables, truncs, orde
         for b in range(dirs.shape[0]):
             d = dirs[b]
             for c in cells:
-                n = trace_from_cell_3d(nz, ny, nx, c, d[0], d[1], d[2], idx, w)
+                n = trace_from_cell_3d(nz, ny, nx, c, d[0], d[1], d[2], reach, idx, w)
                 out[c] += weights[b] * line_value(
                     method, idx, w, n, terms, tables[b], truncs[b], buf
                 )

@@ -62,12 +62,13 @@ def sample_scans(i, idx, lens, occupied, entropy, stamp, mark, out, out_sq):
 
 
 @pjit
-def revealed_entropy_2d(ny, nx, dirs, occupied, entropy, targets, chunks, out, out_sq):
+def revealed_entropy_2d(ny, nx, dirs, reach, occupied, entropy, targets, chunks, out, out_sq):
     """Add each target's revealed entropy (and its square) over a batch of sampled maps.
 
     ``occupied`` (uint8, samples x ``ny * nx``) and ``entropy`` (flat) describe
     the samples and the prior; ``targets`` are flat cell indices;
-    ``out[i] += Σ_s H_s``, ``out_sq[i] += Σ_s H_s²``.
+    ``out[i] += Σ_s H_s``, ``out_sq[i] += Σ_s H_s²``. Beams end at the map edge
+    or ``reach`` cells from the target's centre (``inf``: unlimited).
     """
     count = targets.shape[0]
     beams = dirs.shape[0]
@@ -80,13 +81,13 @@ def revealed_entropy_2d(ny, nx, dirs, occupied, entropy, targets, chunks, out, o
         mark = 0
         for i in range(ch * count // chunks, (ch + 1) * count // chunks):
             for b in range(beams):
-                n = trace_from_cell_2d(ny, nx, targets[i], dirs[b, 0], dirs[b, 1], idx[b], w)
+                n = trace_from_cell_2d(ny, nx, targets[i], dirs[b, 0], dirs[b, 1], reach, idx[b], w)
                 lens[b] = crossed_cells(idx[b], w, n)
             mark = sample_scans(i, idx, lens, occupied, entropy, stamp, mark, out, out_sq)
 
 
 @pjit
-def revealed_entropy_3d(nz, ny, nx, dirs, occupied, entropy, targets, chunks, out, out_sq):
+def revealed_entropy_3d(nz, ny, nx, dirs, reach, occupied, entropy, targets, chunks, out, out_sq):
     """3-D twin of :func:`revealed_entropy_2d` (flat index ``(z*ny + y)*nx + x``)."""
     count = targets.shape[0]
     beams = dirs.shape[0]
@@ -100,6 +101,6 @@ def revealed_entropy_3d(nz, ny, nx, dirs, occupied, entropy, targets, chunks, ou
         for i in range(ch * count // chunks, (ch + 1) * count // chunks):
             for b in range(beams):
                 d = dirs[b]
-                n = trace_from_cell_3d(nz, ny, nx, targets[i], d[0], d[1], d[2], idx[b], w)
+                n = trace_from_cell_3d(nz, ny, nx, targets[i], d[0], d[1], d[2], reach, idx[b], w)
                 lens[b] = crossed_cells(idx[b], w, n)
             mark = sample_scans(i, idx, lens, occupied, entropy, stamp, mark, out, out_sq)
