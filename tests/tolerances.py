@@ -5,6 +5,9 @@ QUADRATURE_RTOL = 1e-9
 #: ...plus this fraction of the entropy terms h(Z), h(Z|M) whose difference
 #: is the MI: where the MI is ~0 (a wall) only absolute accuracy is meaningful.
 QUADRATURE_ATOL_OF_ENTROPY = 1e-13
+#: The range-limited recursion against quadrature: relative to the line's largest MI (the
+#: subtraction S = U − (beyond the cut) costs a few ulps of U where S << U).
+RANGE_RTOL = 1e-9
 #: g_k(x) = γ(k+1, x)/x^k against mpmath, relative, for every x.
 GAMMA_RTOL = 1e-14
 #: Symmetries of a surface (rotation, mirror, parallel vs serial): only

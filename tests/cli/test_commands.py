@@ -339,3 +339,15 @@ def test_mi_noise_option_reaches_algorithm_2(capsys, small_map, tmp_path):
     np.testing.assert_allclose(np.load(out), expected, rtol=1e-12)
     status, _, err = run(capsys, "mi", small_map, "-o", tmp_path / "x.npy", "--noise", "cauchy:1")
     assert_one_line_error(status, err)
+
+
+def test_mi_max_range(capsys, tmp_path, small_map):
+    out = tmp_path / "ranged.npy"
+    status, _, _ = run(capsys, "mi", small_map, "-o", out, "--beams", "8", "--max-range", "0.5")
+    assert status == 0
+    expected = mutual_information(load_map(small_map), beams=8, max_range=0.5)
+    np.testing.assert_array_equal(np.load(out), expected)
+    for bad in ("0", "-1", "nan", "inf"):
+        status, _, err = run(capsys, "mi", small_map, "-o", tmp_path / "x.npy", "--max-range", bad)
+        assert_one_line_error(status, err, 1, "--max-range")
+        assert not (tmp_path / "x.npy").exists()

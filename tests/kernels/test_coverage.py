@@ -19,7 +19,7 @@ def test_weights_are_the_union_bound_and_the_minimum_of_the_scans(k, chunks):
     for j in range(k):
         scan_dirs[j, : counts[j]] = dirs[: counts[j]]
     q = np.empty((2, ny * nx))
-    unmeasured_weights(lam, ny, nx, points, scan_dirs, counts, weights[0], chunks, q)
+    unmeasured_weights(lam, ny, nx, points, scan_dirs, counts, weights[0], np.inf, chunks, q)
     # independent combination of the per-scan coverage
     lo = np.ones(ny * nx)
     hi = np.ones(ny * nx)
@@ -35,6 +35,7 @@ def test_weights_are_the_union_bound_and_the_minimum_of_the_scans(k, chunks):
             *points[j],
             scan_dirs[j, : counts[j]],
             weights[0],
+            np.inf,
             measured,
             visible,
             idx,

@@ -16,10 +16,11 @@ import numpy as np
 
 
 @numba.njit(cache=True)
-def _walk(nx, ny, nz, x, y, z, dx, dy, dz, occupied, cell_h, stamp, mark, known, reveal):
+def _walk(nx, ny, nz, x, y, z, dx, dy, dz, occupied, cell_h, stamp, mark, known, reveal, reach):
     """Entropy of the not-yet-counted cells revealed by one ray (3-D walk; nz = 1 in 2-D).
 
-    With ``reveal`` the ray only marks the cells it reveals in ``known``.
+    With ``reveal`` the ray only marks the cells it reveals in ``known``. The ray
+    stops ``reach`` cells from its start (the cell it stops in is revealed).
     """
     ix, iy, iz = int(math.floor(x)), int(math.floor(y)), int(math.floor(z))
     sx, sy, sz = (1 if dx > 0 else -1), (1 if dy > 0 else -1), (1 if dz > 0 else -1)
@@ -39,7 +40,7 @@ def _walk(nx, ny, nz, x, y, z, dx, dy, dz, occupied, cell_h, stamp, mark, known,
             stamp[flat] = mark
             if not known[flat]:
                 gain += cell_h[flat]
-        if occupied[flat]:
+        if occupied[flat] or min(tx, ty, tz) >= reach:
             return gain
         if tx <= ty and tx <= tz:
             ix += sx
@@ -59,7 +60,7 @@ def _walk(nx, ny, nz, x, y, z, dx, dy, dz, occupied, cell_h, stamp, mark, known,
 
 
 @numba.njit(cache=True)
-def _scan_gains(nx, ny, nz, dirs, occupied, cell_h, stamp, counter, gains, known):
+def _scan_gains(nx, ny, nz, dirs, occupied, cell_h, stamp, counter, gains, known, reach):
     for flat in range(occupied.size):
         ix = flat % nx
         iy = (flat // nx) % ny
@@ -83,13 +84,14 @@ def _scan_gains(nx, ny, nz, dirs, occupied, cell_h, stamp, counter, gains, known
                 counter,
                 known,
                 False,
+                reach,
             )
         gains[flat] += g
     return counter
 
 
 @numba.njit(cache=True)
-def _reveal(nx, ny, nz, points, dirs, occupied, cell_h, stamp, known):
+def _reveal(nx, ny, nz, points, dirs, occupied, cell_h, stamp, known, reach):
     """Mark in ``known`` every cell the scans at ``points`` reveal in this sample."""
     for s in range(points.shape[0]):
         for r in range(dirs.shape[0]):
@@ -109,18 +111,20 @@ def _reveal(nx, ny, nz, points, dirs, occupied, cell_h, stamp, known):
                 0,
                 known,
                 True,
+                reach,
             )
 
 
 def expected_entropy_reduction(
-    occupancy, directions, samples, seed, given=(), given_directions=None
+    occupancy, directions, samples, seed, given=(), given_directions=None, reach=math.inf
 ):
     """Monte Carlo gain (nats) of a scan along ``directions`` from every cell centre.
 
     ``occupancy`` is the per-cell probability array ([y, x] or [z, y, x]);
     ``directions`` unit vectors in (x, y[, z]) order. With ``given`` (scan
     positions in continuous cell coordinates, (x, y[, z])), what those scans
-    reveal in each sample counts as known: the conditional gain.
+    reveal in each sample counts as known: the conditional gain. ``reach`` is
+    the sensor's range in cells (every scan's).
     """
     occ = np.asarray(occupancy, dtype=np.float64)
     nx, ny, nz = (*occ.shape[::-1], 1, 1)[:3]
@@ -143,6 +147,8 @@ def expected_entropy_reduction(
         sample = rng.random(occ.size) < flat_occ
         known = np.zeros(occ.size, np.bool_)
         if len(given):
-            _reveal(nx, ny, nz, pts, gdirs, sample, hb, stamp, known)
-        counter = _scan_gains(nx, ny, nz, dirs, sample, hb, stamp, counter, gains, known)
+            _reveal(nx, ny, nz, pts, gdirs, sample, hb, stamp, known, float(reach))
+        counter = _scan_gains(
+            nx, ny, nz, dirs, sample, hb, stamp, counter, gains, known, float(reach)
+        )
     return (gains / samples).reshape(occ.shape)

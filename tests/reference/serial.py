@@ -71,8 +71,11 @@ def _beam_lines_2d(grid, beams, tie_offset=1e-6, only=None):
                 yield [c for c, _ in cells], np.array([w for _, w in cells]) * h, wt
 
 
-def mutual_information_2d(grid, beams, noise_rate, volume_element=True, tie_offset=1e-6, only=None):
-    """Algorithm 1 over a 2-D grid, line by line in Python (``only``: beam indices)."""
+def mutual_information_2d(
+    grid, beams, noise_rate, volume_element=True, tie_offset=1e-6, only=None, max_range=None
+):
+    """Algorithm 1 over a 2-D grid, line by line in Python (``only``: beam indices;
+    ``max_range`` in metres, each line's beams limited by the per-beam API)."""
     vac = np.exp(-grid.rate).ravel()
     out = np.zeros(grid.size)
     for idx, widths, wt in _beam_lines_2d(grid, beams, tie_offset, only):
@@ -82,11 +85,12 @@ def mutual_information_2d(grid, beams, noise_rate, volume_element=True, tie_offs
             dimension=2 if volume_element else 1,
             dtheta=wt,
             noise_rate=noise_rate,
+            max_range=max_range,
         )
     return out.reshape(grid.shape)
 
 
-def weighted_beam_mi(rates, widths, weight, noise_rate):
+def weighted_beam_mi(rates, widths, weight, noise_rate, max_range=None):
     """2-D beam MI with each cell's information-bearing terms times ``weight``.
 
     Plain Python from the conditional module's derivation (``rangemi.mi.conditional``):
@@ -97,8 +101,16 @@ def weighted_beam_mi(rates, widths, weight, noise_rate):
     ``p x E[R] + w g (1 - ln(λ/Λ))`` to ``a_1``, with ``g = (1 - p - x p)/x``
     and ``E[R] = b_1`` the mean range behind it. Element ``i`` is the MI
     (per unit dθ) of a beam entering cell ``i``; an occupied cell is a wall
-    of rate Λ (``q/Λ``, next to nothing).
+    of rate Λ (``q/Λ``, next to nothing). With ``max_range`` (metres) each
+    start's beam is cut there and ends in the wall: the recursion is re-run
+    on the cut line for every start (slow and plain).
     """
+    if max_range is not None:
+        out = np.zeros(len(rates))
+        for i in range(len(rates)):
+            r, w, q = _cut_line(rates[i:], widths[i:], weight[i:], max_range)
+            out[i] = weighted_beam_mi(r, w, q, noise_rate)[0] if len(r) else 1.0 / noise_rate
+        return out
     a0, a1, b1 = 0.0, 1.0 / noise_rate, 1.0 / noise_rate
     out = np.zeros(len(rates))
     for i in range(len(rates) - 1, -1, -1):
@@ -121,22 +133,36 @@ def weighted_beam_mi(rates, widths, weight, noise_rate):
     return out
 
 
-def weighted_mutual_information_2d(grid, beams, noise_rate, weight):
+def _cut_line(rates, widths, weight, max_range):
+    """The cells of a beam up to ``max_range`` metres (the last one cut short)."""
+    out = ([], [], [])
+    s = 0.0
+    for r, w, q in zip(rates, widths, weight, strict=True):
+        part = min(w, max_range - s)
+        if part < 0 or (part == 0 and w > 0):
+            break
+        for lst, v in zip(out, (r, part, q), strict=True):
+            lst.append(v)
+        s += w
+    return out
+
+
+def weighted_mutual_information_2d(grid, beams, noise_rate, weight, max_range=None):
     """The conditional sweep's surface for per-cell weights ``weight`` ([y, x]), in Python."""
     rate = grid.rate.ravel()
     weight = np.asarray(weight, dtype=float).ravel()
     out = np.zeros(grid.size)
     for idx, widths, wt in _beam_lines_2d(grid, beams):
-        out[idx] += wt * weighted_beam_mi(rate[idx], widths, weight[idx], noise_rate)
+        out[idx] += wt * weighted_beam_mi(rate[idx], widths, weight[idx], noise_rate, max_range)
     return out.reshape(grid.shape)
 
 
-def mutual_information_3d(grid, beams, noise_rate, volume_element=True):
+def mutual_information_3d(grid, beams, noise_rate, volume_element=True, max_range=None):
     """The 3-D sweep in Python: lattice lines across each direction, every voxel
-    the width-weighted mean of its crossings (SPEC §3)."""
-    from rangemi.kernels.raycast import trace3d
+    the width-weighted mean of its crossings (SPEC §3); ``max_range`` in metres."""
     from rangemi.kernels.lattice import LATTICE_3D
     from rangemi.kernels.lines import LINE_OFFSET
+    from rangemi.kernels.raycast import trace3d
 
     nz, ny, nx = grid.shape
     h = grid.resolution
@@ -173,6 +199,7 @@ def mutual_information_3d(grid, beams, noise_rate, volume_element=True):
                     widths * h,
                     dimension=3 if volume_element else 1,
                     noise_rate=noise_rate,
+                    max_range=max_range,
                 )
                 mi = mi / (h * h) if volume_element else mi  # cell units, as the kernel
                 np.add.at(num, cells, widths * mi)

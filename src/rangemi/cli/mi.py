@@ -45,6 +45,14 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
     "uniform:HALF_WIDTH (Algorithm 2). Default: the barely distorted sensor (Algorithm 1).",
 )
 @click.option(
+    "--max-range",
+    type=float,
+    default=None,
+    metavar="METRES",
+    help="The sensor's maximum range in metres; a beam that meets nothing within it "
+    "reports no return [default: unlimited].",
+)
+@click.option(
     "--fov",
     type=click.FloatRange(min=0.0, max=360.0, min_open=True),
     default=None,
@@ -90,6 +98,7 @@ def command(
     unknown,
     noise_rate,
     noise,
+    max_range,
     fov,
     orientations,
     given,
@@ -100,6 +109,9 @@ def command(
     """Compute the mutual information of a range scan at every cell of MAP."""
     from pathlib import Path
 
+    from .._validation import check_max_range
+
+    check_max_range(max_range, "--max-range")  # before any work: a one-line error
     positions = [_parse_position(text) for text in given]
     if bound != "both" and not positions:
         raise ValueError("--bound chooses a conditional MI bound: it needs --given X,Y")
@@ -131,6 +143,8 @@ def command(
     if beams is None:
         beams = 2 if grid.ndim == 1 else DEFAULT_BEAMS
     options = {} if noise_rate is None else {"noise_rate": noise_rate}
+    if max_range is not None:
+        options["max_range"] = max_range
     if noise is not None:
         options["noise"] = noise
     if fov is not None:
@@ -165,6 +179,7 @@ def command(
         if orientations is not None:
             surfaces = [best_view(s)[0] for s in surfaces]
         what = f"{beams} beams" + (f", {fov:g}° field of view" if fov is not None else "")
+        what += f", {max_range:g} m range" if max_range is not None else ""
         what += f", best of {orientations} yaws" if (orientations is not None) else ""
         name = Path(map_path).name
         if len(surfaces) == 1:

@@ -21,34 +21,35 @@ __all__ = ["cover_scan", "coverage2d", "coverage_scans", "unmeasured_weights"]
 
 
 @jit
-def coverage2d(lam, ny, nx, x0, y0, dirs, dtheta, measured, visible, idx, wid):
+def coverage2d(lam, ny, nx, x0, y0, dirs, dtheta, max_length, measured, visible, idx, wid):
     """Add the share of every cell a 2-D scan from ``(x0, y0)`` measures / can see.
 
     ``lam`` are rates in cell units (flat ``[y, x]``), ``dirs`` the scan's beam
     directions, ``dtheta`` the angle of each. ``measured`` receives the
     reach-weighted swept area, ``visible`` the swept area of beams that reach
     the cell with non-zero probability (not stopped by a certain wall).
+    Beams end ``max_length`` cells from the scan (``inf``: at the map edge).
     Neither is clipped here.
     """
     for b in range(dirs.shape[0]):
-        m = trace2d(ny, nx, x0, y0, dirs[b, 0], dirs[b, 1], np.inf, idx, wid)
-        reach = 1.0
+        m = trace2d(ny, nx, x0, y0, dirs[b, 0], dirs[b, 1], max_length, idx, wid)
+        survival = 1.0
         r = 0.0
         for i in range(m):
             j = idx[i]
             w = wid[i]
             area = (r + 0.5 * w) * dtheta * w
-            measured[j] += reach * area
+            measured[j] += survival * area
             visible[j] += area
             r += w
             if w > 0.0:  # (an occupied cell touched at a point: inf * 0)
-                reach *= np.exp(-lam[j] * w)
-            if reach == 0.0:
+                survival *= np.exp(-lam[j] * w)
+            if survival == 0.0:
                 break
 
 
 @jit
-def cover_scan(lam, ny, nx, points, dirs, counts, j, dtheta, measured, visible, idx, wid):
+def cover_scan(lam, ny, nx, points, dirs, counts, j, dtheta, reach, measured, visible, idx, wid):
     """:func:`coverage2d` of scan ``j``: at ``points[j]`` (cell units) with beams
     ``dirs[j, :counts[j]]`` of angle ``dtheta`` each."""
     coverage2d(
@@ -59,6 +60,7 @@ def cover_scan(lam, ny, nx, points, dirs, counts, j, dtheta, measured, visible, 
         points[j, 1],
         dirs[j, : counts[j]],
         dtheta,
+        reach,
         measured,
         visible,
         idx,
@@ -67,17 +69,19 @@ def cover_scan(lam, ny, nx, points, dirs, counts, j, dtheta, measured, visible, 
 
 
 @jit
-def coverage_scans(lam, ny, nx, points, dirs, counts, dtheta, measured, visible):
+def coverage_scans(lam, ny, nx, points, dirs, counts, dtheta, reach, measured, visible):
     """Each scan's own coverage: :func:`cover_scan` of scan ``j`` into
     ``measured[j]``/``visible[j]`` (``(k, ny * nx)``, zeroed by the caller)."""
     idx = np.empty(nx + ny + 4, np.int64)
     wid = np.empty(nx + ny + 4)
     for j in range(points.shape[0]):
-        cover_scan(lam, ny, nx, points, dirs, counts, j, dtheta, measured[j], visible[j], idx, wid)
+        cover_scan(
+            lam, ny, nx, points, dirs, counts, j, dtheta, reach, measured[j], visible[j], idx, wid
+        )
 
 
 @pjit
-def unmeasured_weights(lam, ny, nx, points, dirs, counts, dtheta, chunks, q):
+def unmeasured_weights(lam, ny, nx, points, dirs, counts, dtheta, reach, chunks, q):
     """The two weights of the conditional bounds from ``k`` scans.
 
     Scan ``j`` stands at ``points[j]`` (cell units) with beams
@@ -101,7 +105,9 @@ def unmeasured_weights(lam, ny, nx, points, dirs, counts, dtheta, chunks, q):
         lo[:] = 1.0
         hi[:] = 1.0
         for j in range(c, k, chunks):
-            cover_scan(lam, ny, nx, points, dirs, counts, j, dtheta, measured, visible, idx, wid)
+            cover_scan(
+                lam, ny, nx, points, dirs, counts, j, dtheta, reach, measured, visible, idx, wid
+            )
             for i in range(n):  # branch-free: vectorises
                 lo[i] = min(lo[i], 1.0 if visible[i] == 0.0 else 0.0)
                 hi[i] = min(hi[i], 1.0 - min(measured[i], 1.0))

@@ -22,6 +22,7 @@ from .._numba import jit, pjit
 from .distorted import STATE, WORK_ROWS, distorted_crossings
 from .lines import LINE_OFFSET
 from .raycast import trace3d
+from .reach import STORE_ROWS, reach_segment_1d, reach_segment_3d
 from .recursion import step1, step3, wall1, wall3
 
 __all__ = [
@@ -130,16 +131,18 @@ def _crossings(lam, logr, idx, wid, m, lam_max, volume, num, den):
 
 
 @pjit
-def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out, volume):
+def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out, volume, reach):
     """Add ``Σ_d weights[d] scale I_d(x)`` (Algorithm 1) to ``out`` for every voxel.
 
     ``lam``, ``logr`` are clipped at ``lam_max`` (cell units); ``volume=False``
-    drops the volume element. Directions are shared among ``chunks`` workers
-    with private accumulators.
+    drops the volume element; ``reach`` is the sensor's range in cells
+    (``inf``: unlimited; :mod:`.reach`). Directions are shared among
+    ``chunks`` workers with private accumulators.
     """
     acc = np.zeros((chunks, nz * ny * nx))
     for c in prange(chunks):
         num, den, idx, wid = lattice_scratch(nz, ny, nx)
+        store = np.empty((idx.shape[0] if reach < np.inf else 1, STORE_ROWS))
         centre, far, steps = lattice_3d(nz, ny, nx)
         for d in range(c, dirs.shape[0], chunks):
             u = dirs[d].copy()
@@ -148,7 +151,30 @@ def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out, v
                 for ib in range(-steps, steps + 1):
                     px, py, pz = lattice_start(centre, far, u, e1, e2, ia, ib)
                     m = trace3d(nz, ny, nx, px, py, pz, -u[0], -u[1], -u[2], np.inf, idx, wid)
-                    _crossings(lam, logr, idx, wid, m, lam_max, volume, num, den)
+                    if reach < np.inf and volume:
+                        reach_segment_3d(
+                            lam, logr, idx, wid, m, lam_max, reach, store, num, den, True
+                        )
+                    elif reach < np.inf:
+                        reach_segment_1d(
+                            lam,
+                            logr,
+                            idx,
+                            wid,
+                            0,
+                            m,
+                            0,
+                            1.0,
+                            num,
+                            den,
+                            lam_max,
+                            reach,
+                            store,
+                            False,
+                            True,
+                        )
+                    else:
+                        _crossings(lam, logr, idx, wid, m, lam_max, volume, num, den)
             fold_direction(acc[c], num, den, weights[d] * scale)
     add_chunks(acc, out)
 

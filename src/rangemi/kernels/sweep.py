@@ -35,6 +35,12 @@ from .lines import (
     line_window,
     y_major,
 )
+from .reach import (
+    STORE_ROWS,
+    reach_segment_1d,
+    reach_segment_2d,
+    reach_segment_weighted,
+)
 from .recursion import step1, step2, step2_pair, step2_weighted, wall1, wall2
 
 __all__ = [
@@ -206,6 +212,81 @@ def _sweep_line(
         _sweep_segment(lam, logr, rel, width, i0, i1, off, wt, out_lo, st, mode == VOLUME, reverse)
 
 
+@jit(inline="always")
+def _line_ends(width):
+    """``ends[i]``: the widths of walk entries ``[0, i)`` (a line's length is a difference)."""
+    ends = np.empty(width.shape[0] + 1)
+    ends[0] = 0.0
+    for i in range(width.shape[0]):
+        ends[i + 1] = ends[i] + width[i]
+    return ends
+
+
+@jit(inline="always")
+def _reach_line(
+    lam,
+    logr,
+    q_lo,
+    q_hi,
+    rel,
+    width,
+    i0,
+    i1,
+    off,
+    wt,
+    out_lo,
+    out_hi,
+    lam_max,
+    reach,
+    store,
+    reverse,
+    mode,
+):
+    """One whole line in ``mode`` with the range ``reach`` (:mod:`.reach`)."""
+    if mode == VOLUME:
+        reach_segment_2d(
+            lam, logr, rel, width, i0, i1, off, wt, out_lo, lam_max, reach, store, reverse
+        )
+    elif mode == NO_VOLUME:
+        reach_segment_1d(
+            lam,
+            logr,
+            rel,
+            width,
+            i0,
+            i1,
+            off,
+            wt,
+            out_lo,
+            out_lo,
+            lam_max,
+            reach,
+            store,
+            reverse,
+            False,
+        )
+    else:
+        reach_segment_weighted(
+            lam,
+            logr,
+            q_lo,
+            q_hi,
+            rel,
+            width,
+            i0,
+            i1,
+            off,
+            wt,
+            out_lo,
+            out_hi,
+            lam_max,
+            reach,
+            store,
+            reverse,
+            mode == WEIGHTED_PAIR,
+        )
+
+
 @pjit
 def sweep2d(
     lam,
@@ -223,6 +304,7 @@ def sweep2d(
     out_hi,
     chunks,
     mode,
+    reach,
 ):
     """Add ``Σ_d weights[d] scale I_d(x)`` to ``out_lo`` for every cell (2-D).
 
@@ -241,6 +323,10 @@ def sweep2d(
     ``d`` (``-1`` if none, or at 45° where the tie-breaking offset makes the
     lines differ): the pair shares one table and each line is walked both
     ways at once (see :func:`opposite_directions`).
+
+    ``reach`` is the sensor's range in cells (``inf``: unlimited): lines
+    longer than it run the range-limited kernels of :mod:`.reach`, whole
+    lines at a time (they keep a store per position).
     """
     for d in range(dirs.shape[0]):
         q = partner[d]
@@ -257,17 +343,25 @@ def sweep2d(
         q_hi_l = q_hi[layout]
         out_lo_l = out_lo[layout]
         out_hi_l = out_hi[layout]
-        if q >= 0:
-            # each line for u, then (its cells in cache) backwards for -u
-            wt_back = weights[q] * scale
+        ranged = reach < np.inf
+        if q >= 0 or ranged:
+            # whole lines: for u, then (its cells in cache) backwards for -u
+            sweeps = 2 if q >= 0 else 1
+            wt_back = weights[q] * scale if q >= 0 else 0.0
+            ends = _line_ends(width) if ranged else width[:1]
             for c in prange(chunks):
                 st = np.empty(STATE_2D)
+                store = np.empty((width.shape[0] + 1 if ranged else 1, STORE_ROWS))
                 for k in range(c * count // chunks, (c + 1) * count // chunks):
                     i0, i1, o = line_window(k, my, mx, cols, rows, geometry)
-                    if i0 < i1:
-                        for back in (False, True):
-                            _start_at_wall(st, lam_max, mode)
-                            _sweep_line(
+                    if i0 >= i1:
+                        continue
+                    long = ranged and ends[i1] - ends[i0] > reach
+                    for back in range(sweeps):
+                        reverse = back == 1
+                        wt_line = wt_back if reverse else wt
+                        if long:
+                            _reach_line(
                                 lam_l,
                                 logr_l,
                                 q_lo_l,
@@ -277,13 +371,34 @@ def sweep2d(
                                 i0,
                                 i1,
                                 o,
-                                wt_back if back else wt,
+                                wt_line,
                                 out_lo_l,
                                 out_hi_l,
-                                st,
-                                back,
+                                lam_max,
+                                reach,
+                                store,
+                                reverse,
                                 mode,
                             )
+                            continue
+                        _start_at_wall(st, lam_max, mode)
+                        _sweep_line(
+                            lam_l,
+                            logr_l,
+                            q_lo_l,
+                            q_hi_l,
+                            rel,
+                            width,
+                            i0,
+                            i1,
+                            o,
+                            wt_line,
+                            out_lo_l,
+                            out_hi_l,
+                            st,
+                            reverse,
+                            mode,
+                        )
             continue
         for c in prange(chunks):
             # a contiguous block of lines per worker: neighbouring lines write

@@ -73,7 +73,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from .._validation import as_float_array, check_angle, check_choice
+from .._validation import as_float_array, check_angle, check_choice, check_max_range
 from ..defaults import DEFAULT_NOISE_RATE
 from ..geometry import beam_directions
 from ..grid import check_grid
@@ -166,7 +166,7 @@ def _scans(grid, given, beams, given_yaws, given_fov):
 
 
 def unmeasured_probability(
-    grid, given, beams=None, *, given_yaws=None, given_fov=None, visible=False
+    grid, given, beams=None, *, given_yaws=None, given_fov=None, visible=False, max_range=None
 ):
     """``q_j(c)`` for every given scan: the probability cell ``c`` is not measured.
 
@@ -185,6 +185,9 @@ def unmeasured_probability(
     visible : bool
         Also return, per scan, 1 where the scan cannot see the cell at all
         (every beam stopped by a certain wall first, or out of view), else 0.
+    max_range : float, optional
+        The scans' range in metres (``None``: unlimited); cells beyond it
+        are not measured.
 
     Returns
     -------
@@ -193,10 +196,12 @@ def unmeasured_probability(
     """
     grid = _check_map(grid)
     beams = check_beams(beams, 2)
+    max_range = check_max_range(max_range)
+    reach = math.inf if max_range is None else max_range / grid.resolution
     lam, points, dirs, counts, dtheta = _scans(grid, given, beams, given_yaws, given_fov)
     measured = np.zeros((points.shape[0], grid.size))
     seen = np.zeros((points.shape[0], grid.size))
-    coverage_scans(lam, *grid.shape, points, dirs, counts, dtheta, measured, seen)
+    coverage_scans(lam, *grid.shape, points, dirs, counts, dtheta, reach, measured, seen)
     shape = (measured.shape[0], *grid.shape)
     q = (1.0 - np.minimum(measured, 1.0)).reshape(shape)
     if visible:
@@ -216,6 +221,7 @@ def conditional_mutual_information(
     noise_rate=DEFAULT_NOISE_RATE,
     noise=None,
     bound="both",
+    max_range=None,
     progress=None,
 ) -> ConditionalBounds:
     """Bounds on the MI of a scan at every cell given scans at ``given`` (SPEC §6).
@@ -237,6 +243,9 @@ def conditional_mutual_information(
     noise : None
         Bounds for noisy sensors (Algorithm 2) are not implemented: passing
         a noise model raises ``ValueError``.
+    max_range : float, optional
+        The sensor's range in metres (``None``: unlimited), for the scan at
+        every cell and for the given scans alike (their ``q``).
     bound : {"both", "lower", "upper"}
         Which bounds to compute. Both come from one pass over the lines that
         carries two recursion states (about 1.4x the time of one
@@ -266,15 +275,17 @@ def conditional_mutual_information(
         noise=None,
         step=None,
         volume_element=True,
+        max_range=max_range,
     )
     if given_fov is None and fov is not None:
         given_fov = fov
     lam, points, scan_dirs, counts, dtheta = _scans(grid, given, setup.beams, given_yaws, given_fov)
     q = np.empty((2, grid.size))
     chunks = max(1, min(numba.get_num_threads(), points.shape[0]))
-    unmeasured_weights(lam, *grid.shape, points, scan_dirs, counts, dtheta, chunks, q)
+    reach = setup.reach(grid.resolution)
+    unmeasured_weights(lam, *grid.shape, points, scan_dirs, counts, dtheta, reach, chunks, q)
     wanted = BOUNDS[bound]
-    sweeper = Sweeper(grid, setup.noise_rate, True, q=tuple(q[i] for i in wanted))
+    sweeper = Sweeper(grid, setup.noise_rate, True, q=tuple(q[i] for i in wanted), reach=reach)
     surfaces = sweep_all(sweeper, setup.dirs, setup.weights, setup.windows, as_progress(progress))
     if setup.single:
         surfaces = [s[0] for s in surfaces]

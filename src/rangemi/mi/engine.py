@@ -24,7 +24,7 @@ import math
 import numba
 import numpy as np
 
-from .._validation import check_bool, check_int, check_positive
+from .._validation import check_bool, check_int, check_max_range, check_positive
 from ..defaults import DEFAULT_BEAMS
 from ..geometry import beam_directions
 from ..kernels import lattice, sweep
@@ -107,6 +107,7 @@ class ScanSetup:
         noise,
         step,
         volume_element,
+        max_range=None,
     ):
         self.ndim = ndim
         self.beams = check_beams(beams, ndim)
@@ -116,11 +117,16 @@ class ScanSetup:
             raise ValueError("volume_element=False needs a 2-D or 3-D map (1-D has none)")
         self.noise = None if noise is None else check_noise(noise)
         self.step = None if step is None else check_positive(step, "step")
+        self.max_range = check_max_range(max_range)
         self.single = fov is not None and orientations is None
         self.dirs, self.weights, self.windows = directions_and_windows(
             ndim, self.beams, fov, orientations
         )
         self._tables = {}
+
+    def reach(self, resolution) -> float:
+        """The range in cells of side ``resolution`` (``inf``: unlimited)."""
+        return math.inf if self.max_range is None else self.max_range / resolution
 
     def tables(self, resolution):
         """The noise kernel tables in units of cells of side ``resolution`` (cached)."""
@@ -159,13 +165,18 @@ class Sweeper:
         Algorithm 2's kernel tables in cell units (:meth:`ScanSetup.tables`).
     buffers : dict, optional
         Large work arrays kept by a caller between maps of one shape.
+    reach : float
+        The sensor's range in cells (``inf``: unlimited; :meth:`ScanSetup.reach`).
 
     Surfaces are accumulated in the layouts the kernels use (2-D: four,
     :mod:`rangemi.kernels.layouts`) and read with :meth:`total`.
     """
 
-    def __init__(self, grid, noise_rate, volume_element, q=None, tables=None, buffers=None):
+    def __init__(
+        self, grid, noise_rate, volume_element, q=None, tables=None, buffers=None, reach=math.inf
+    ):
         self.shape = grid.shape
+        self.reach = float(reach)
         self.ndim = grid.ndim
         h = grid.resolution
         self.lam_max = noise_rate * h
@@ -254,6 +265,7 @@ class Sweeper:
                 chunks,
                 self.out[0],
                 self.volume,
+                self.reach,
             )
             return
         lattice.sweep3d_distorted(
@@ -297,6 +309,7 @@ class Sweeper:
             self.out[-1],
             self.chunks,
             mode,
+            self.reach,
         )
 
     def _run_distorted(self, dirs, weights):
@@ -472,6 +485,7 @@ def surface(grid, setup, progress=None, buffers=None):
         setup.volume_element,
         tables=setup.tables(grid.resolution),
         buffers=buffers,
+        reach=setup.reach(grid.resolution),
     )
     result = sweep_all(sweeper, setup.dirs, setup.weights, setup.windows, progress)[0]
     return result[0] if setup.single else result

@@ -9,14 +9,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validation import check_beam_cells, check_positive
+from .._validation import check_beam_cells, check_max_range, check_positive
 from ..defaults import DEFAULT_BEAMS, DEFAULT_NOISE_RATE
 from ..grid import check_grid
+from ..kernels.reach import reach_line
 from ..kernels.recursion import line_mi
 from ..kernels.sweep import sweep1d
 from ..progress import as_progress
 from .distorted import distorted_beam_mutual_information, distorted_line_map
 from .engine import ScanSetup, cell_terms, check_dimension, surface
+
+#: Algorithm 2 with a range is not available yet (the error says what to do).
+_NOISY_RANGE = (
+    "max_range with noise= (Algorithm 2) is not implemented yet; drop one of them "
+    "(Algorithm 1 with max_range, or Algorithm 2 unlimited)"
+)
 
 __all__ = [
     "DEFAULT_BEAMS",
@@ -36,6 +43,7 @@ def beam_mutual_information(
     noise_rate=DEFAULT_NOISE_RATE,
     noise=None,
     step=None,
+    max_range=None,
 ) -> np.ndarray:
     """Algorithm 1 (with ``noise``: Algorithm 2) along one beam traced by the caller.
 
@@ -58,6 +66,10 @@ def beam_mutual_information(
         (``noise_rate`` is then unused).
     step : float, optional
         Algorithm 2's integration step in metres (default: the noise's).
+    max_range : float, optional
+        The sensor's range in metres (``None``: unlimited): a beam from cell
+        ``i`` that reaches ``max_range`` reports "no return" there
+        (docs/max_range.md).
 
     Returns
     -------
@@ -72,7 +84,10 @@ def beam_mutual_information(
     >>> mi.shape
     (3,)
     """
+    max_range = check_max_range(max_range)
     if noise is not None:
+        if max_range is not None:
+            raise ValueError(_NOISY_RANGE)
         return distorted_beam_mutual_information(
             vacancy, widths, noise=noise, dimension=dimension, dtheta=dtheta, step=step
         )
@@ -84,8 +99,10 @@ def beam_mutual_information(
         rate = -np.log(v)
     lam, logr = cell_terms(rate, noise_rate)
     out = np.empty(v.size)
-    if v.size:
+    if v.size and max_range is None:
         line_mi(dimension, lam, logr, w, v.size, noise_rate, out)
+    elif v.size:
+        reach_line(dimension, lam, logr, w, v.size, noise_rate, max_range, out)
     return out * dtheta
 
 
@@ -99,6 +116,7 @@ def mutual_information(
     noise=None,
     step=None,
     volume_element=True,
+    max_range=None,
     progress=None,
 ) -> np.ndarray:
     """MI between the map and a scan taken at every cell (Algorithm 1 or 2).
@@ -137,6 +155,12 @@ def mutual_information(
         ``False`` sums the beams as 1-D measurements, without the radial
         volume element (how earlier works sum a scan, Remark 3.1); for
         comparisons only (2-D and 3-D). Values are then in nats.
+    max_range : float, optional
+        The sensor's maximum range in metres (``None``, the default:
+        unlimited). It reports ``min(R, max_range)``: a beam that meets
+        nothing within range returns "no return", which tells that the beam
+        was free up to there (docs/max_range.md). The cost does not grow
+        with the range; a range beyond the map's diagonal changes nothing.
     progress : callable, optional
         Called as ``progress(done, total, label)`` after each batch of beam
         directions (:mod:`rangemi.progress`).
@@ -176,7 +200,10 @@ def mutual_information(
         noise=noise,
         step=step,
         volume_element=volume_element,
+        max_range=max_range,
     )
+    if setup.noise is not None and setup.max_range is not None:
+        raise ValueError(_NOISY_RANGE)
     if grid.ndim == 1:
         return _line_map(grid, setup)
     return surface(grid, setup, as_progress(progress))
@@ -188,9 +215,18 @@ def _line_map(grid, setup):
     if setup.noise is not None:
         return distorted_line_map(grid, setup.tables(h))
     lam, logr = cell_terms(grid.rate.ravel() * h, setup.noise_rate * h)
-    out = np.zeros(grid.size)
-    sweep1d(lam, logr, grid.shape[0], setup.noise_rate * h, 1.0, out)
-    return out.reshape(grid.shape)
+    n = grid.shape[0]
+    reach = setup.reach(h)
+    if reach == np.inf:
+        out = np.zeros(grid.size)
+        sweep1d(lam, logr, n, setup.noise_rate * h, 1.0, out)
+        return out.reshape(grid.shape)
+    ones = np.ones(n)
+    fwd = np.empty(n)
+    back = np.empty(n)
+    reach_line(1, lam, logr, ones, n, setup.noise_rate * h, reach, fwd)
+    reach_line(1, lam[::-1].copy(), logr[::-1].copy(), ones, n, setup.noise_rate * h, reach, back)
+    return (fwd + back[::-1]).reshape(grid.shape)
 
 
 def distorted_mutual_information(

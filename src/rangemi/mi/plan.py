@@ -41,7 +41,7 @@ class SurfacePlan:
         (indexed ``[y, x]`` / ``[z, y, x]``).
     beams : int, optional
         Beam directions of a full scan (default 200).
-    fov, orientations, noise_rate, noise, step, volume_element
+    fov, orientations, noise_rate, noise, step, volume_element, max_range
         As in :func:`rangemi.mutual_information`.
 
     Examples
@@ -67,6 +67,7 @@ class SurfacePlan:
         noise=None,
         step=None,
         volume_element=True,
+        max_range=None,
     ):
         shape = tuple(shape) if np.ndim(shape) == 1 else None
         if (
@@ -91,8 +92,14 @@ class SurfacePlan:
             noise=noise,
             step=step,
             volume_element=volume_element,
+            max_range=max_range,
         )
         self._buffers = {}
+
+    @property
+    def max_range(self) -> float | None:
+        """The sensor's range in metres (``None``: unlimited)."""
+        return self._setup.max_range
 
     @property
     def beams(self) -> int:
