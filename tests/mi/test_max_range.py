@@ -125,7 +125,8 @@ def test_conditional_bounds_with_range_match_the_weighted_twin():
     # the twin makes an occupied cell a wall however thin the crossing (corner touches of
     # the 45° lines): true of the kernel only with the default, huge Λ
     grid = _room(6)
-    given = [(0.55, 0.75), (2.4, 1.5)]
+    free = np.argwhere(grid.occupancy == 0.0)
+    given = [tuple(grid.cell_to_world(free[k])) for k in (len(free) // 4, 3 * len(free) // 4)]
     bounds = rangemi.conditional_mutual_information(grid, given, 24, max_range=0.93)
     for row, surface in ((0, bounds.lower), (1, bounds.upper)):
         want = serial.weighted_mutual_information_2d(
