@@ -54,6 +54,7 @@ from .recursion import (
     exp_neg,
     step1,
     step2,
+    step2_p,
     step2_pair,
     step2_weighted,
     step3,
@@ -80,8 +81,15 @@ STORE_ROWS = 8
 #: state beyond it, and the unlimited value is kept.
 DEEP = 37.0
 
-# scratch rows: the stored unlimited state and the running optical depths
+# scratch columns: the stored unlimited state and the running optical depths
 _S0, _S1, _S2, _S3, _S4, _C, _CLO, _CHI = range(STORE_ROWS)
+# ...and (2-D) the running survival and its rescalings, in the weighted columns
+_P, _K = _CLO, _CHI
+#: The survival product is rescaled by 2^600 when it falls below 2^-600: a window
+#: with e^{-depth} > e^{-DEEP} spans at most one rescaling.
+_TINY = 2.0**-600
+_RESCALE = 2.0**600
+_UNSCALE = 2.0**-600
 
 
 @jit(inline="always")
@@ -114,6 +122,8 @@ def reach_segment_2d(lam, logr, rel, width, i0, i1, off, wt, out, lam_max, reach
     beyond = True  # the range reaches past the line's far end
     s = 0.0
     total = 0.0  # Σλw since the last occupied cell
+    survive = 1.0  # Π e^{-λw} since then, times 2^(SCALE_BITS rescaled)
+    rescaled = 0.0
     block = -1  # last position of an occupied cell
     solid = -1  # last position of a cell with λw > 0
     for k in range(i1 - i0):
@@ -123,17 +133,25 @@ def reach_segment_2d(lam, logr, rel, width, i0, i1, off, wt, out, lam_max, reach
         lam_c = lam[cell]
         w = width[i]
         x = lam_c * w
-        a0, a1, b1 = step2(a0, a1, b1, lam_c, w, logr[cell])
+        a0, a1, b1, p = step2_p(a0, a1, b1, lam_c, w, logr[cell])
         total += x
+        survive *= p
         if x > WALL_X:  # occupied (e^{-λw} = 0): nothing passes
             block = k
             total = 0.0
+            survive = 1.0
+            rescaled = 0.0
+        elif survive < _TINY:
+            survive *= _RESCALE
+            rescaled += 1.0
         if x > 0.0:
             solid = k
         store[t, _S0] = a0
         store[t, _S1] = a1
         store[t, _S2] = b1
         store[t, _C] = total
+        store[t, _P] = survive
+        store[t, _K] = rescaled
         s, beyond, c = _cut(s, w, reach, beyond, c, width, first, step)
         value = a1
         if not beyond and block < np.int64(c):
@@ -142,13 +160,17 @@ def reach_segment_2d(lam, logr, rel, width, i0, i1, off, wt, out, lam_max, reach
             else:
                 depth = total - store[c, _C]
                 if depth <= DEEP:
+                    # e^{-depth} from the products (no exponential): one rescaling at most
+                    e = survive / store[c, _P]
+                    if rescaled != store[c, _K]:
+                        e *= _UNSCALE
                     j = np.uint64(first + step * np.int64(c))
                     cj = np.uint64(rel[j] + off)
                     v0, v1, v2 = step2(0.0, inv, inv, lam[cj], reach - s, logr[cj])
                     d0 = store[c, _S0] - v0
                     d1 = store[c, _S1] - v1
                     d2 = store[c, _S2] - v2
-                    value = max(a1 - exp_neg(depth) * (d1 + depth * d2 + s * d0), 0.0)
+                    value = max(a1 - e * (d1 + depth * d2 + s * d0), 0.0)
         out[cell] += value * wt
 
 

@@ -62,6 +62,7 @@ __all__ = [
     "line_mi_3d",
     "step1",
     "step2",
+    "step2_p",
     "step2_pair",
     "step3",
     "wall1",
@@ -239,20 +240,27 @@ def cell_terms2(x):
 
 
 @jit(inline="always")
+def step2_p(a0, a1, b1, lam, w, logr):
+    """:func:`step2`, and the cell's ``p = e^{-λw}`` (``(a_0, a_1, b_1, p)``)."""
+    x = lam * w
+    if x == 0.0:
+        return a0, a1 + w * a0, b1 + w, 1.0
+    e, p, g1 = cell_terms2(x)
+    wg = w * g1
+    n0 = p * a0 + e * logr
+    n1 = p * a1 + (p * (w * a0 + x * b1) + wg * (1.0 - logr))
+    m1 = p * b1 + (p * w + wg)
+    return n0, n1, m1, p
+
+
+@jit(inline="always")
 def step2(a0, a1, b1, lam, w, logr):
     """One cell of the recursion with the 2-D volume element.
 
     Written so that each state variable depends on its own previous value
     through a single multiply-add (short dependency chains).
     """
-    x = lam * w
-    if x == 0.0:
-        return a0, a1 + w * a0, b1 + w
-    e, p, g1 = cell_terms2(x)
-    wg = w * g1
-    n0 = p * a0 + e * logr
-    n1 = p * a1 + (p * (w * a0 + x * b1) + wg * (1.0 - logr))
-    m1 = p * b1 + (p * w + wg)
+    n0, n1, m1, _ = step2_p(a0, a1, b1, lam, w, logr)
     return n0, n1, m1
 
 
