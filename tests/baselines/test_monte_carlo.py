@@ -104,3 +104,15 @@ def test_bad_input_is_named(kwargs, match):
     args = {"beams": 4, "samples": 2, "seed": 0, **kwargs}
     with pytest.raises(ValueError, match=match):
         monte_carlo(_grid((3, 3), 0), **args)
+
+
+@pytest.mark.parametrize("shape", [(5, 7), (9,), (3, 4, 4)])
+def test_monte_carlo_with_range_equals_serial_twin(shape):
+    grid = _grid(shape, 2)
+    beams = 2 if len(shape) == 1 else 8
+    r = 1.7 * grid.resolution
+    got = monte_carlo(grid, beams, 4, seed=7, max_range=r)
+    np.testing.assert_allclose(
+        got, monte_carlo_twin(grid, beams, 4, seed=7, max_range=r), rtol=TWIN_RTOL, atol=1e-13
+    )
+    assert np.all(got <= monte_carlo(grid, beams, 4, seed=7) + 1e-12)

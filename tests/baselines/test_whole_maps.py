@@ -141,3 +141,43 @@ def test_long_beams_stop_only_where_nothing_is_left():
     )
     assert got_f == pytest.approx(exp_f, rel=1e-12)
     assert got_c == pytest.approx(exp_c, rel=1e-12)
+
+
+@pytest.mark.parametrize("shape", [(6, 9), (11,), (3, 4, 5)])
+def test_baselines_stop_at_the_range(shape):
+    """FSMI and CSQMI with max_range against the per-cell twin whose beams stop there."""
+    grid = _grid(shape, 3)
+    beams = 2 if len(shape) == 1 else 10
+    occ = grid.occupancy.ravel()
+    r = 2.5 * grid.resolution
+
+    def noiseless(idx, w, spacing, dt):
+        return fsmi_beam(occ[idx]) if idx.size else 0.0
+
+    def value(idx, w, spacing, dt):
+        return csqmi_beam(occ[idx], sigma=0.12, cell_size=spacing, truncate=None)
+
+    np.testing.assert_allclose(
+        fsmi(grid, beams, max_range=r),
+        per_cell_twin(grid, beams, noiseless, max_range=r),
+        rtol=TWIN_RTOL,
+        atol=1e-14,
+    )
+    np.testing.assert_allclose(
+        csqmi(grid, beams, sigma=0.12, truncate=None, max_range=r),
+        per_cell_twin(grid, beams, value, max_range=r),
+        rtol=TWIN_RTOL,
+        atol=1e-13,
+    )
+    assert np.all(fsmi(grid, beams, max_range=r) <= fsmi(grid, beams) + 1e-12)
+
+
+def test_per_beam_baselines_cut_at_the_range():
+    o = np.array([0.1, 0.5, 0.2, 0.9, 0.3])
+    assert fsmi_beam(o, cell_size=0.5, max_range=1.2) == fsmi_beam(o[:3], widths=[0.5, 0.5, 0.2])
+    assert csqmi_beam(o, sigma=0.1, cell_size=0.5, max_range=1.0) == csqmi_beam(
+        o[:2], sigma=0.1, cell_size=0.5
+    )
+    assert fsmi_beam(o, cell_size=0.5, max_range=10.0) == fsmi_beam(o, cell_size=0.5)
+    with pytest.raises(ValueError, match="max_range"):
+        fsmi_beam(o, max_range=0.0)

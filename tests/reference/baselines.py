@@ -100,26 +100,28 @@ def csqmi_enumerated(o, edges, sigma, points=6001):
     return math.log(a) + math.log(b) - 2.0 * math.log(c)
 
 
-def beam_cells(grid_shape, start, direction):
-    """Flat indices and widths (cells) of a beam from ``start`` (cell coordinates)."""
+def beam_cells(grid_shape, start, direction, reach=np.inf):
+    """Flat indices and widths (cells) of a beam from ``start`` (cell coordinates),
+    ``reach`` cells long at most."""
     cap = sum(grid_shape) + 4
     idx = np.empty(cap, dtype=np.int64)
     w = np.empty(cap)
     if len(grid_shape) == 3:
         nz, ny, nx = grid_shape
-        n = trace3d(nz, ny, nx, *start, *direction, np.inf, idx, w)
+        n = trace3d(nz, ny, nx, *start, *direction, reach, idx, w)
     else:
         ny, nx = grid_shape
-        n = trace2d(ny, nx, *start, *direction, np.inf, idx, w)
+        n = trace2d(ny, nx, *start, *direction, reach, idx, w)
     return idx[:n].copy(), w[:n].copy()
 
 
-def per_cell_twin(grid, beams, beam_value, weighted=False):
+def per_cell_twin(grid, beams, beam_value, weighted=False, max_range=None):
     """Σ over beams of ``beam_value(idx, widths, spacing_metres, dtheta)`` from every centre.
 
     A serial Python twin of the casting sweep; corner touches are dropped
-    before ``beam_value`` sees the cells.
+    before ``beam_value`` sees the cells; beams end ``max_range`` metres away.
     """
+    reach = np.inf if max_range is None else max_range / grid.resolution
     shape = grid.shape if grid.ndim > 1 else (1, grid.shape[0])
     dirs, dtheta = beam_directions(grid.ndim, beams)
     if grid.ndim == 1:
@@ -128,15 +130,16 @@ def per_cell_twin(grid, beams, beam_value, weighted=False):
     for cell in np.ndindex(*shape):
         start = tuple(c + 0.5 for c in cell[::-1])
         for d, dt in zip(dirs, dtheta, strict=True):
-            idx, w = beam_cells(shape, start, d)
+            idx, w = beam_cells(shape, start, d, reach)
             keep = w > CORNER
             spacing = grid.resolution / np.abs(d).sum()
             out[cell] += beam_value(idx[keep], w[keep], spacing, dt)
     return out.reshape(grid.shape)
 
 
-def monte_carlo_twin(grid, beams, samples, seed):
+def monte_carlo_twin(grid, beams, samples, seed, max_range=None):
     """Serial Monte Carlo: same samples as ``monte_carlo`` (one ``rng.random`` per map)."""
+    reach = np.inf if max_range is None else max_range / grid.resolution
     rng = np.random.default_rng(seed)
     shape = grid.shape if grid.ndim > 1 else (1, grid.shape[0])
     dirs, _ = beam_directions(grid.ndim, beams)
@@ -150,7 +153,7 @@ def monte_carlo_twin(grid, beams, samples, seed):
             start = tuple(c + 0.5 for c in cell[::-1])
             seen = set()
             for d in dirs:
-                idx, w = beam_cells(shape, start, d)
+                idx, w = beam_cells(shape, start, d, reach)
                 for k, width in zip(idx, w, strict=True):
                     if width <= CORNER:
                         continue

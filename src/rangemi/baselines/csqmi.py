@@ -41,7 +41,9 @@ def csqmi_cell_terms(occupancy) -> np.ndarray:
     return out
 
 
-def csqmi_beam(occupancy, *, sigma, cell_size=1.0, widths=None, truncate=None) -> float:
+def csqmi_beam(
+    occupancy, *, sigma, cell_size=1.0, widths=None, truncate=None, max_range=None
+) -> float:
     """Cauchy–Schwarz quadratic MI (nats) between the map and one beam.
 
     Parameters
@@ -60,6 +62,9 @@ def csqmi_beam(occupancy, *, sigma, cell_size=1.0, widths=None, truncate=None) -
         ``None`` is exact (O(n²)); ``"auto"`` is Charrow's
         ``B = ⌊4√2 σ/h⌋ + 1`` (``h`` the mean cell length). The no-hit event
         counts as the cell after the last.
+    max_range : float, optional
+        The sensor's range in metres: the beam is the cells it reaches within
+        it (the last one cut there; the no-hit event reads at the range).
 
     Returns
     -------
@@ -73,7 +78,9 @@ def csqmi_beam(occupancy, *, sigma, cell_size=1.0, widths=None, truncate=None) -
         Occupancy not a non-empty 1-D array in [0, 1], ``sigma <= 0``,
         non-positive lengths, a bad ``truncate``.
     """
-    o, sigma, edges = beam_inputs(occupancy, sigma, cell_size, widths, allow_zero=False)
+    o, sigma, edges = beam_inputs(
+        occupancy, sigma, cell_size, widths, allow_zero=False, max_range=max_range
+    )
     trunc = truncation(truncate, sigma, edges[-1] / o.size, TRUNCATE_STDS, o.size)
     centres = 0.5 * (edges[:-1] + edges[1:])
     return float(csqmi_beam_kernel(csqmi_cell_terms(o), centres, edges[-1], sigma, trunc))

@@ -57,6 +57,7 @@ def fsmi_beam(
     cell_size=1.0,
     widths=None,
     truncate=None,
+    max_range=None,
 ) -> float:
     """FSMI mutual information (nats) between the map and one beam.
 
@@ -81,6 +82,9 @@ def fsmi_beam(
         Keep only ``|k - j| <= truncate`` cells (O(n·truncate)); ``None`` is
         exact (O(n²)); ``"auto"`` keeps 4σ (``⌊4σ/h⌋ + 1`` cells, ``h`` the
         mean cell length). Ignored when ``sigma == 0``.
+    max_range : float, optional
+        The sensor's range in metres: the beam is the cells it reaches within
+        it (the last one cut there); ``None``: all of them.
 
     Returns
     -------
@@ -93,7 +97,9 @@ def fsmi_beam(
         Occupancy not a non-empty 1-D array in [0, 1], negative ``sigma``,
         non-positive odds ratios or lengths, a bad ``truncate``.
     """
-    o, sigma, edges = beam_inputs(occupancy, sigma, cell_size, widths, allow_zero=True)
+    o, sigma, edges = beam_inputs(
+        occupancy, sigma, cell_size, widths, allow_zero=True, max_range=max_range
+    )
     terms = fsmi_cell_terms(o, delta_occ, delta_emp)
     trunc = o.size
     if sigma > 0.0:

@@ -16,6 +16,7 @@ import numpy as np
 from .._validation import (
     as_float_array,
     check_int,
+    check_max_range,
     check_nonnegative,
     check_positive,
     check_unit_interval,
@@ -60,10 +61,21 @@ def beam_edges(cells: int, cell_size, widths) -> np.ndarray:
     return np.concatenate(([0.0], np.cumsum(w)))
 
 
-def beam_inputs(occupancy, sigma, cell_size, widths, *, allow_zero: bool):
-    """The checked ``(occupancy, sigma, edges)`` of a per-beam function."""
+def beam_inputs(occupancy, sigma, cell_size, widths, *, allow_zero: bool, max_range=None):
+    """The checked ``(occupancy, sigma, edges)`` of a per-beam function.
+
+    With ``max_range`` (metres) the beam is the cells it reaches within range: the
+    cells that start beyond it are dropped and the last one ends at the range.
+    """
     o = beam_occupancy(occupancy)
-    return o, check_sigma(sigma, allow_zero=allow_zero), beam_edges(o.size, cell_size, widths)
+    sigma = check_sigma(sigma, allow_zero=allow_zero)
+    edges = beam_edges(o.size, cell_size, widths)
+    max_range = check_max_range(max_range)
+    if max_range is not None and edges[-1] > max_range:
+        keep = int(np.searchsorted(edges, max_range, side="left"))  # cells starting before it
+        o = o[:keep]
+        edges = np.append(edges[:keep], max_range)
+    return o, sigma, edges
 
 
 def check_sigma(sigma, *, allow_zero: bool) -> float:

@@ -22,7 +22,9 @@ from .kernels.julian import julian_beam_kernel
 __all__ = ["julian_beam"]
 
 
-def julian_beam(occupancy, *, sigma, delta_occ, delta_emp, cell_size=1.0, points_per_cell=50):
+def julian_beam(
+    occupancy, *, sigma, delta_occ, delta_emp, cell_size=1.0, points_per_cell=50, max_range=None
+):
     """Shannon MI (nats) of one beam by numerical integration over the reading.
 
     Parameters
@@ -38,6 +40,9 @@ def julian_beam(occupancy, *, sigma, delta_occ, delta_emp, cell_size=1.0, points
         Length of each cell along the beam in metres.
     points_per_cell : int
         Midpoint-rule samples of the reading per cell (λ_z).
+    max_range : float, optional
+        The sensor's range in metres: the beam is the cells it reaches within
+        it (the last one cut there).
 
     Returns
     -------
@@ -45,7 +50,9 @@ def julian_beam(occupancy, *, sigma, delta_occ, delta_emp, cell_size=1.0, points
         ``∫_0^L p(z) C(z) dz`` over the beam's length ``L`` (readings beyond the
         beam carry no information, as in FSMI).
     """
-    o, sigma, edges = beam_inputs(occupancy, sigma, cell_size, None, allow_zero=False)
+    o, sigma, edges = beam_inputs(
+        occupancy, sigma, cell_size, None, allow_zero=False, max_range=max_range
+    )
     points = check_int(points_per_cell, "points_per_cell", minimum=1)
     terms = fsmi_cell_terms(o, delta_occ, delta_emp)
     return float(julian_beam_kernel(terms, edges, sigma, points))
