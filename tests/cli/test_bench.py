@@ -22,10 +22,12 @@ def test_bench_speed_writes_results_and_refuses_to_overwrite(tmp_path, capsys):
         "8,16",
         "--baseline-sides",
         "8",
+        "--ranges",
+        "3",
     ]
     result = runner.invoke(command, args)
     assert result.exit_code == 0, result.output
-    for name in ("speed.csv", "speed.json", "speed.png"):
+    for name in ("speed.csv", "speed.json", "speed.png", "speed_ranges.csv", "speed_ranges.json"):
         assert (tmp_path / name).stat().st_size > 0
     assert "(extrapolated)" in result.output
     assert main(["bench", *args]) != 0  # through the command line's error handling

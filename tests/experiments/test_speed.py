@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from rangemi.experiments.speed import SpeedRow, crossing_side, ratios, run_speed, write_speed
@@ -47,3 +48,21 @@ def test_ratios_and_crossings():
     assert crossing_side(by["fsmi"], 200.0) == pytest.approx(640.0, rel=1e-9)
     assert crossing_side({64: 5.0}, 10.0) is None
     assert rows[0].ns_per_cell_beam == pytest.approx(1e9 / 4096)
+
+
+def test_range_speed_measures_every_range_and_map(tmp_path):
+    from rangemi import OccupancyGrid
+    from rangemi.experiments.speed import range_ratios, run_range_speed, write_range_speed
+
+    real = OccupancyGrid.from_occupancy(np.linspace(0, 1, 20 * 24).reshape(20, 24), 0.1)
+    rows = run_range_speed(beams=4, sides=(8, 16, 32), reaches=(None, 3), real=("real", real))
+    got = {(r.map, r.method, r.side, r.reach) for r in rows}
+    assert ("random", "fsmi", 32, 3) in got and ("real", "csqmi", 16, None) in got
+    assert not any(r.map == "real" and r.side == 32 for r in rows)  # larger than the map
+    by = range_ratios(rows)
+    assert set(by) == {
+        (m, reach, b) for m in ("random", "real") for reach in (None, 3) for b in ("fsmi", "csqmi")
+    }
+    paths = write_range_speed(rows, tmp_path, settings={"beams": 4})
+    assert paths[0].read_text().count("\n") == len(rows) + 1
+    assert "random/3 cells/fsmi" in json.loads(paths[1].read_text())["ratios"]

@@ -35,6 +35,22 @@ def _sides(ctx, param, value):
     return sides
 
 
+def _ranges(text):
+    """``--ranges``: sensor ranges in whole cells, or none."""
+    if text.strip().lower() in ("", "none"):
+        return ()
+    try:
+        values = tuple(int(v) for v in text.split(","))
+    except ValueError:
+        raise click.BadParameter(
+            f"give comma-separated whole numbers of cells or 'none', got {text!r}",
+            param_hint="--ranges",
+        ) from None
+    if any(v < 1 for v in values):
+        raise click.BadParameter("ranges must be >= 1 cell", param_hint="--ranges")
+    return values
+
+
 def _output_option(default: str, what: str):
     return click.option(
         "-o",
@@ -99,16 +115,59 @@ def command():
     show_default=True,
     help="Elapsed time, or the CPU time of the process (on a busy machine, with --threads 1).",
 )
+@click.option(
+    "--ranges",
+    default="100,400",
+    show_default=True,
+    help="Sensor ranges in cells for the range-limited comparison, timed on the baselines' "
+    "sides (all measured: up to 256 x 256, with --full 1024 x 1024); 'none' skips it.",
+)
+@click.option(
+    "--real-map",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="A real map whose central crops join the range-limited comparison "
+    "(e.g. building_31_incomplete.yaml, read with --values metre).",
+)
+@values_option
 @force_option
-def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, threads, clock, force):
+def speed(
+    full,
+    out_dir,
+    beams,
+    sigma_cells,
+    seed,
+    sides,
+    baseline_sides,
+    threads,
+    clock,
+    ranges,
+    real_map,
+    values,
+    force,
+):
     """Time of a full-map MI vs map size: Algorithm 1, noiseless FSMI, truncated CSQMI."""
+    reaches = _ranges(ranges)
     names = ("speed.csv", "speed.json", "speed.png")
+    if reaches:
+        names += ("speed_ranges.csv", "speed_ranges.json")
     _check_outputs(out_dir, names, force)
+    real = None
+    if real_map is not None:
+        from .options import load_grid
+
+        grid = load_grid(real_map, values, None)
+        if grid.ndim != 2:
+            raise click.BadParameter("the real map must be 2-D", param_hint="--real-map")
+        real = (real_map.stem, grid)
     from ..experiments.speed import (
         THESIS_CPP_RATIOS,
         crossing_side,
+        range_ratios,
         ratios,
+        run_range_speed,
         run_speed,
+        write_range_speed,
         write_speed,
     )
     from ..viz import save_figure
@@ -160,6 +219,24 @@ def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, thread
             f"{t}x at side ≈ {s:.0f}" if s else f"{t}x: not reached" for t, s in reach.items()
         )
         click.echo(f"{name}: {text}")
+    if reaches:
+        rows = run_range_speed(
+            full=full,
+            sides=baseline_sides,  # the baselines' sides: every timing is measured
+            beams=beams,
+            sigma_cells=sigma_cells,
+            seed=seed,
+            reaches=(None, *reaches),
+            real=real,
+            clock=clock,
+            progress=_say,
+        )
+        paths += write_range_speed(rows, out_dir, settings={**settings, "ranges": reaches})
+        click.echo("baseline / Algorithm 1 with a sensor range (all measured):")
+        for (name, reach, method), by_side in range_ratios(rows).items():
+            what = "unlimited" if reach is None else f"range {reach} cells"
+            text = ", ".join(f"{side}²: {v:.0f}x" for side, v in sorted(by_side.items()))
+            click.echo(f"  {name:>24} {what:>16} {method:>6}: {text}")
     click.echo("wrote " + ", ".join(str(p) for p in paths))
 
 

@@ -39,14 +39,20 @@ __all__ = [
     "BASELINE_SIDES",
     "FULL_BASELINE_SIDES",
     "FULL_SIDES",
+    "RANGES",
+    "RANGE_SIDES",
     "SIDES",
     "THESIS_CPP_RATIOS",
+    "RangeRow",
     "SpeedRow",
     "crossing_side",
     "machine",
     "random_map",
+    "range_ratios",
     "ratios",
+    "run_range_speed",
     "run_speed",
+    "write_range_speed",
     "write_speed",
 ]
 
@@ -258,4 +264,160 @@ def write_speed(rows: list[SpeedRow], out_dir, *, settings: dict | None = None) 
     }
     js = out_dir / "speed.json"
     js.write_text(json.dumps(summary, indent=2) + "\n")
+    return [csv, js]
+
+
+# ---------------------------------------------------------------------- sensor ranges
+#: Sensor ranges (cells) of the range-limited comparison, besides unlimited (None).
+RANGES = (None, 100, 400)
+#: Map sides of the range-limited comparison (``full=True``: up to 1024).
+RANGE_SIDES = (64, 128, 256)
+FULL_RANGE_SIDES = (64, 128, 256, 512, 1024)
+
+
+@dataclass(frozen=True)
+class RangeRow:
+    """One measured timing of the range-limited comparison.
+
+    ``reach`` is the sensor's range in cells (None: unlimited); ``map`` says
+    which kind of map (``"random"`` or the name of the real map cropped).
+    """
+
+    map: str
+    method: str
+    side: int
+    reach: int | None
+    beams: int
+    seconds: float
+
+    @property
+    def ns_per_cell_beam(self) -> float:
+        return self.seconds / (self.side * self.side * self.beams) * 1e9
+
+
+def _crop(grid, side: int):
+    """The central ``side x side`` crop of a 2-D map (None if the map is smaller)."""
+    ny, nx = grid.shape
+    if side > ny or side > nx:
+        return None
+    y0, x0 = (ny - side) // 2, (nx - side) // 2
+    rate = grid.rate[y0 : y0 + side, x0 : x0 + side]
+    known = grid.known[y0 : y0 + side, x0 : x0 + side]
+    return OccupancyGrid(rate, grid.resolution, known=known)
+
+
+def run_range_speed(
+    *,
+    full: bool = False,
+    beams: int = 200,
+    sigma_cells: float = 0.5,
+    seed: int = 0,
+    sides=None,
+    reaches=RANGES,
+    real=None,
+    clock: str = "wall",
+    progress=None,
+) -> list[RangeRow]:
+    """Time Algorithm 1, FSMI and CSQMI with sensor ranges, all measured, same run.
+
+    FSMI's and CSQMI's cost grows with the range in cells (every cell visits
+    the cells its beams reach), Algorithm 1's does not (:mod:`rangemi.kernels.reach`).
+
+    Parameters
+    ----------
+    full : bool
+        Measure up to 1024 x 1024 (hours for the baselines at a 400-cell range)
+        instead of :data:`RANGE_SIDES`.
+    beams, sigma_cells, seed, clock
+        As in :func:`run_speed`.
+    sides : sequence of int, optional
+        Map sides to time.
+    reaches : sequence of int or None
+        Sensor ranges in cells (None: unlimited).
+    real : (str, OccupancyGrid), optional
+        A named real 2-D map whose central crops are timed too (sides larger
+        than the map are skipped).
+    progress : callable, optional
+        ``progress(done, total, label)`` before each timing.
+
+    Returns
+    -------
+    list of RangeRow
+    """
+    sides = tuple(sides or (FULL_RANGE_SIDES if full else RANGE_SIDES))
+    if clock not in CLOCKS:
+        raise ValueError(f"clock must be 'wall' or 'cpu', got {clock!r}")
+    progress = as_progress(progress)
+    resolution = 0.05 if real is None else real[1].resolution
+    maps = [("random", lambda side: random_map(side, seed, resolution))]
+    if real is not None:
+        maps.append((real[0], lambda side: _crop(real[1], side)))
+    sigma = sigma_cells * resolution
+    warm = random_map(8, seed, resolution)
+    todo = [(m, side, reach) for m, _ in maps for side in sides for reach in reaches]
+    rows = []
+    for done, (name, side, reach) in enumerate(todo):
+        grid = dict(maps)[name](side)
+        if grid is None:
+            continue
+        r = None if reach is None else reach * grid.resolution
+        methods = {
+            "algorithm1": lambda g, r=r: mutual_information(g, beams, max_range=r),
+            "fsmi": lambda g, r=r: fsmi(g, beams, max_range=r),
+            "csqmi": lambda g, r=r: csqmi(g, beams, sigma=sigma, truncate="auto", max_range=r),
+        }
+        for method, fn in methods.items():
+            if progress is not None:
+                progress(done, len(todo), f"{name} {side}x{side} {method} range {reach}")
+            fn(warm)  # compiled (or loaded) outside the timing
+            seconds = _best_time(fn, grid, budget=3.0, clock=CLOCKS[clock])
+            rows.append(RangeRow(name, method, side, reach, beams, seconds))
+    return rows
+
+
+def range_ratios(rows: list[RangeRow]) -> dict:
+    """``{(map, reach, baseline): {side: baseline time / Algorithm 1 time}}``."""
+    alg1 = {(r.map, r.reach, r.side): r.seconds for r in rows if r.method == "algorithm1"}
+    out: dict = {}
+    for r in rows:
+        if r.method != "algorithm1" and (r.map, r.reach, r.side) in alg1:
+            out.setdefault((r.map, r.reach, r.method), {})[r.side] = (
+                r.seconds / alg1[(r.map, r.reach, r.side)]
+            )
+    return out
+
+
+def write_range_speed(rows: list[RangeRow], out_dir, *, settings=None) -> list[Path]:
+    """Write ``speed_ranges.csv`` (one row per timing) and ``speed_ranges.json``
+    (ratios by map, range and baseline, machine, settings) into ``out_dir``."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    csv = out_dir / "speed_ranges.csv"
+    lines = ["map,method,side,reach_cells,beams,seconds,ns_per_cell_beam"]
+    for r in rows:
+        reach = "" if r.reach is None else r.reach
+        lines.append(
+            f"{r.map},{r.method},{r.side},{reach},{r.beams},{r.seconds:.6g},"
+            f"{r.ns_per_cell_beam:.4g}"
+        )
+    csv.write_text("\n".join(lines) + "\n")
+    ratios_ = {
+        f"{m}/{'unlimited' if reach is None else f'{reach} cells'}/{method}": {
+            str(side): v for side, v in d.items()
+        }
+        for (m, reach, method), d in range_ratios(rows).items()
+    }
+    js = out_dir / "speed_ranges.json"
+    js.write_text(
+        json.dumps(
+            {
+                "rows": [asdict(r) | {"ns_per_cell_beam": r.ns_per_cell_beam} for r in rows],
+                "ratios": ratios_,
+                "machine": machine(),
+                "settings": settings or {},
+            },
+            indent=2,
+        )
+        + "\n"
+    )
     return [csv, js]
