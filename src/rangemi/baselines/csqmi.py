@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from .._validation import check_int
+from ..geometry import check_beam_count
 from ..grid import check_grid
 from .cast import beam_capacity, beam_spacing, cast_map, reach_cells, scan_directions
 from .inputs import beam_inputs, check_sigma, truncation
@@ -116,7 +116,7 @@ def csqmi(grid, beams=200, *, sigma, truncate="auto", max_range=None):
     computed once per map; the sweep is parallel over cells.
     """
     grid = check_grid(grid)
-    beams = check_int(beams, "beams", minimum=1)
+    beams = check_beam_count(beams)
     sigma = check_sigma(sigma, allow_zero=False)
     reach = reach_cells(grid, max_range)
     dirs, _ = scan_directions(grid.ndim, beams)

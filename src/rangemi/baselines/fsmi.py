@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validation import check_int, check_positive
+from .._validation import check_positive
+from ..geometry import check_beam_count
 from ..grid import check_grid
 from .cast import beam_capacity, beam_spacing, cast_map, reach_cells, scan_directions
 from .inputs import beam_inputs, check_sigma, truncation
@@ -163,7 +164,7 @@ def fsmi(
     map; the sweep is parallel over cells (numba threads).
     """
     grid = check_grid(grid)
-    beams = check_int(beams, "beams", minimum=1)
+    beams = check_beam_count(beams)
     sigma = check_sigma(sigma, allow_zero=True)
     reach = reach_cells(grid, max_range)
     dirs, _ = scan_directions(grid.ndim, beams)

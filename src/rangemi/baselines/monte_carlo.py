@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._validation import check_int
+from ..geometry import check_beam_count
 from ..grid import check_grid
 from .cast import parallel_chunks, reach_cells, scan_directions
 from .kernels.monte_carlo import revealed_entropy_2d, revealed_entropy_3d
@@ -85,7 +86,7 @@ def monte_carlo(grid, beams, samples, seed, *, cells=None, return_error=False, m
     once per batch.
     """
     grid = check_grid(grid)
-    beams = check_int(beams, "beams", minimum=1)
+    beams = check_beam_count(beams)
     samples = check_int(samples, "samples", minimum=1)
     rng = np.random.default_rng(seed)
     targets = _targets(grid, cells)

@@ -4,6 +4,6 @@ The exact grid traversal of single rays is a kernel:
 :mod:`rangemi.kernels.raycast`.
 """
 
-from .directions import beam_directions, circle_directions
+from .directions import MAX_BEAMS, beam_directions, check_beam_count, circle_directions
 
-__all__ = ["beam_directions", "circle_directions"]
+__all__ = ["MAX_BEAMS", "beam_directions", "check_beam_count", "circle_directions"]

@@ -20,6 +20,21 @@ import numpy as np
 
 from .._validation import check_int
 
+#: Most beam directions of a scan: beyond, the directions alone take gigabytes.
+MAX_BEAMS = 10**7
+
+
+def check_beam_count(beams) -> int:
+    """A number of beam directions: a whole number from 1 to :data:`MAX_BEAMS`."""
+    beams = check_int(beams, "beams", minimum=1)
+    if beams > MAX_BEAMS:
+        raise ValueError(
+            f"beams = {beams}: at most {MAX_BEAMS} (the directions alone would take "
+            f"{beams * 24 / 2**30:.3g} GiB); a scan needs a few hundred to a few thousand"
+        )
+    return beams
+
+
 __all__ = ["beam_directions", "circle_directions", "sphere_directions"]
 
 
@@ -68,7 +83,7 @@ def beam_directions(ndim: int, beams: int) -> tuple[np.ndarray, np.ndarray]:
         ``dθ`` of each direction: 1 in 1-D, radians in 2-D (``2π/B``),
         steradians in 3-D (``4π/B``).
     """
-    beams = check_int(beams, "beams", minimum=1)
+    beams = check_beam_count(beams)
     if ndim == 1:
         if beams != 2:
             raise ValueError("a 1-D scan has exactly 2 beams (towards -x and +x); pass beams=2")

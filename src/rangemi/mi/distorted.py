@@ -14,7 +14,7 @@ import numpy as np
 from .._validation import check_beam_cells, check_positive
 from ..kernels.distorted import STATE, WORK_ROWS, distorted_line
 from .engine import check_dimension
-from .noise import check_noise, noise_tables, table_steps
+from .noise import UniformNoise, check_noise, check_work, noise_tables, table_steps
 
 __all__ = ["distorted_beam_mutual_information", "distorted_line_map"]
 
@@ -67,6 +67,8 @@ def distorted_beam_mutual_information(
     # work in units of the step, so results scale exactly with the world
     K = table_steps(noise.half_width, step)
     unit = noise.half_width / K
+    widest = float(w.max()) if w.size else 0.0
+    check_work(noise, step, K, widest, isinstance(noise, UniformNoise) and noise.exact)
     tables = noise_tables(noise, unit, unit=unit)
     with np.errstate(divide="ignore"):
         rate = np.ascontiguousarray(-np.log(v) * unit)

@@ -26,7 +26,7 @@ import numpy as np
 
 from .._validation import check_bool, check_int, check_max_range, check_positive
 from ..defaults import DEFAULT_BEAMS
-from ..geometry import beam_directions
+from ..geometry import beam_directions, check_beam_count
 from ..kernels import lattice, sweep
 from ..kernels.distorted_sweep import sweep2d_distorted
 from ..kernels.layouts import add_layout, add_rows, cell_layouts, fill_layouts, merge_layouts
@@ -36,8 +36,10 @@ from .views import view_windows
 
 __all__ = [
     "BATCHES",
+    "BATCH_SECONDS",
     "ScanSetup",
     "Sweeper",
+    "batch_stops",
     "cell_terms",
     "check_beams",
     "check_dimension",
@@ -61,7 +63,7 @@ def check_beams(beams, ndim: int) -> int:
         if beams != 2:
             raise ValueError("a 1-D scan has exactly 2 beams (towards -x and +x); pass beams=2")
         return 2
-    return check_int(beams, "beams", minimum=1)
+    return check_beam_count(beams)
 
 
 def cell_terms(rate, noise_rate):
@@ -232,6 +234,14 @@ class Sweeper:
         """Cells of the map."""
         return self.lam.size
 
+    def cost(self) -> float:
+        """Estimated seconds (one core) a direction takes: what sizes the batches."""
+        if self.noise is None:
+            per_cell = COST_PLAIN if self.reach == math.inf else COST_RANGED
+        else:
+            per_cell = COST_EXACT_BOX if self.noise.exact else COST_NOISY
+        return per_cell * self.cells * self.count
+
     def run(self, dirs, weights):
         """Add the directions ``dirs`` (weights ``dθ``) to the surfaces."""
         dirs = np.ascontiguousarray(dirs, dtype=np.float64)
@@ -371,10 +381,17 @@ class Sweeper:
         return self.out[i].copy()
 
 
-#: Directions are swept in about this many batches: progress is reported (and
-#: Ctrl-C lands) between them. Batches depend only on the directions, never on
-#: whether anyone watches, so results are the same with and without progress.
+#: Directions are swept in at least this many batches: progress is reported (and
+#: Ctrl-C lands) between them. Batches depend only on the directions and the
+#: estimated work, never on whether anyone watches or on timings, so results are
+#: the same with and without progress.
 BATCHES = 20
+#: ...and in batches of about this much estimated work (seconds on one core), so
+#: that Ctrl-C stops a long computation within about a second.
+BATCH_SECONDS = 0.25
+#: Estimated cost per cell and direction (seconds, one core, generous): Algorithm 1,
+#: Algorithm 1 with a range, Algorithm 2 on the node grid, exact uniform noise.
+COST_PLAIN, COST_RANGED, COST_NOISY, COST_EXACT_BOX = 6e-9, 15e-9, 3e-7, 4e-6
 
 
 def paired_order(dirs):
@@ -396,9 +413,13 @@ def paired_order(dirs):
     return np.array(order, dtype=np.int64), ends
 
 
-def _batch_stops(ends, n):
-    """About :data:`BATCHES` stops taken from the allowed batch ``ends``."""
+def batch_stops(ends, n, per_direction=0.0):
+    """Stops taken from the allowed batch ``ends``: at least :data:`BATCHES` batches,
+    each of at most :data:`BATCH_SECONDS` of estimated work (``per_direction``
+    seconds a direction) unless a single pair of directions takes longer."""
     step = max(1, n // BATCHES)
+    if per_direction > 0.0:
+        step = max(1, min(step, int(BATCH_SECONDS / per_direction)))
     stops, last = set(), 0
     for end in ends:
         if end - last >= step:
@@ -446,7 +467,7 @@ def sweep_all(sweeper, dirs, weights, windows=None, progress=None):
         prefix = [np.zeros(sweeper.cells) for _ in range(sweeper.count)]
         touched = set()
     # stop at every event and between batches (progress, interrupts)
-    stops = _batch_stops(ends, order.size) | set(events)
+    stops = batch_stops(ends, order.size, sweeper.cost()) | set(events)
     done = 0
     for stop in sorted(s for s in stops if s > 0):
         sel = order[done:stop]

@@ -48,13 +48,27 @@ from ..kernels.params import (
     VARIANCE_INFO,
 )
 
+#: The widest noise accepted (metres): beyond, lengths are not a range sensor's.
+MAX_HALF_WIDTH = 1e6
+#: The Gaussian's widest truncation (σ): e^{-38²/2} underflows double precision.
+MAX_TRUNCATE = 38.0
+#: Most steps of the kernel tables across the noise's half-width (``K = Δ/dr``).
+MAX_TABLE_STEPS = 1 << 16
+#: Most integration steps per cell (the node grid's work per partly free cell).
+MAX_STEPS_PER_CELL = 1 << 14
+
 __all__ = [
+    "MAX_HALF_WIDTH",
+    "MAX_STEPS_PER_CELL",
+    "MAX_TABLE_STEPS",
+    "MAX_TRUNCATE",
     "GaussianNoise",
     "NoiseModel",
     "NoiseTables",
     "UniformNoise",
     "as_noise",
     "check_noise",
+    "check_work",
     "noise_tables",
     "parse_noise",
     "table_steps",
@@ -91,6 +105,11 @@ class NoiseModel:
 
     def __init__(self, half_width):
         self._half_width = check_positive(half_width, "half_width")
+        if self._half_width > MAX_HALF_WIDTH:
+            raise ValueError(
+                f"half_width = {self._half_width:g} m: a range noise wider than "
+                f"{MAX_HALF_WIDTH:g} m is not a sensor's; give the noise in metres"
+            )
 
     @property
     def half_width(self) -> float:
@@ -236,6 +255,12 @@ class GaussianNoise(NoiseModel):
     def __init__(self, sigma, truncate=GAUSSIAN_TRUNCATE):
         self._sigma = check_positive(sigma, "sigma")
         self._truncate = check_positive(truncate, "truncate")
+        if not 1.0 <= self._truncate <= MAX_TRUNCATE:
+            raise ValueError(
+                f"truncate = {self._truncate:g}: the Gaussian is cut at ±truncate·σ, with "
+                f"truncate from 1 to {MAX_TRUNCATE:g} (beyond, its density is 0 in double "
+                "precision; the default is 6)"
+            )
         super().__init__(self._sigma * self._truncate)
         c = self._truncate
         self._mass = math.erf(c / math.sqrt(2.0))
@@ -382,6 +407,38 @@ def table_steps(half_width: float, step: float) -> int:
     return max(1, whole_steps(half_width, step))
 
 
+def check_work(noise, step, K, cell, exact) -> None:
+    """Refuse kernel tables or integration grids too large to compute (a clear error
+    before any work, instead of hours or an out-of-memory kill).
+
+    ``K`` steps across the half-width; ``cell`` the largest cell or crossing the
+    kernel will integrate (metres). Exact uniform noise integrates without a grid.
+    """
+    if exact:
+        return
+    if K > MAX_TABLE_STEPS:
+        raise ValueError(
+            f"step = {step:g} m puts {K} steps across the noise's half-width "
+            f"{noise.half_width:g} m (at most {MAX_TABLE_STEPS}: the kernel tables grow with "
+            f"it); use step >= {noise.half_width / MAX_TABLE_STEPS:.3g} m"
+        )
+    per_cell = cell / (noise.half_width / K)
+    if cell / noise.half_width > MAX_STEPS_PER_CELL:
+        raise ValueError(
+            f"the noise ({noise!r}) is {cell / noise.half_width:.3g} times narrower than a "
+            f"cell of {cell:g} m (at most {MAX_STEPS_PER_CELL}): for noise this much narrower "
+            "than the cells use Algorithm 1 (noise=None), its limit as the noise vanishes"
+        )
+    if per_cell > MAX_STEPS_PER_CELL:
+        raise ValueError(
+            f"the noise ({noise!r}) with its step {noise.half_width / K:.3g} m is "
+            f"{per_cell:.3g} integration steps per cell of {cell:g} m (at most "
+            f"{MAX_STEPS_PER_CELL}): use a step >= {cell / MAX_STEPS_PER_CELL:.3g} m, or, "
+            "for noise this much narrower than the cells, Algorithm 1 (noise=None), its "
+            "limit as the noise vanishes"
+        )
+
+
 def check_noise(noise) -> NoiseModel:
     """``noise`` itself if it is a valid :class:`NoiseModel` (a user's subclass is
     checked to be a symmetric density on ``[-Δ, Δ]``)."""
@@ -469,6 +526,7 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
     step = check_positive(step, "step")
     K = table_steps(delta, step)
     dr = delta / K
+    check_work(noise, step, K, unit, exact)
     h = 0.5 * dr
     # Chebyshev interpolants on [-1, 1] (scaled ν = (u - c)/h) in the monomial
     # basis, one block of rows per order (cubic, quintic)
