@@ -157,9 +157,10 @@ def weighted_mutual_information_2d(grid, beams, noise_rate, weight, max_range=No
     return out.reshape(grid.shape)
 
 
-def mutual_information_3d(grid, beams, noise_rate, volume_element=True, max_range=None):
-    """The 3-D sweep in Python: lattice lines across each direction, every voxel
-    the width-weighted mean of its crossings (SPEC §3); ``max_range`` in metres."""
+def mutual_information_3d_lattice(grid, beams, noise_rate, volume_element=True, max_range=None):
+    """The former 3-D sweep (:func:`rangemi.kernels.lattice.sweep3d`) in Python: lattice
+    lines across each direction, every voxel the width-weighted mean of its crossings;
+    ``max_range`` in metres."""
     from rangemi.kernels.lattice import LATTICE_3D
     from rangemi.kernels.lines import LINE_OFFSET
     from rangemi.kernels.raycast import trace3d
@@ -194,16 +195,95 @@ def mutual_information_3d(grid, beams, noise_rate, volume_element=True, max_rang
                     continue
                 cells = idx[:m][::-1]
                 widths = wid[:m][::-1].copy()
-                mi = beam_mutual_information(
-                    vac[cells],
-                    widths * h,
-                    dimension=3 if volume_element else 1,
-                    noise_rate=noise_rate,
-                    max_range=max_range,
-                )
+                mi = _line_mi_3d(vac[cells], widths * h, volume_element, noise_rate, max_range)
                 mi = mi / (h * h) if volume_element else mi  # cell units, as the kernel
                 np.add.at(num, cells, widths * mi)
                 np.add.at(den, cells, widths)
         seen = den > 0
         out[seen] += wt * (h * h if volume_element else 1.0) * num[seen] / den[seen]
     return out.reshape(grid.shape)
+
+
+def trace_python_3d(shape, start, direction):
+    """Voxels ``(flat index, length)`` crossed by a ray from ``start`` (x, y, z) along
+    ``direction``, by direct intersection: the crossings of every grid plane are
+    sorted and each piece between two goes to the voxel containing its midpoint."""
+    nz, ny, nx = shape
+    ts = {0.0}
+    for p, d, n in zip(start, direction, (nx, ny, nz), strict=True):
+        if d != 0.0:
+            ts.update(t for t in ((k - p) / d for k in range(n + 1)) if t >= 0)
+    ts = sorted(ts)
+    cells = []
+    for t0, t1 in itertools.pairwise(ts):
+        x, y, z = (p + 0.5 * (t0 + t1) * d for p, d in zip(start, direction, strict=True))
+        if 0 <= x < nx and 0 <= y < ny and 0 <= z < nz and t1 > t0:
+            cells.append(((int(z) * ny + int(y)) * nx + int(x), t1 - t0))
+    return cells
+
+
+def family_lines_3d(shape, u):
+    """The lines of direction ``u`` (x, y, z) of the 3-D sweep, as traced voxels.
+
+    The major axis is that of ``u``'s largest component (ties: z, x, y); the
+    lines are parallel to ``u`` through the points of the mid-plane of that
+    axis whose other two coordinates are half-integers. Yields ``(cells,
+    widths)`` in beam order (from the sensor outward, along ``u``) for every
+    line that crosses the grid, and the weight ``|u_major|`` of a crossing
+    (the inverse of the lines' total length in any voxel).
+    """
+    nz, ny, nx = shape
+    sizes = (nx, ny, nz)
+    a = np.abs(u)
+    major = 2 if a[2] >= a[0] and a[2] >= a[1] else (0 if a[0] >= a[1] else 1)
+    others = [k for k in range(3) if k != major]
+    reach = [0.5 * sizes[major] * a[k] / a[major] + 1 for k in others]
+    far = nx + ny + nz + 3
+    lines = []
+    ranges = [
+        range(math.floor(-r), math.ceil(sizes[k] + r) + 1)
+        for k, r in zip(others, reach, strict=True)
+    ]
+    for i, j in itertools.product(*ranges):
+        point = np.empty(3)
+        point[major] = 0.5 * sizes[major]
+        point[others[0]] = i + 0.5
+        point[others[1]] = j + 0.5
+        cells = trace_python_3d(shape, point + far * np.asarray(u), -np.asarray(u))
+        if cells:
+            cells = cells[::-1]
+            lines.append(([c for c, _ in cells], np.array([w for _, w in cells])))
+    return lines, float(a[major])
+
+
+def mutual_information_3d(
+    grid, beams, noise_rate, volume_element=True, max_range=None, only=None, noise=None
+):
+    """The 3-D sweep in Python (:mod:`rangemi.kernels.lines3d`): for each direction
+    the lines of its family, each voxel ``|u_major| Σ w MI`` over its crossings
+    (the width-weighted mean; ``max_range`` in metres; ``only``: direction
+    indices; ``noise``: Algorithm 2 per line)."""
+    h = grid.resolution
+    vac = np.exp(-grid.rate).ravel()
+    out = np.zeros(grid.size)
+    dirs, weights = beam_directions(3, beams)
+    if only is not None:
+        dirs, weights = dirs[list(only)], weights[list(only)]
+    for u, wt in zip(dirs, weights, strict=True):
+        lines, weight = family_lines_3d(grid.shape, u)
+        for cells, widths in lines:
+            mi = _line_mi_3d(vac[cells], widths * h, volume_element, noise_rate, max_range, noise)
+            np.add.at(out, cells, wt * weight * widths * mi)
+    return out.reshape(grid.shape)
+
+
+def _line_mi_3d(vacancy, widths, volume_element, noise_rate, max_range, noise=None):
+    """The per-beam API along one traced 3-D line (cells in beam order, metres)."""
+    return beam_mutual_information(
+        vacancy,
+        widths,
+        dimension=3 if volume_element else 1,
+        noise_rate=noise_rate,
+        max_range=max_range,
+        noise=noise,
+    )

@@ -8,7 +8,11 @@ once and convert from metres. Compilation options live in
 
 * :mod:`~rangemi.kernels.recursion` — Algorithm 1's per-cell recursion;
 * :mod:`~rangemi.kernels.lines`, :mod:`~rangemi.kernels.layouts`,
-  :mod:`~rangemi.kernels.sweep` — the parallel-line sweeps (2-D, 3-D);
+  :mod:`~rangemi.kernels.sweep` — the parallel-line sweeps (2-D);
+* :mod:`~rangemi.kernels.lines3d`, :mod:`~rangemi.kernels.sweep3`,
+  :mod:`~rangemi.kernels.prefetch` — the 3-D sweeps on line families
+  (:mod:`~rangemi.kernels.lattice`: the former lattice sweep, kept for the
+  benchmark, and Algorithm 2 on it);
 * :mod:`~rangemi.kernels.distorted`, :mod:`~rangemi.kernels.box`,
   :mod:`~rangemi.kernels.distorted_sweep` — Algorithm 2;
 * :mod:`~rangemi.kernels.coverage` — what given scans measure (conditional MI);

@@ -3,7 +3,7 @@ distorted line kernel of :mod:`.distorted` (issue 5).
 
 Same geometry as Algorithm 1's sweeps (SPEC §3): in 2-D the lines of one
 direction cross every cell exactly once and run in parallel, directions
-closer to the y axis on the transposed arrays (3-D: :mod:`.lattice`, shared
+closer to the y axis on the transposed arrays (3-D: :mod:`.sweep3`, shared
 with Algorithm 1). Inputs are in cell units (rates ``λh``, the noise tables built
 with ``unit = h``); ``out`` receives ``Σ_d weights[d] scale I_d(x)``.
 """

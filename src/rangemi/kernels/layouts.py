@@ -14,15 +14,20 @@ import math
 from numba import prange
 
 from .._numba import jit, pjit
+from .lines3d import LAYOUTS_3D, PAD, layout_shape_3d
 
 __all__ = [
     "TILE",
     "add_layout",
+    "add_layout_3d",
     "add_rows",
     "cell_layouts",
     "fill_layouts",
+    "fill_layouts_3d",
     "layout_index",
     "merge_layouts",
+    "merge_layouts_3d",
+    "world_index_3d",
 ]
 
 
@@ -158,3 +163,78 @@ def add_rows(results, rows, signs, first, prefix):
             else:
                 for c in range(lo, hi):
                     row[c] += s * prefix[c]
+
+
+# what :func:`_frame_row` does with a row of a 3-D layout
+_FILL, _ADD, _SUM = 0, 1, 2
+
+
+@jit(inline="always")
+def world_index_3d(layout, pp, qq, r, nz, ny, nx):
+    """Flat ``[z, y, x]`` index of the voxel at frame position ``(pp, qq, r)`` of a
+    3-D layout (:func:`.lines3d.layout_index_3d`, mirrored coordinates primed)."""
+    m = layout // 4
+    n_p, n_q, _ = layout_shape_3d(layout, nz, ny, nx)
+    p = n_p - 1 - pp if layout & 1 else pp
+    q = n_q - 1 - qq if layout & 2 else qq
+    if m == 2:
+        return (r * ny + q) * nx + p
+    if m == 0:
+        return (q * ny + p) * nx + r
+    return (q * ny + r) * nx + p
+
+
+@jit
+def _frame_row(flat, block, layout, qq, nz, ny, nx, mode):
+    """Slab ``qq`` (all ``r``, ``p``) of ``layout`` stored in ``block``: ``_FILL`` it
+    from the ``[z, y, x]`` array ``flat``, ``_ADD`` it to ``flat`` and zero it, or
+    ``_SUM`` it into ``flat``."""
+    n_p, _, n_r = layout_shape_3d(layout, nz, ny, nx)
+    row = n_p + 2 * PAD
+    for r in range(n_r):
+        base = (qq * n_r + r) * row + PAD
+        for pp in range(n_p):
+            j = world_index_3d(layout, pp, qq, r, nz, ny, nx)
+            if mode == _FILL:
+                block[base + pp] = flat[j]
+            elif mode == _ADD:
+                flat[j] += block[base + pp]
+                block[base + pp] = 0.0
+            else:
+                flat[j] += block[base + pp]
+
+
+@pjit
+def _frame_rows(flat, layouts, first, last, nz, ny, nx, mode):
+    """:func:`_frame_row` for every slab of the stored layouts ``first <= s < last``
+    of ``layouts`` (``(12 or 3, layout_size_3d)``, :func:`.lines3d.storage_3d`)."""
+    rows = max(nz, ny)  # slabs of a layout: n_q <= max(nz, ny)
+    step = LAYOUTS_3D // layouts.shape[0]  # stored row s holds layout s * step
+    for t in prange((last - first) * rows):
+        layout = (first + t // rows) * step
+        qq = t % rows
+        if qq < layout_shape_3d(layout, nz, ny, nx)[1]:
+            _frame_row(flat, layouts[layout // step], layout, qq, nz, ny, nx, mode)
+
+
+def fill_layouts_3d(src, nz, ny, nx, dst, ghost=0.0):
+    """Write the flat ``[z, y, x]`` array ``src`` into the ``(12 or 3,
+    layout_size_3d)`` array ``dst`` (the layouts of the 3-D line frames,
+    :mod:`.lines3d`), the ghost voxels set to ``ghost``."""
+    dst.fill(ghost)
+    _frame_rows(src, dst, 0, dst.shape[0], nz, ny, nx, _FILL)
+
+
+def add_layout_3d(src, layout, nz, ny, nx, total):
+    """``total[(z * ny + y) * nx + x] += `` the voxel in stored layout ``layout`` of
+    ``src`` (a row of it), then that row is zeroed (its ghost voxels too)."""
+    _frame_rows(total, src, layout, layout + 1, nz, ny, nx, _ADD)
+    src[layout].fill(0.0)
+
+
+def merge_layouts_3d(src, nz, ny, nx, total):
+    """``total[(z * ny + y) * nx + x]`` = the sum of voxel ``(z, y, x)`` over the
+    stored layouts of ``src``."""
+    total.fill(0.0)
+    for layout in range(src.shape[0]):  # one at a time: layouts share the voxels of total
+        _frame_rows(total, src, layout, layout + 1, nz, ny, nx, _SUM)

@@ -71,6 +71,7 @@ __all__ = [
     "reach_segment_2d",
     "reach_segment_3d",
     "reach_segment_weighted",
+    "reach_window_3d",
 ]
 
 #: Columns of the per-position scratch (the widest case: two weighted states + sums).
@@ -180,8 +181,9 @@ def reach_segment_1d(
 ):
     """:func:`reach_segment_2d` without the volume element (the state ``a_0``).
 
-    With ``by_width`` (3-D lattice lines) each cell gets ``out[cell] += w MI``
-    and ``den[cell] += w`` (:func:`.lattice.fold_direction`) instead of ``wt MI``.
+    With ``by_width`` (3-D lines) each cell gets ``out[cell] += wt w MI``
+    instead of ``wt MI``, and ``den[cell] += w`` unless ``den`` is empty (the
+    lattice's sums of widths, :func:`.lattice.fold_direction`).
     """
     a0 = wall1(lam_max)
     first = i1 - 1 if reverse else i0
@@ -220,32 +222,50 @@ def reach_segment_1d(
                     v0 = step1(0.0, lam[cj], reach - s, logr[cj])
                     value = max(a0 - exp_neg(depth) * (store[c, _S0] - v0), 0.0)
         if by_width:
-            out[cell] += w * value
-            den[cell] += w
+            out[cell] += (wt * w) * value
+            if den.shape[0] > 0:
+                den[cell] += w
         else:
             out[cell] += value * wt
 
 
 @jit
 def reach_segment_3d(lam, logr, idx, wid, m, lam_max, reach, store, num, den, by_width):
-    """:func:`reach_segment_2d` with the 3-D volume element (the state ``a_2``) along
-    a traced line: cells ``idx[:m]``, widths ``wid[:m]`` in walk order (from the far
-    end). With ``by_width`` each cell ``j`` gets ``num[j] += w MI``, ``den[j] += w``
-    (the width-weighted mean of :func:`.lattice.fold_direction`); without, ``num[j]
-    += MI``."""
+    """:func:`reach_window_3d` along a traced line: cells ``idx[:m]``, widths
+    ``wid[:m]`` in walk order (from the far end). With ``by_width`` each cell
+    ``j`` gets ``num[j] += w MI``, ``den[j] += w`` (the width-weighted mean of
+    :func:`.lattice.fold_direction`); without, ``num[j] += MI``."""
+    reach_window_3d(
+        lam, logr, idx, wid, 0, m, 0, 1.0, num, den, lam_max, reach, store, False, by_width
+    )
+
+
+@jit
+def reach_window_3d(
+    lam, logr, rel, width, i0, i1, off, wt, out, den, lam_max, reach, store, reverse, by_width
+):
+    """:func:`reach_segment_2d` with the 3-D volume element (the state ``a_2``).
+
+    Each cell gets ``out[cell] += wt MI``; with ``by_width`` (3-D lines,
+    :mod:`.sweep3`) ``out[cell] += wt w MI`` instead, and ``den[cell] += w``
+    unless ``den`` is empty.
+    """
     inv = 1.0 / lam_max
     a0, a1, a2, b1, b2 = wall3(lam_max)
+    first = i1 - 1 if reverse else i0
+    step = -1 if reverse else 1
     c = np.uint64(0)
     beyond = True
     s = 0.0
     total = 0.0
     block = -1
     solid = -1
-    for k in range(m):
+    for k in range(i1 - i0):
         t = np.uint64(k)
-        cell = np.uint64(idx[t])
+        i = np.uint64(first + step * k)
+        cell = np.uint64(rel[i] + off)
         lam_c = lam[cell]
-        w = wid[t]
+        w = width[i]
         x = lam_c * w
         a0, a1, a2, b1, b2 = step3(a0, a1, a2, b1, b2, lam_c, w, logr[cell])
         total += x
@@ -260,7 +280,7 @@ def reach_segment_3d(lam, logr, idx, wid, m, lam_max, reach, store, num, den, by
         store[t, _S3] = b1
         store[t, _S4] = b2
         store[t, _C] = total
-        s, beyond, c = _cut(s, w, reach, beyond, c, wid, 0, 1)
+        s, beyond, c = _cut(s, w, reach, beyond, c, width, first, step)
         value = a2
         if not beyond and block < np.int64(c):
             if solid < np.int64(c):  # the wall carried through free cells
@@ -268,7 +288,7 @@ def reach_segment_3d(lam, logr, idx, wid, m, lam_max, reach, store, num, den, by
             else:
                 depth = total - store[c, _C]
                 if depth <= DEEP:
-                    cj = np.uint64(idx[c])
+                    cj = np.uint64(rel[np.uint64(first + step * np.int64(c))] + off)
                     v0, v1, v2, u1, u2 = step3(
                         0.0,
                         inv,
@@ -287,10 +307,11 @@ def reach_segment_3d(lam, logr, idx, wid, m, lam_max, reach, store, num, den, by
                     lin = d2 + 2.0 * s * d1 + s * s * d0 + depth * (e2 + 2.0 * s * e1)
                     value = max(a2 - exp_neg(depth) * lin, 0.0)
         if by_width:
-            num[cell] += w * value
-            den[cell] += w
+            out[cell] += (wt * w) * value
+            if den.shape[0] > 0:
+                den[cell] += w
         else:
-            num[cell] += value
+            out[cell] += value * wt
 
 
 @jit

@@ -53,7 +53,9 @@ from .fastlog import bits_to_float
 
 __all__ = [
     "SERIES_3D",
+    "SMALL_3D",
     "cell_terms2",
+    "e3_series",
     "g_series",
     "gamma_terms",
     "line_mi",
@@ -61,10 +63,12 @@ __all__ = [
     "line_mi_2d",
     "line_mi_3d",
     "step1",
+    "step1_lanes",
     "step2",
     "step2_p",
     "step2_pair",
     "step3",
+    "step3_lanes",
     "wall1",
     "wall2",
     "wall3",
@@ -336,6 +340,84 @@ def step3(a0, a1, a2, b1, b2, lam, w, logr):
     n1 = p * (a1 + w * a0 + x * b1) + wg1 * (1.0 - logr)
     m1 = p * (b1 + w) + wg1
     n0 = p * a0 - g0 * logr
+    return n0, n1, n2, m1, m2
+
+
+#: Below this x, :func:`step3_table` takes its terms from one positive series.
+SMALL_3D = 0.25
+# E_3(x) = Σ_m x^m / (m + 3)!: 12 terms reach full precision below SMALL_3D
+# (x^12 / 15! < 1e-19 of E_3(0) = 1/6)
+_E0, _E1, _E2, _E3, _E4, _E5, _E6, _E7, _E8, _E9, _E10, _E11 = (
+    1.0 / math.factorial(m + 3) for m in range(12)
+)
+
+
+@jit(inline="always")
+def e3_series(x):
+    """``E_3(x) = Σ_m x^m / (m + 3)! = (e^x − 1 − x − x²/2) / x³`` for ``0 <= x < SMALL_3D``
+    (Estrin's scheme: short dependency chains)."""
+    x2 = x * x
+    x4 = x2 * x2
+    low = (_E0 + _E1 * x) + x2 * (_E2 + _E3 * x)
+    mid = (_E4 + _E5 * x) + x2 * (_E6 + _E7 * x)
+    high = (_E8 + _E9 * x) + x2 * (_E10 + _E11 * x)
+    return low + x4 * (mid + x4 * high)
+
+
+@jit(inline="always")
+def _lane_terms(x):
+    """``(p, px, g_0, g_1, g_2)`` of a crossing at ``x = λw`` for :func:`step3_lanes`.
+
+    ``γ(k+1, x) = k! e^{-x} Σ_{j>k} x^j / j!``, so with ``E_k(x) = Σ_m x^m /
+    (m + k)!`` (positive series: no cancellation), ``E_2 = 1/2 + x E_3``,
+    ``E_1 = 1 + x E_2`` and ``e^{-x} = 1 / (1 + x E_1)``: ``g_0 = p x E_1``,
+    ``g_1 = p x E_2``, ``g_2 = 2 p x E_3`` (full precision below
+    :data:`SMALL_3D`; x = 0 gives the free cell exactly). Opaque crossings
+    (``x > WALL_X``) take ``p = 0``, ``g_0 = 1``, ``g_1 = 1/x``, ``g_2 = 2/x²``
+    from the same division (their series overflows harmlessly: it is not used).
+    """
+    opaque = x > WALL_X
+    e3 = e3_series(x)
+    e2 = 0.5 + x * e3
+    e1 = 1.0 + x * e2
+    r = 1.0 / (x if opaque else 1.0 + x * e1)
+    p = 0.0 if opaque else r
+    px = 0.0 if opaque else r * x
+    g0 = 1.0 if opaque else px * e1
+    g1 = r if opaque else px * e2
+    g2 = 2.0 * (r * r if opaque else px * e3)
+    return p, px, g0, g1, g2
+
+
+@jit(inline="always")
+def step1_lanes(a0, lam, w, logr):
+    """:func:`step1` without branches, for SIMD lanes (:mod:`.sweep3`); only for
+    ``λw < SMALL_3D`` or ``λw > WALL_X``."""
+    p, _, g0, _, _ = _lane_terms(lam * w)
+    return p * a0 - g0 * logr
+
+
+@jit(inline="always")
+def step3_lanes(a0, a1, a2, b1, b2, lam, w, logr):
+    """:func:`step3` without branches, for SIMD lanes (:mod:`.sweep3`); only for
+    ``λw < SMALL_3D`` or ``λw > WALL_X``.
+
+    The update is expanded so that each new state variable is its old value
+    times ``p`` plus products of the others with per-voxel factors (short
+    dependency chains from voxel to voxel).
+    """
+    p, px, g0, g1, g2 = _lane_terms(lam * w)
+    ww = w * w
+    pw = p * w
+    pw2 = 2.0 * pw
+    pww = p * ww
+    wg1 = w * g1
+    wg2 = ww * g2
+    n0 = p * a0 - g0 * logr
+    n1 = p * a1 + (pw * a0 + px * b1 + wg1 * (1.0 - logr))
+    m1 = p * b1 + (pw + wg1)
+    n2 = p * a2 + ((pw2 * a1 + pww * a0) + px * (b2 + (2.0 * w) * b1) + wg2 * (2.0 - logr))
+    m2 = p * b2 + (pw2 * b1 + (pww + wg2))
     return n0, n1, n2, m1, m2
 
 

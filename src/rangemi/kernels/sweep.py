@@ -13,7 +13,7 @@ by band of :data:`BAND_ROWS` rows (cache reuse between neighbouring lines)
 on the memory layout in which the walk is monotone
 (:func:`.lines.direction_frame`, :mod:`.layouts`).
 
-3-D (and Algorithm 2 in 3-D): :mod:`.lattice`.
+3-D (and Algorithm 2 in 3-D): :mod:`.sweep3` on the line families of :mod:`.lines3d`.
 
 Inputs are cell-unit arrays (see :mod:`.recursion`); outputs are added into
 ``out`` (flat, C order) already multiplied by ``weights[d] * scale``.

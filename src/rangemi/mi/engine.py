@@ -27,10 +27,20 @@ import numpy as np
 from .._validation import check_bool, check_int, check_max_range, check_positive
 from ..defaults import DEFAULT_BEAMS
 from ..geometry import beam_directions, check_beam_count
-from ..kernels import lattice, sweep
+from ..kernels import sweep, sweep3
 from ..kernels.distorted_sweep import sweep2d_distorted
-from ..kernels.layouts import add_layout, add_rows, cell_layouts, fill_layouts, merge_layouts
+from ..kernels.layouts import (
+    add_layout,
+    add_layout_3d,
+    add_rows,
+    cell_layouts,
+    fill_layouts,
+    fill_layouts_3d,
+    merge_layouts,
+    merge_layouts_3d,
+)
 from ..kernels.lines import direction_frame
+from ..kernels.lines3d import frame_3d, layout_count_3d, layout_size_3d, storage_3d
 from .noise import check_noise, noise_tables
 from .views import view_windows
 
@@ -171,7 +181,8 @@ class Sweeper:
         The sensor's range in cells (``inf``: unlimited; :meth:`ScanSetup.reach`).
 
     Surfaces are accumulated in the layouts the kernels use (2-D: four,
-    :mod:`rangemi.kernels.layouts`) and read with :meth:`total`.
+    :mod:`rangemi.kernels.layouts`; 3-D: twelve, or three for large grids,
+    :mod:`rangemi.kernels.lines3d`) and read with :meth:`total`.
     """
 
     def __init__(
@@ -192,6 +203,13 @@ class Sweeper:
             self.lam, self.logr = self.lam_l[0], self.logr_l[0]
         else:
             self.lam, self.logr = cell_terms(grid.rate.ravel() * h, self.lam_max)
+        if self.ndim == 3:
+            # the 3-D kernels read and write the grid in the layouts of the line
+            # frames (12, or 3 for large grids)
+            self.layouts_3d = layout_count_3d(self.shape, 3 if tables is None else 2)
+            if tables is None:
+                self.lam_l = self._layouts_3d("lam", self.lam, self.lam_max)
+                self.logr_l = self._layouts_3d("logr", self.logr, 0.0)
         self.scale = h ** (self.ndim - 1) if volume_element else 1.0
         self.volume = volume_element
         self.q = q
@@ -205,6 +223,8 @@ class Sweeper:
                     "(Algorithm 1) only; drop noise= or given="
                 )
             self.rate = np.ascontiguousarray(grid.rate.ravel() * h)
+            if self.ndim == 3:
+                self.rate_l = self._layouts_3d("rate", self.rate, math.inf)
             if self.ndim == 2:
                 ny, nx = self.shape
                 self.rate_t = np.ascontiguousarray(self.rate.reshape(ny, nx).T).ravel()
@@ -217,7 +237,11 @@ class Sweeper:
         else:
             if q is not None:
                 raise ValueError("conditional bounds are implemented for 2-D maps only")
-            self.out = self._buffer("out", (self.count, grid.size), zero=True)
+            if self.ndim == 3:
+                shape = (self.count, self.layouts_3d, layout_size_3d(*self.shape))
+            else:
+                shape = (self.count, grid.size)
+            self.out = self._buffer("out", shape, zero=True)
 
     def _buffer(self, name, shape, zero=False):
         """A work array of ``shape`` from :attr:`buffers`, made (and kept) if missing."""
@@ -227,6 +251,13 @@ class Sweeper:
             self.buffers[name] = a
         elif zero:
             a.fill(0.0)
+        return a
+
+    def _layouts_3d(self, name, flat, ghost):
+        """``flat`` (a 3-D grid, C order) in the layouts of :mod:`rangemi.kernels.lines3d`,
+        its ghost voxels set to ``ghost``."""
+        a = self._buffer(name, (self.layouts_3d, layout_size_3d(*self.shape)))
+        fill_layouts_3d(flat, *self.shape, a, ghost)
         return a
 
     @property
@@ -259,35 +290,35 @@ class Sweeper:
 
     def _run_3d(self, dirs, weights):
         nz, ny, nx = self.shape
-        chunks = min(self.chunks, dirs.shape[0])
         t = self.noise
         if t is None:
-            lattice.sweep3d(
-                self.lam,
-                self.logr,
+            sweep3.sweep3d_lines(
+                self.lam_l,
+                self.logr_l,
                 nz,
                 ny,
                 nx,
                 dirs,
+                sweep3.opposite_directions_3d(dirs),
                 weights,
                 self.lam_max,
                 self.scale,
-                chunks,
                 self.out[0],
+                self.chunks,
                 self.volume,
                 self.reach,
             )
             return
-        lattice.sweep3d_distorted(
-            self.rate,
+        sweep3.sweep3d_lines_distorted(
+            self.rate_l,
             nz,
             ny,
             nx,
             dirs,
             weights,
             self.scale,
-            chunks,
             self.out[0],
+            self.chunks,
             t.kern,
             t.wallv,
             t.params,
@@ -346,7 +377,10 @@ class Sweeper:
         )
 
     def layouts(self, dirs):
-        """The memory layouts the kernels write for directions ``dirs`` (2-D; ``{0}`` in 3-D)."""
+        """The memory layouts the kernels write for directions ``dirs``."""
+        if self.ndim == 3:
+            n = self.layouts_3d
+            return {int(storage_3d(frame_3d(*(float(c) for c in u), n)[0], n)) for u in dirs}
         if self.ndim != 2 or self.noise is not None:
             return {0, 2} if self.ndim == 2 else {0}
         ny, nx = self.shape
@@ -360,6 +394,9 @@ class Sweeper:
         if self.ndim == 2:
             for layout in sorted(touched):
                 add_layout(self.out[i], layout, *self.shape, prefix)
+        elif self.ndim == 3:
+            for layout in sorted(touched):
+                add_layout_3d(self.out[i], layout, *self.shape, prefix)
         else:
             prefix += self.out[i]
             self.out[i].fill(0.0)
@@ -377,6 +414,10 @@ class Sweeper:
         if self.ndim == 2:
             total = np.empty(self.cells)
             merge_layouts(self.out[i], self.shape[0], self.shape[1], total)
+            return total
+        if self.ndim == 3:
+            total = np.empty(self.cells)
+            merge_layouts_3d(self.out[i], *self.shape, total)
             return total
         return self.out[i].copy()
 
@@ -398,7 +439,12 @@ def paired_order(dirs):
     """The directions in sweep order with each one followed by its opposite
     (:func:`rangemi.kernels.sweep.opposite_directions`), and the positions at
     which a batch may end without parting a pair."""
-    partner = sweep.opposite_directions(dirs) if dirs.shape[1] == 2 else np.full(len(dirs), -1)
+    if dirs.shape[1] == 2:
+        partner = sweep.opposite_directions(dirs)
+    elif dirs.shape[1] == 3:
+        partner = sweep3.opposite_directions_3d(dirs)
+    else:
+        partner = np.full(len(dirs), -1)
     order, ends, seen = [], [], set()
     for i in range(len(dirs)):
         if i in seen:
