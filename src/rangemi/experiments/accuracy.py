@@ -17,10 +17,11 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
-from scipy.integrate import quad
+from scipy.integrate import IntegrationWarning, quad
 from scipy.stats import spearmanr
 
 from ..baselines import monte_carlo, no_volume_element
@@ -29,7 +30,9 @@ from ..mi.information import beam_mutual_information, mutual_information
 
 __all__ = [
     "beam_quadrature",
+    "OPTICAL_DEPTHS",
     "demo_room",
+    "optical_depth_sweep",
     "quadrature_table",
     "volume_element",
     "write_accuracy",
@@ -40,19 +43,42 @@ __all__ = [
 MEANINGFUL_MI = 1e-9
 
 
-def beam_quadrature(rates, widths, dimension: int, noise_rate: float) -> float:
+def _integrate(f, a: float, b: float, epsabs: float) -> float:
+    """``∫_a^b f`` to 1e-13 relative or ``epsabs``; where rounding keeps quad from
+    that (a piece whose integrand changes sign), to 100 times ``epsabs``."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", IntegrationWarning)
+        try:
+            return quad(f, a, b, epsabs=epsabs, epsrel=1e-13, limit=200)[0]
+        except IntegrationWarning:
+            pass
+    return quad(f, a, b, epsabs=100.0 * epsabs, epsrel=1e-13, limit=200)[0]
+
+
+def beam_quadrature(rates, widths, dimension: int, noise_rate: float, *, terms: bool = False):
     """MI (nats·m^(n−1), per unit dθ) of one beam by numerical integration.
 
     ``rates`` λ per metre (``inf`` = occupied, clipped to Λ), ``widths`` in
     metres, from the sensor outward; an occupied wall (rate Λ) lies beyond.
-    ``MI = −∫ f ln f r^{n−1} dr − (1 − ln Λ) ∫ f r^{n−1} dr``, the second term
-    being ``h(Z|M)`` for the barely distorted noise ``Λ e^{−Λr}``.
+    ``MI = h(Z) − h(Z|M) = −∫ f ln f r^{n−1} dr − (1 − ln Λ) ∫ f r^{n−1} dr``,
+    the second term being ``h(Z|M)`` for the barely distorted noise
+    ``Λ e^{−Λr}``. The two are integrated as one integrand per cell,
+    ``t e^{−τ} r^{n−1} (τ − 1 − ln t + ln(Λ/λ))`` in ``τ = λu`` (``t`` the
+    probability of reaching the cell), so that nearly free cells (``λw`` down
+    to 1e-12), whose MI is a tiny difference of two entropy terms of order
+    ``ln Λ``, lose no digits to cancellation; the wall's piece, whose terms
+    cancel to ``−t ln t``, is integrated in closed form.
+
+    With ``terms=True`` returns ``(MI, |h(Z)| + |h(Z|M)|)``: the size of the
+    entropy terms, the scale that rounding errors of any method are relative to.
     """
     n1 = dimension - 1
     log_t = 0.0  # log probability of reaching the current cell
     start = 0.0
+    mi = 0.0
     h_z = 0.0
     moment = 0.0
+    log_noise = math.log(noise_rate)
     pieces = [*zip(rates, widths, strict=True), (math.inf, math.inf)]
     for rate, width in pieces:
         lam = min(float(rate), noise_rate)
@@ -64,9 +90,31 @@ def beam_quadrature(rates, widths, dimension: int, noise_rate: float) -> float:
             break
         t = math.exp(log_t)
         log_l = math.log(lam)
+        if math.isinf(width):  # the wall: in closed form (its terms cancel to -t ln t)
+            wall = sum(  # (k+1)! - k! (1 + ln t + ln(λ/Λ)), summed small terms first
+                math.comb(n1, k)
+                * start ** (n1 - k)
+                * lam**-k
+                * math.factorial(k)
+                * (k - (log_l - log_noise) - log_t)
+                for k in range(n1 + 1)
+            )
+            mi += t * wall
+            if terms:
+                moments = [math.comb(n1, k) * start ** (n1 - k) * lam**-k for k in range(n1 + 1)]
+                mass = sum(m * math.factorial(k) for k, m in enumerate(moments))
+                h_z -= t * sum(
+                    m * ((log_t + log_l) * math.factorial(k) - math.factorial(k + 1))
+                    for k, m in enumerate(moments)
+                )
+                moment += t * mass
+            break
 
         def radius(tau, s=start, lam=lam):
             return (s + tau / lam) ** n1
+
+        def info(tau, t=t, shift=-1.0 - log_t + log_noise - log_l):
+            return t * math.exp(-tau) * (tau + shift) * radius(tau)
 
         def ent(tau, t=t, log_t=log_t, log_l=log_l):
             return -t * math.exp(-tau) * (log_t + log_l - tau) * radius(tau)
@@ -74,13 +122,20 @@ def beam_quadrature(rates, widths, dimension: int, noise_rate: float) -> float:
         def mass(tau, t=t):
             return t * math.exp(-tau) * radius(tau)
 
+        # tolerances: 1e-13 relative, or 1e-15 of the integrand's size over the piece
+        size = t * min(x, 1.0) * (start + width) ** n1
+        shift = abs(log_noise - log_l - log_t) + 1.0
         cuts = [0.0] + [c for c in (1.0, 10.0, 50.0) if c < x] + [min(x, 800.0)]
         for a, b in itertools.pairwise(cuts):
-            h_z += quad(ent, a, b, epsabs=1e-15, epsrel=1e-12, limit=200)[0]
-            moment += quad(mass, a, b, epsabs=1e-15, epsrel=1e-12, limit=200)[0]
+            mi += _integrate(info, a, b, 1e-15 * size * shift)
+            if terms:
+                h_z += _integrate(ent, a, b, 1e-15 * size * shift)
+                moment += _integrate(mass, a, b, 1e-15 * size)
         log_t -= x
         start += width
-    return h_z - (1.0 - math.log(noise_rate)) * moment
+    if terms:
+        return mi, abs(h_z) + abs((1.0 - log_noise) * moment)
+    return mi
 
 
 def _random_beam(rng, cells: int):
@@ -91,6 +146,32 @@ def _random_beam(rng, cells: int):
     rate[0] = min(rate[0], 1.0)  # the sensor does not stand inside a wall
     widths = rng.uniform(0.01, 0.14, cells)
     return rate, widths
+
+
+def _error_row(samples, dimension: int, noise_rate: float) -> dict:
+    """Errors of Algorithm 1 against :func:`beam_quadrature` over the beams ``samples``."""
+    errors, values, scales = [], [], []
+    for rate, widths in samples:
+        exact, scale = beam_quadrature(rate, widths, dimension, noise_rate, terms=True)
+        ours = beam_mutual_information(
+            np.exp(-rate), widths, dimension=dimension, noise_rate=noise_rate
+        )[0]
+        errors.append(abs(ours - exact))
+        values.append(exact)
+        scales.append(scale)
+    errors, values = np.array(errors), np.abs(values)
+    informative = values > MEANINGFUL_MI
+    rel = errors[informative] / values[informative]
+    return {
+        "dimension": dimension,
+        "noise_rate": noise_rate,
+        "beams": len(samples),
+        "max_abs_error": float(errors.max()),
+        "max_rel_error": float(rel.max()) if rel.size else 0.0,
+        "median_rel_error": float(np.median(rel)) if rel.size else 0.0,
+        "max_error_of_entropy": float((errors / np.array(scales)).max()),
+        "mean_mi": float(values.mean()),
+    }
 
 
 def quadrature_table(
@@ -105,31 +186,46 @@ def quadrature_table(
     """
     rng = np.random.default_rng(seed)
     samples = [_random_beam(rng, cells) for _ in range(beams)]
+    return [
+        _error_row(samples, dimension, noise_rate)
+        for noise_rate in noise_rates
+        for dimension in (1, 2, 3)
+    ]
+
+
+#: Decades of the optical depth ``λw`` of one cell swept by :func:`optical_depth_sweep`.
+OPTICAL_DEPTHS = tuple(10.0**e for e in range(-12, 4))
+
+
+def optical_depth_sweep(
+    *,
+    depths=OPTICAL_DEPTHS,
+    beams: int = 6,
+    cells: int = 12,
+    seed: int = 0,
+    noise_rates=(9e100,),
+) -> list[dict]:
+    """Errors of Algorithm 1 against quadrature on beams whose cells all have one ``λw``.
+
+    For each optical depth ``λw`` of :data:`OPTICAL_DEPTHS` (1e-12: nearly
+    free cells, where the recursion's series take over; 1e3: opaque ones),
+    ``beams`` random beams of ``cells`` cells of random widths (1-14 cm, wider
+    where ``λw > 5`` so that ``λ = λw / w`` stays below 500 per metre, whose
+    vacancy ``e^{−λ}`` is still a float), an occupied wall beyond; per
+    dimension n = 1, 2, 3 and Λ the row of :func:`quadrature_table` plus
+    ``lambda_w``.
+    """
+    rng = np.random.default_rng(seed)
     rows = []
-    for noise_rate in noise_rates:
-        for dimension in (1, 2, 3):
-            errors, values = [], []
-            for rate, widths in samples:
-                exact = beam_quadrature(rate, widths, dimension, noise_rate)
-                ours = beam_mutual_information(
-                    np.exp(-rate), widths, dimension=dimension, noise_rate=noise_rate
-                )[0]
-                errors.append(abs(ours - exact))
-                values.append(exact)
-            errors, values = np.array(errors), np.abs(values)
-            informative = values > MEANINGFUL_MI
-            rel = errors[informative] / values[informative]
-            rows.append(
-                {
-                    "dimension": dimension,
-                    "noise_rate": noise_rate,
-                    "beams": beams,
-                    "max_abs_error": float(errors.max()),
-                    "max_rel_error": float(rel.max()) if rel.size else 0.0,
-                    "median_rel_error": float(np.median(rel)) if rel.size else 0.0,
-                    "mean_mi": float(values.mean()),
-                }
-            )
+    for depth in depths:
+        samples = []
+        base = max(0.01, depth / 500.0)  # λ <= 500 per metre: its vacancy is a float
+        for _ in range(beams):
+            widths = rng.uniform(base, 14.0 * base, cells)
+            samples.append((depth / widths, widths))
+        for noise_rate in noise_rates:
+            for dimension in (1, 2, 3):
+                rows.append({"lambda_w": depth, **_error_row(samples, dimension, noise_rate)})
     return rows
 
 
