@@ -29,8 +29,8 @@ from ..grid import OccupancyGrid
 from ..mi.information import beam_mutual_information, mutual_information
 
 __all__ = [
-    "beam_quadrature",
     "OPTICAL_DEPTHS",
+    "beam_quadrature",
     "demo_room",
     "optical_depth_sweep",
     "quadrature_table",
