@@ -58,3 +58,27 @@ def test_volume_element_outputs(tmp_path):
     saved = np.load(paths[1])
     np.testing.assert_array_equal(saved["algorithm1"], volume["algorithm1"])
     assert "correlation" in json.loads(paths[2].read_text())["volume_element"]
+
+
+@pytest.mark.parametrize("depth", [1e-12, 1e-6, 1.0, 1e3])
+@pytest.mark.parametrize("dimension", [1, 2, 3])
+def test_quadrature_keeps_its_digits_for_nearly_free_and_opaque_cells(depth, dimension):
+    """The MI of nearly free cells is a tiny difference of two entropy terms of order
+    ln Λ: the quadrature integrates it as one integrand and must still agree."""
+    rng = np.random.default_rng(1)
+    base = max(0.01, depth / 500)
+    widths = rng.uniform(base, 14 * base, 6)
+    rates = depth / widths
+    ref = float(beam_mi_quadrature(rates, widths, dimension, 9e100))
+    assert beam_quadrature(rates, widths, dimension, 9e100) == pytest.approx(ref, rel=1e-13)
+
+
+def test_optical_depth_sweep_rows():
+    from rangemi.experiments.accuracy import optical_depth_sweep
+
+    rows = optical_depth_sweep(depths=(1e-9, 1.0), beams=2, cells=4, noise_rates=(9e100, 1e3))
+    assert len(rows) == 2 * 2 * 3
+    assert {r["lambda_w"] for r in rows} == {1e-9, 1.0}
+    for r in rows:
+        assert r["max_error_of_entropy"] < 1e-14
+        assert r["max_rel_error"] < (1e-6 if r["lambda_w"] < 1e-6 else 1e-13)

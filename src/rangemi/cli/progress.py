@@ -13,7 +13,7 @@ from contextlib import contextmanager
 
 import click
 
-__all__ = ["progress_bar", "run_with_progress"]
+__all__ = ["progress_bar", "run_with_progress", "two_bars"]
 
 
 @contextmanager
@@ -79,3 +79,60 @@ def run_with_progress(func, *args, label: str, unit: str = "direction", **kwargs
     """``func(*args, progress=..., **kwargs)`` with a :func:`progress_bar` shown."""
     with progress_bar(label, unit=unit) as progress:
         return func(*args, progress=progress, **kwargs)
+
+
+@contextmanager
+def two_bars(label: str, *, unit: str, enabled=None, every: float = 60.0):
+    """Two ``progress(done, total, label)`` callbacks: over the parts of a long job
+    (``unit``) and within the part running, shown as a percentage.
+
+    On a terminal, two tqdm bars (the inner one restarts with each part);
+    elsewhere (logs, pipes) a line per part and, within one, a line at most
+    every ``every`` seconds. ``enabled`` forces the bars on or off (off: silent).
+    """
+    start = time.perf_counter()
+    interactive = sys.stderr.isatty() if enabled is None else bool(enabled)
+    lines = enabled is None and not interactive
+    outer = inner = None
+    if interactive:
+        from tqdm import tqdm
+
+        outer = tqdm(desc=label, unit=unit, file=sys.stderr, position=0, leave=False)
+        inner = tqdm(
+            desc="  steps",
+            total=100,
+            file=sys.stderr,
+            position=1,
+            leave=False,
+            bar_format="{l_bar}{bar}| {n:.0f}% [{elapsed}{postfix}]",
+        )
+    said = {"part": None, "at": 0.0}
+
+    def over(done, total, text):
+        if lines and text != said["part"]:
+            click.echo(f"[{done:g}/{total:g} {unit}s] {text}", err=True)
+        said["part"], said["at"] = text, time.perf_counter()
+        if outer is not None:
+            outer.total = total
+            outer.n = done
+            outer.set_postfix_str(text, refresh=False)
+            outer.refresh()
+            inner.reset(total=100)
+
+    def within(done, total, text):
+        if lines and time.perf_counter() - said["at"] >= every:
+            said["at"] = time.perf_counter()
+            click.echo(f"    {100.0 * done / total:5.1f} % {text}", err=True)
+        if inner is not None:
+            inner.n = min(100.0, 100.0 * done / total) if total else 0.0
+            inner.set_postfix_str(text, refresh=False)
+            inner.refresh()
+
+    try:
+        yield over, within
+    finally:
+        for bar in (inner, outer):
+            if bar is not None:
+                bar.close()
+    if lines:
+        click.echo(f"{label}: done in {time.perf_counter() - start:.0f} s", err=True)

@@ -36,6 +36,7 @@ __all__ = [
     "quadrature_table",
     "volume_element",
     "write_accuracy",
+    "write_volume_element",
 ]
 
 
@@ -292,6 +293,21 @@ def volume_element(grid=None, *, beams: int = 200, samples: int = 200, seed: int
     return out
 
 
+def write_volume_element(volume: dict, out_dir) -> Path:
+    """Write the surfaces of :func:`volume_element` (and the map's occupancy) to
+    ``out_dir/volume_element.npz``; returns the path."""
+    npz = Path(out_dir) / "volume_element.npz"
+    np.savez_compressed(
+        npz,
+        monte_carlo=volume["monte_carlo"],
+        monte_carlo_error=volume["monte_carlo_error"],
+        algorithm1=volume["algorithm1"],
+        no_volume_element=volume["no_volume_element"],
+        occupancy=volume["grid"].occupancy,
+    )
+    return npz
+
+
 def write_accuracy(table: list[dict], volume: dict, out_dir) -> list[Path]:
     """Write ``accuracy_quadrature.csv``, ``volume_element.npz`` and ``accuracy.json``."""
     out_dir = Path(out_dir)
@@ -308,15 +324,7 @@ def write_accuracy(table: list[dict], volume: dict, out_dir) -> list[Path]:
     ]
     lines = [",".join(keys)] + [",".join(f"{row[k]:.6g}" for k in keys) for row in table]
     csv.write_text("\n".join(lines) + "\n")
-    npz = out_dir / "volume_element.npz"
-    np.savez_compressed(
-        npz,
-        monte_carlo=volume["monte_carlo"],
-        monte_carlo_error=volume["monte_carlo_error"],
-        algorithm1=volume["algorithm1"],
-        no_volume_element=volume["no_volume_element"],
-        occupancy=volume["grid"].occupancy,
-    )
+    npz = write_volume_element(volume, out_dir)
     js = out_dir / "accuracy.json"
     js.write_text(
         json.dumps(

@@ -46,6 +46,7 @@ __all__ = [
     "RangeRow",
     "SpeedRow",
     "crossing_side",
+    "crossings",
     "machine",
     "random_map",
     "range_ratios",
@@ -225,6 +226,26 @@ def crossing_side(ratio_by_side: dict[int, float], target: float) -> float | Non
     return float(math.exp((math.log(target) - intercept) / slope))
 
 
+def crossings(rows: list[SpeedRow], targets=(200, 1500)) -> dict:
+    """Where each baseline's ratio reaches each target, from the *measured* rows only.
+
+    Returns ``{method: {target: {"side": s, "how": how}}}`` with ``how``
+    ``"measured"`` (interpolated between measured sides, or below the
+    smallest), ``"fitted"`` (a power law through the last three measured
+    sides, beyond them) or ``"not reached"`` (``side`` None).
+    """
+    by = ratios([r for r in rows if r.measured])
+    out = {}
+    for method, ratio_by_side in by.items():
+        top = max(ratio_by_side, default=0)
+        out[method] = {}
+        for target in targets:
+            side = crossing_side(ratio_by_side, target)
+            how = "not reached" if side is None else "measured" if side <= top else "fitted"
+            out[method][target] = {"side": side, "how": how}
+    return out
+
+
 def machine() -> dict:
     """What the timings ran on."""
     return {
@@ -315,6 +336,7 @@ def run_range_speed(
     sides=None,
     reaches=RANGES,
     real=None,
+    random: bool = True,
     clock: str = "wall",
     progress=None,
 ) -> list[RangeRow]:
@@ -337,6 +359,8 @@ def run_range_speed(
     real : (str, OccupancyGrid), optional
         A named real 2-D map whose central crops are timed too (sides larger
         than the map are skipped).
+    random : bool
+        Time the random maps (False: only the crops of ``real``).
     progress : callable, optional
         ``progress(done, total, label)`` before each timing.
 
@@ -349,7 +373,7 @@ def run_range_speed(
         raise ValueError(f"clock must be 'wall' or 'cpu', got {clock!r}")
     progress = as_progress(progress)
     resolution = 0.05 if real is None else real[1].resolution
-    maps = [("random", lambda side: random_map(side, seed, resolution))]
+    maps = [("random", lambda side: random_map(side, seed, resolution))] if random else []
     if real is not None:
         maps.append((real[0], lambda side: _crop(real[1], side)))
     sigma = sigma_cells * resolution

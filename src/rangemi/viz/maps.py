@@ -297,6 +297,9 @@ def surfaces_row(
     titles,
     *,
     label: str = "mutual information (nats·m)",
+    marks=None,
+    mark_label: str = "best view",
+    grids=None,
 ):
     """A figure with several surfaces over one map side by side, each its own colour scale.
 
@@ -308,6 +311,16 @@ def surfaces_row(
         One per panel, shaped like the grid.
     titles : sequence of str
         One per panel.
+    label : str, optional
+        The colour bars' label.
+    marks : sequence of (x, y) or None, optional
+        One world position (metres) per panel to mark with a red star
+        (None: no mark on that panel).
+    mark_label : str, optional
+        The legend entry of the marks.
+    grids : sequence of OccupancyGrid, optional
+        One map per panel when they differ (e.g. in which cells are unknown);
+        default ``grid`` for every panel.
 
     Returns
     -------
@@ -320,8 +333,23 @@ def surfaces_row(
     height = 3.6
     width = height * min(max(nx / ny, 0.6), 2.5) + 0.9
     fig, axes = new_figure(len(surfaces), width=width, height=height)
-    for ax, values, title in zip(np.atleast_1d(axes), surfaces, titles, strict=True):
-        plot_surface(values, grid, ax, title=title, label=label)
+    marks = [None] * len(surfaces) if marks is None else list(marks)
+    grids = [grid] * len(surfaces) if grids is None else list(grids)
+    panels = zip(np.atleast_1d(axes), surfaces, titles, marks, grids, strict=True)
+    for ax, values, title, mark, panel_grid in panels:
+        plot_surface(values, panel_grid, ax, title=title, label=label)
+        if mark is not None:
+            (star,) = ax.plot(*mark, "r*", markersize=11, markeredgecolor="white")
+            legend = ax.get_legend()
+            handles = [] if legend is None else list(legend.legend_handles)
+            names = [] if legend is None else [t.get_text() for t in legend.get_texts()]
+            ax.legend(
+                [*handles, star],
+                [*names, mark_label],
+                loc="upper right",
+                fontsize="small",
+                framealpha=0.85,
+            )
     return fig
 
 
