@@ -17,6 +17,8 @@ import os
 import shutil
 from pathlib import Path
 
+from ..viz import palette_png
+
 __all__ = [
     "REPORT",
     "RESULT",
@@ -98,13 +100,16 @@ def _cell(text) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
-def report_text(run_dir, link_root: str = ".") -> str:
+def report_text(run_dir, link_root: str = ".", preface: str = "") -> str:
     """The report of the run in ``run_dir`` as markdown; links to its files start
-    with ``link_root`` (the run folder as seen from where the report lies)."""
+    with ``link_root`` (the run folder as seen from where the report lies);
+    ``preface`` (markdown) goes under the title."""
     results = read_results(run_dir)
     root = link_root.rstrip("/") or "."
     scales = sorted({r["scale"] for r in results.values()})
     lines = ["# The experiments of the thesis's chapter 5, reproduced", ""]
+    if preface:
+        lines += [preface.strip(), ""]
     lines.append("Made by `rangemi reproduce`. " + _SOURCES)
     lines.append("")
     if len(scales) == 1:
@@ -194,18 +199,28 @@ def _anchor(title: str) -> str:
     return keep.replace(" ", "-")
 
 
-def write_report(run_dir, path=None) -> Path:
+def write_report(run_dir, path=None, *, preface: str = "") -> Path:
     """Write the report (default ``run_dir/report.md``); returns its path."""
     run_dir = Path(run_dir)
     path = run_dir / REPORT if path is None else Path(path)
     root = os.path.relpath(run_dir, path.parent)
-    path.write_text(report_text(run_dir, root))
+    path.write_text(report_text(run_dir, root, preface))
     return path
 
 
-def publish(run_dir, target, report, *, max_csv_bytes: int = 100_000) -> Path:
+def publish(
+    run_dir,
+    target,
+    report,
+    *,
+    preface: str = "",
+    max_csv_bytes: int = 100_000,
+    max_png_bytes: int = 200_000,
+) -> Path:
     """Copy a run's figures, JSON files and small CSVs to ``target`` (folder by
-    folder, nothing else) and write its report to ``report``, linking there.
+    folder, nothing else) and write its report to ``report``, linking there,
+    with ``preface`` under its title. Figures above ``max_png_bytes`` are
+    rewritten with a 256-colour palette (:func:`rangemi.viz.palette_png`).
 
     For the documentation: ``publish(RUN, "docs/experiments", "docs/experiments.md")``.
     """
@@ -221,5 +236,7 @@ def publish(run_dir, target, report, *, max_csv_bytes: int = 100_000) -> Path:
                 dest = target / path.relative_to(run_dir)
                 dest.parent.mkdir(parents=True, exist_ok=True)
                 shutil.copyfile(path, dest)
+                if dest.suffix == ".png" and dest.stat().st_size > max_png_bytes:
+                    palette_png(dest)
     write_summary(target)
-    return write_report(target, report)
+    return write_report(target, report, preface=preface)

@@ -164,9 +164,9 @@ def _json_default(v):
 
 
 def _save(fig, ctx: Context, name: str, caption: str, figures: list, dpi: int = 80) -> None:
-    from ..viz import save_figure
+    from ..viz import palette_png, save_figure
 
-    save_figure(fig, ctx.out / name, dpi=dpi)
+    palette_png(save_figure(fig, ctx.out / name, dpi=dpi))
     figures.append({"file": name, "caption": caption})
 
 
@@ -211,6 +211,12 @@ def _xy(grid, cell) -> list[float]:
 
 
 # ---------------------------------------------------------------------- 5.1 speed
+def _threads() -> int:
+    import numba
+
+    return numba.get_num_threads()
+
+
 def _set_threads(n: int | None) -> int:
     import numba
 
@@ -1003,7 +1009,8 @@ def _noise(ctx: Context) -> Outcome:
             "The author's C++ Algorithm 2 with σ = 1 cell: ≈3.9 µs per cell·beam, ~200x its "
             "Algorithm 1",
             "SPEC §5, §10",
-            cost + f" ({p['beams']} beams, {grid.shape[1]} x {grid.shape[0]} cells, all threads)",
+            cost + f" ({p['beams']} beams, {grid.shape[1]} x {grid.shape[0]} cells, "
+            f"{_threads()} numba thread(s), wall clock)",
         ),
         _claim(
             "The distortionless algorithm is more practical and the one used in the rest of "
@@ -1055,6 +1062,8 @@ def _worlds(ctx: Context) -> tuple[list, str]:
     if p.get("shared_worlds"):
         folder = None if ctx.maps is None else Path(ctx.maps) / "worlds"
         paths = sorted(folder.glob("*.yaml")) if folder is not None and folder.is_dir() else []
+        if p.get("worlds"):
+            paths = [path for path in paths if path.stem in p["worlds"]]
         if paths:
             worlds = []
             for path in paths:
@@ -1284,13 +1293,13 @@ EXPERIMENTS: dict[str, Experiment] = {
                     "beams": 100,
                     "priors": (0.5, 1.0, 3.0, 10.0, "half"),
                     "reference": 3.0,
-                    "dpi": 48,
+                    "dpi": 60,
                 },
                 "full": {
                     "beams": 200,
                     "priors": (0.5, 1.0, 3.0, 10.0, "half"),
                     "reference": 3.0,
-                    "dpi": 48,
+                    "dpi": 60,
                 },
             },
         ),
@@ -1300,8 +1309,8 @@ EXPERIMENTS: dict[str, Experiment] = {
             _noise,
             {
                 "tiny": {"beams": 8, "sigmas": (0.0, 0.1), "real_maps": False, "dpi": 40},
-                "quick": {"beams": 100, "sigmas": (0.0, 0.05, 0.25), "dpi": 55},
-                "full": {"beams": 200, "sigmas": (0.0, 0.025, 0.05, 0.1, 0.25), "dpi": 48},
+                "quick": {"beams": 100, "sigmas": (0.0, 0.05, 0.25), "dpi": 60},
+                "full": {"beams": 200, "sigmas": (0.0, 0.025, 0.05, 0.1, 0.25), "dpi": 60},
             },
         ),
         Experiment(
@@ -1327,6 +1336,7 @@ EXPERIMENTS: dict[str, Experiment] = {
                 },
                 "full": {
                     "shared_worlds": True,
+                    "worlds": None,
                     "cell": 0.2,
                     "generated": [
                         ("rooms", (120, 120), 0.1, 0),
@@ -1492,7 +1502,9 @@ def reproduce(
     jobs : int
         Experiments run at once, in worker processes of one numba thread each;
         the speed experiment (5.1) always runs alone, after the others, with
-        every thread.
+        every thread. The workers are started fresh ("spawn"): a script that
+        calls this with ``jobs > 1`` must do so under
+        ``if __name__ == "__main__":``.
     force : bool
         Replace the folders of the selected experiments if they hold results
         (without it they are refused before anything is computed).

@@ -24,6 +24,7 @@ __all__ = [
     "bounds_side_by_side",
     "map_and_surface",
     "new_figure",
+    "palette_png",
     "plot_map",
     "plot_surface",
     "save_figure",
@@ -333,6 +334,7 @@ def surfaces_row(
     height = 3.6
     width = height * min(max(nx / ny, 0.6), 2.5) + 0.9
     fig, axes = new_figure(len(surfaces), width=width, height=height)
+    fig.get_layout_engine().set(h_pad=0.08)  # room for the titles of equal-aspect panels
     marks = [None] * len(surfaces) if marks is None else list(marks)
     grids = [grid] * len(surfaces) if grids is None else list(grids)
     panels = zip(np.atleast_1d(axes), surfaces, titles, marks, grids, strict=True)
@@ -351,6 +353,20 @@ def surfaces_row(
                 framealpha=0.85,
             )
     return fig
+
+
+def palette_png(path) -> Path:
+    """Rewrite a PNG with a 256-colour palette (no dithering): a third to a fifth of
+    the bytes for pictures of surfaces, which hold few distinct colours per region."""
+    from PIL import Image
+
+    path = Path(path)
+    with Image.open(path) as image:
+        rgb = image.convert("RGB")
+    rgb.quantize(colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE).save(
+        path, optimize=True
+    )
+    return path
 
 
 def save_figure(fig, path, *, dpi: int = 150) -> Path:
