@@ -47,6 +47,7 @@ __all__ = [
     "paired_order",
     "surface",
     "sweep_all",
+    "sweep_order",
 ]
 
 
@@ -429,7 +430,7 @@ def batch_stops(ends, n, per_direction=0.0):
     return stops
 
 
-def sweep_all(sweeper, dirs, weights, windows=None, progress=None):
+def sweep_all(sweeper, dirs, weights, windows=None, progress=None, span=None):
     """Sweep every direction; with ``windows``, return the per-orientation sums.
 
     Parameters
@@ -442,6 +443,11 @@ def sweep_all(sweeper, dirs, weights, windows=None, progress=None):
     progress : callable, optional
         ``progress(done, total, label)`` after each batch of directions
         (:mod:`rangemi.progress`).
+    span : (int, int), optional
+        Sweep only the positions ``[lo, hi)`` of the sweep order
+        (:func:`sweep_order`) and return their *partial* sums, unclipped: the
+        partial sums of a partition of the positions add up to the full
+        result (a batch of a distributed computation).
 
     Returns
     -------
@@ -450,26 +456,28 @@ def sweep_all(sweeper, dirs, weights, windows=None, progress=None):
         ``(K, *shape)`` with windows.
     """
     shape = sweeper.shape
-    n = dirs.shape[0]
+    order, ends = sweep_order(dirs, windows)
+    lo, hi = (0, order.size) if span is None else span
     if windows is None:
-        order, ends = paired_order(dirs)
         events = {}
     else:
-        order = windows.order
-        ends = range(1, order.size + 1)
-        events = windows.events()
-        # every window has an end event, so every row is written (its first event
-        # assigns): the rows need no zeroing
-        results = [np.empty((windows.start.size, sweeper.cells)) for _ in range(sweeper.count)]
-        written = [set() for _ in range(sweeper.count)]
+        events = windows.events(lo, hi)
+        count = windows.start.size
+        # without a span every window has an end event, so every row is written
+        # (its first event assigns) and the rows need no zeroing
+        new = np.zeros if span is not None else np.empty
+        results = [new((count, sweeper.cells)) for _ in range(sweeper.count)]
+        written = [set(range(count)) if span is not None else set() for _ in results]
         # running sums of the surfaces over the directions swept so far; the
         # sweeper's accumulators are folded into them (and emptied) at events
         prefix = [np.zeros(sweeper.cells) for _ in range(sweeper.count)]
         touched = set()
     # stop at every event and between batches (progress, interrupts)
-    stops = batch_stops(ends, order.size, sweeper.cost()) | set(events)
-    done = 0
-    for stop in sorted(s for s in stops if s > 0):
+    inside = [e for e in ends if lo < e <= hi]
+    stops = batch_stops([e - lo for e in inside], hi - lo, sweeper.cost())
+    stops = {lo + s for s in stops} | set(events)
+    done = lo
+    for stop in sorted(s for s in stops if s > lo):
         sel = order[done:stop]
         sweeper.run(dirs[sel], weights[sel])
         if windows is not None:
@@ -480,12 +488,24 @@ def sweep_all(sweeper, dirs, weights, windows=None, progress=None):
                 sweeper.fold(i, touched, prefix[i], results[i], events[stop], written[i])
             touched = set()
         if progress is not None:
-            progress(done, n, "directions")
+            progress(done - lo, hi - lo, "directions")
     if windows is None:
         return [sweeper.total(i).reshape(shape) for i in range(sweeper.count)]
-    # rounding can leave tiny negative window sums: clip in place (the result
-    # is K surfaces, often hundreds of megabytes)
-    return [np.maximum(r, 0.0, out=r).reshape((-1, *shape)) for r in results]
+    if span is None:
+        # rounding can leave tiny negative window sums: clip in place (the result
+        # is K surfaces, often hundreds of megabytes)
+        for r in results:
+            np.maximum(r, 0.0, out=r)
+    return [r.reshape((-1, *shape)) for r in results]
+
+
+def sweep_order(dirs, windows=None):
+    """The directions' sweep order and the positions where a batch may end:
+    opposite pairs kept together (:func:`paired_order`), or the windows' order
+    (every position) for fields of view."""
+    if windows is None:
+        return paired_order(dirs)
+    return windows.order, range(1, windows.order.size + 1)
 
 
 def surface(grid, setup, progress=None, buffers=None):

@@ -40,20 +40,33 @@ class ViewWindows:
         self.length = np.asarray(length, dtype=np.int64)
         self.yaws = np.asarray(yaws, dtype=np.float64)
 
-    def events(self):
-        """``{position: [(k, sign), ...]}``: after sweeping ``position`` directions,
-        add ``sign`` times the running prefix sum to orientation ``k``."""
+    def pieces(self, k):
+        """The window of orientation ``k`` as one or two position intervals ``[a, e)``
+        of the sweep order (two when it wraps past the end)."""
         n = self.order.size
+        a = int(self.start[k])
+        end = a + int(self.length[k])
+        return [(a, end)] if end <= n else [(a, n), (0, end - n)]
+
+    def events(self, lo=0, hi=None):
+        """``{position: [(k, sign), ...]}``: after sweeping ``position`` directions,
+        add ``sign`` times the running prefix sum to orientation ``k``.
+
+        With ``lo``, ``hi`` the events of the sweep positions ``[lo, hi)`` only
+        (the prefix sum then starts at ``lo``): the partial window sums of those
+        directions, which add up over a partition of the positions to the full
+        sums (:func:`rangemi.distributed.mutual_information`).
+        """
+        hi = self.order.size if hi is None else hi
         ev = {}
-        for k, (a, m) in enumerate(zip(self.start, self.length, strict=True)):
-            end = a + m
-            ev.setdefault(int(a), []).append((k, -1))
-            if end <= n:
-                ev.setdefault(int(end), []).append((k, +1))
-            else:  # wraps: P_n - P_a + P_(end-n)
-                ev.setdefault(n, []).append((k, +1))
-                ev.setdefault(int(end - n), []).append((k, +1))
-        ev.pop(0, None)  # P_0 = 0
+        for k in range(self.start.size):
+            for a, e in self.pieces(k):
+                a, e = max(a, lo), min(e, hi)
+                if a >= e:
+                    continue
+                if a > lo:  # the prefix at lo is 0
+                    ev.setdefault(a, []).append((k, -1))
+                ev.setdefault(e, []).append((k, +1))
         return ev
 
 
