@@ -1,0 +1,86 @@
+"""rangemi.distributed on a LocalCluster: the serial results, a killed worker, a bad address."""
+
+from __future__ import annotations
+
+import os
+import signal
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import rangemi
+
+pytest.importorskip("distributed", reason='dask is the optional extra "rangemi[dask]"')
+
+from rangemi import distributed as rd
+from rangemi.explore import ExplorationConfig, generate_world, run_grid
+
+
+@pytest.fixture(scope="module")
+def client():
+    client = rd.local_cluster(2)
+    yield client
+    client.shutdown()
+
+
+def _grid(seed=0, shape=(34, 41)):
+    rng = np.random.default_rng(seed)
+    p = rng.choice([0.0, 0.0, 0.2, 1.0, np.nan], size=shape)
+    return rangemi.OccupancyGrid.from_occupancy(p, 0.1, unknown=1.5)
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        {},
+        {"max_range": 0.8},
+        {"fov": np.pi / 2, "orientations": 6},
+        {"fov": np.pi / 3},
+        {"noise": rangemi.GaussianNoise(0.1)},
+    ],
+)
+def test_surfaces_equal_the_local_ones(client, options):
+    grid = _grid()
+    got = rd.mutual_information(grid, 48, client=client, **options)
+    want = rangemi.mutual_information(grid, 48, **options)
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12 * want.max())
+
+
+def test_plan_reuses_its_setup_for_several_maps(client):
+    plan = rd.DistributedPlan((34, 41), 32, client=client, max_range=1.0)
+    for seed in (1, 2):
+        grid = _grid(seed)
+        want = rangemi.mutual_information(grid, 32, max_range=1.0)
+        np.testing.assert_allclose(plan(grid), want, rtol=1e-12, atol=1e-12 * want.max())
+
+
+def _worlds():
+    return [generate_world("rooms", (24, 24), 0.25, seed=3)]
+
+
+def test_grid_equals_the_serial_grid_and_survives_a_killed_worker(client):
+    worlds = _worlds()
+    base = replace(ExplorationConfig(), beams=24, max_decisions=40)
+    serial = run_grid(worlds, ["frontier", "gbl"], 3, base)
+    pids = list(client.run(os.getpid).values())
+    killed = []
+
+    def kill_one(result):
+        if not killed:  # after the first result: one worker dies mid-grid
+            os.kill(pids[0], signal.SIGKILL)
+            killed.append(pids[0])
+
+    rows = rd.run_grid(worlds, ["frontier", "gbl"], 3, base, client=client, on_result=kill_one)
+    assert killed and len(rows) == len(serial)
+    for a, b in zip(rows, serial, strict=True):
+        assert (a["world"], a["planner"], a["seed"]) == (b["world"], b["planner"], b["seed"])
+        assert a["summary"]["distance"] == b["summary"]["distance"]
+        np.testing.assert_array_equal(a["log"]["coverage"], b["log"]["coverage"])
+
+
+def test_a_scheduler_that_does_not_answer_is_one_clear_error():
+    with pytest.raises(ValueError, match="no dask scheduler answered"):
+        rd.connect("tcp://127.0.0.1:9", timeout=1.0)
+    with pytest.raises(ValueError, match="local:N"):
+        rd.connect("somewhere")
