@@ -84,3 +84,13 @@ def test_a_scheduler_that_does_not_answer_is_one_clear_error():
         rd.connect("tcp://127.0.0.1:9", timeout=1.0)
     with pytest.raises(ValueError, match="local:N"):
         rd.connect("somewhere")
+
+
+def test_without_dask_the_error_names_the_extra(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    with pytest.raises(ImportError, match=r"rangemi\[dask\]"):
+        rd.connect("local:1")
+    with pytest.raises(ImportError, match=r"rangemi\[dask\]"):
+        rd.mutual_information(_grid(), 8, client=None)

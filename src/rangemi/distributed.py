@@ -58,7 +58,7 @@ _EXTRA = 'the dask scheduler needs the optional extra: pip install "rangemi[dask
 def _distributed():
     try:
         import distributed
-    except ImportError as exc:  # pragma: no cover - depends on the environment
+    except ImportError as exc:
         raise ImportError(_EXTRA) from exc
     return distributed
 
@@ -107,6 +107,7 @@ def connect(scheduler: str, *, timeout: float = CONNECT_TIMEOUT):
         The spec is neither, or the scheduler does not answer within
         ``timeout`` seconds (default :data:`CONNECT_TIMEOUT`).
     """
+    _distributed()
     if not isinstance(scheduler, str) or not scheduler.strip():
         raise ValueError(f"scheduler must be 'local:N' or an address, got {scheduler!r}")
     text = scheduler.strip()
