@@ -30,6 +30,8 @@ _EXPORTS = {
     "SurfacePlan": "mi.plan",
     "best_view": "mi.views",
     "orientation_yaws": "mi.views",
+    "view_yaws": "mi.views",
+    "points_to_grid": "io",
     "conditional_mutual_information": "mi.conditional",
     "ConditionalBounds": "mi.conditional",
     "unmeasured_probability": "mi.conditional",
