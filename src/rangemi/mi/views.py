@@ -17,7 +17,7 @@ import numpy as np
 
 from .._validation import check_angle, check_int
 
-__all__ = ["ViewWindows", "best_view", "orientation_yaws", "view_windows"]
+__all__ = ["ViewWindows", "best_view", "orientation_yaws", "view_windows", "view_yaws"]
 
 
 class ViewWindows:
@@ -66,6 +66,25 @@ def orientation_yaws(beams: int, orientations: int) -> np.ndarray:
     return 2.0 * math.pi * centre / beams
 
 
+def view_yaws(ndim: int, beams: int, orientations: int) -> np.ndarray:
+    """The yaws (radians) of the views of ``mutual_information(..., orientations=K)``.
+
+    2-D: quantised to the beam angles (:func:`orientation_yaws`); 3-D: exactly
+    ``2πk/K`` (each view is the window of directions within ±h/2 of its yaw).
+
+    Examples
+    --------
+    >>> view_yaws(3, 1000, 4).round(4).tolist()
+    [0.0, 1.5708, 3.1416, 4.7124]
+    """
+    if ndim == 2:
+        return orientation_yaws(beams, orientations)
+    if ndim == 3:
+        orientations = check_int(orientations, "orientations", minimum=1)
+        return 2.0 * math.pi * np.arange(orientations) / orientations
+    raise ValueError("views (orientations) are defined for 2-D and 3-D maps")
+
+
 def view_windows(ndim, directions, fov, orientations) -> ViewWindows:
     """Windows of beam directions seen at each of ``orientations`` yaws.
 
@@ -110,7 +129,7 @@ def view_windows(ndim, directions, fov, orientations) -> ViewWindows:
             )
         order = band[np.argsort(az[band], kind="stable")]
         saz = az[order]
-        yaws = 2.0 * math.pi * np.arange(orientations) / orientations
+        yaws = view_yaws(3, beams, orientations)
         n = order.size
         start = np.empty(orientations, np.int64)
         length = np.empty(orientations, np.int64)
@@ -127,23 +146,33 @@ def view_windows(ndim, directions, fov, orientations) -> ViewWindows:
 
 
 def best_view(surfaces, yaws=None):
-    """The best orientation at every cell.
+    """The best orientation at every cell (2-D) or voxel (3-D).
 
     Parameters
     ----------
     surfaces : ndarray, shape (K, ...)
         MI per orientation, as returned by ``mutual_information(...,
-        orientations=K)``.
+        orientations=K)``: ``(K, rows, cols)`` or ``(K, layers, rows, cols)``.
     yaws : array_like, optional
-        Yaw of each orientation (radians); default ``2πk/K``. Pass
-        :func:`orientation_yaws` when ``beams`` is not a multiple of ``K``.
+        Yaw of each orientation (radians); default ``2πk/K``, the yaws of 3-D
+        views (a depth camera turned about the vertical axis) and of 2-D views
+        when ``beams`` is a multiple of ``K``; otherwise pass
+        :func:`view_yaws` (``orientation_yaws`` for 2-D).
 
     Returns
     -------
     mi : ndarray
         The largest MI over orientations, shaped like one surface.
     yaw : ndarray
-        The yaw (radians) that attains it.
+        The yaw (radians) that attains it (the first of equal maxima).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> views = np.zeros((4, 2, 3, 3)); views[1, 0, 1, 2] = 5.0
+    >>> mi, yaw = best_view(views)
+    >>> float(mi[0, 1, 2]), round(float(yaw[0, 1, 2]), 4)
+    (5.0, 1.5708)
     """
     surfaces = np.asarray(surfaces, dtype=np.float64)
     if surfaces.ndim < 2:
