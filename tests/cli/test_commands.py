@@ -245,10 +245,10 @@ def test_demo_command(capsys, tmp_path):
     assert status == 0
 
 
-def test_mi_picture_of_a_3d_map_is_refused_before_computing(capsys, tmp_path):
-    np.save(tmp_path / "cube.npy", np.zeros((2, 3, 4)))
-    status, _, err = run(capsys, "mi", tmp_path / "cube.npy", "-o", tmp_path / "mi.png")
-    assert_one_line_error(status, err, 1, "needs a 2-D map")
+def test_mi_picture_of_a_1d_map_is_refused_before_computing(capsys, tmp_path):
+    np.save(tmp_path / "line.npy", np.zeros(6))
+    status, _, err = run(capsys, "mi", tmp_path / "line.npy", "-o", tmp_path / "mi.png")
+    assert_one_line_error(status, err, 1, "needs a 2-D or 3-D map")
     assert "mutual information" not in err
 
 

@@ -54,7 +54,8 @@ def cli():
     """rangemi: mutual information between an occupancy map and a range scan at every cell.
 
     Units are metres and nats. Maps are ROS map_server YAML files (with their
-    image), bare images, .npy or .npz arrays.
+    image), bare images, .npy or .npz arrays, OctoMap .bt/.ot files (3-D) or
+    .ply/.pcd point clouds (3-D, mapped by ray casting).
     """
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from ..defaults import DEFAULT_MEAN_FREE_PATH
-from .options import load_grid, map_argument, unknown_option, values_option
+from .options import load_grid, map_argument, reading_options, unknown_option, values_option
 
 
 def describe(grid, prior) -> list[str]:
@@ -46,9 +46,14 @@ def describe(grid, prior) -> list[str]:
 @map_argument
 @values_option
 @unknown_option
-def command(map_path, values, unknown):
-    """Describe MAP: shape, resolution, origin, known/unknown and occupied/free shares, entropy."""
-    grid = load_grid(map_path, values, unknown)
+@reading_options
+def command(map_path, values, unknown, depth, resolution, sensor_origin):
+    """Describe MAP: shape, resolution, origin, known/unknown and occupied/free shares, entropy.
+
+    MAP is a map_server YAML, an image, .npy/.npz, an OctoMap .bt/.ot file or a
+    .ply/.pcd point cloud (with --resolution).
+    """
+    grid = load_grid(map_path, values, unknown, depth, resolution, sensor_origin)
     click.echo(f"map         {map_path}")
     for line in describe(grid, DEFAULT_MEAN_FREE_PATH if unknown is None else unknown):
         click.echo(line)

@@ -10,12 +10,16 @@ from .options import (
     force_option,
     load_grid,
     map_argument,
+    parse_fov,
+    parse_numbers,
+    reading_options,
     unknown_option,
     values_option,
 )
 
-#: output suffixes: an array, or a picture.
-ARRAY_SUFFIXES = (".npy",)
+#: output suffixes: an array (.npz with the map's geometry, .ot as OctoMap node values), or a
+#: picture.
+ARRAY_SUFFIXES = (".npy", ".npz", ".ot")
 PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
 
 
@@ -30,6 +34,7 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
 )
 @values_option
 @unknown_option
+@reading_options
 @click.option(
     "--noise-rate",
     type=click.FloatRange(min=0.0, min_open=True),
@@ -50,20 +55,29 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
     default=None,
     metavar="METRES",
     help="The sensor's maximum range in metres; a beam that meets nothing within it "
-    "reports no return [default: unlimited].",
+    "reports no return [default: unlimited]. There is no minimum range.",
 )
 @click.option(
     "--fov",
-    type=click.FloatRange(min=0.0, max=360.0, min_open=True),
     default=None,
-    help="Field of view of the sensor in degrees (2-D maps) [default: 360].",
+    metavar="DEG|HxV",
+    help="Field of view of the sensor in degrees: one angle on 2-D maps (e.g. 90), "
+    "horizontal x vertical on 3-D maps (a depth camera's frustum, e.g. 87x58) "
+    "[default: the full circle / sphere].",
 )
 @click.option(
     "--orientations",
     type=click.IntRange(min=1),
     default=None,
-    help="Compute the MI for this many evenly spaced yaws: .npy gets (K, rows, cols); "
-    "a picture shows the best yaw's MI.",
+    help="Compute the MI for this many evenly spaced yaws: .npy gets (K, *shape), .npz "
+    "adds the yaws; a picture and .ot show the best yaw's MI.",
+)
+@click.option(
+    "--slices",
+    default=None,
+    metavar="Z1,Z2,...",
+    help="3-D pictures: the world heights (metres) of the horizontal slices drawn beside "
+    "the max over height [default: three layers spread through the map].",
 )
 @click.option(
     "--given",
@@ -87,8 +101,10 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
     "--output",
     required=True,
     type=click.Path(dir_okay=False, path_type=None),
-    help="Where to write: .npy (the array, indexed [y, x], row 0 at the origin, in "
-    "nats·m^(n-1), i.e. nats·m for 2-D maps) or .png/.pdf/.svg (a heatmap).",
+    help="Where to write: .npy (the array, indexed [y, x] / [z, y, x], row 0 at the "
+    "origin, in nats·m^(n-1)), .npz (the array as 'mi' with 'resolution', 'origin' and, "
+    "for views, 'yaws'), .ot (3-D: an OctoMap whose node values are the MI) or "
+    ".png/.pdf/.svg (a heatmap; 3-D: slices and the max over height).",
 )
 @force_option
 def command(
@@ -96,17 +112,25 @@ def command(
     beams,
     values,
     unknown,
+    depth,
+    resolution,
+    sensor_origin,
     noise_rate,
     noise,
     max_range,
     fov,
     orientations,
+    slices,
     given,
     bound,
     output,
     force,
 ):
-    """Compute the mutual information of a range scan at every cell of MAP."""
+    """Compute the mutual information of a range scan at every cell of MAP.
+
+    MAP is a map_server YAML, an image, .npy/.npz, an OctoMap .bt/.ot file or a
+    .ply/.pcd point cloud (with --resolution).
+    """
     from pathlib import Path
 
     from .._validation import check_max_range
@@ -121,23 +145,17 @@ def command(
         noise = parse_noise(noise)
         if noise_rate is not None:
             raise ValueError("--noise-rate is the barely distorted sensor's; drop it with --noise")
+    heights = None if slices is None else parse_numbers(slices, "--slices")
 
     output = check_output(Path(output), force, ARRAY_SUFFIXES + PICTURE_SUFFIXES)
-    grid = load_grid(map_path, values, unknown)
-    if output.suffix.lower() in PICTURE_SUFFIXES and grid.ndim != 2:
-        raise ValueError(
-            f"a heatmap needs a 2-D map, this one is {grid.ndim}-D; write the array with "
-            "-o OUT.npy instead"
-        )
-
-    import math
+    grid = load_grid(map_path, values, unknown, depth, resolution, sensor_origin)
+    _check_output_kind(output, grid, positions, heights)
+    fov = None if fov is None else parse_fov(fov, grid.ndim)
 
     import numpy as np
 
-    from .. import viz
     from ..mi.conditional import conditional_mutual_information
     from ..mi.information import mutual_information
-    from ..mi.views import best_view
     from .progress import run_with_progress
 
     if beams is None:
@@ -148,9 +166,7 @@ def command(
     if noise is not None:
         options["noise"] = noise
     if fov is not None:
-        if grid.ndim != 2:
-            raise ValueError("--fov is in degrees for 2-D maps; use the Python API for 3-D")
-        options["fov"] = math.radians(fov)
+        options["fov"] = fov
     if orientations is not None:
         options["orientations"] = orientations
     shape = " x ".join(str(n) for n in grid.shape)
@@ -172,30 +188,94 @@ def command(
             run_with_progress(mutual_information, grid, beams=beams, label=label, **options)
         ]
     if output.suffix.lower() in ARRAY_SUFFIXES:
-        np.save(
-            output, surfaces[0] if len(surfaces) == 1 else np.stack(surfaces), allow_pickle=False
-        )
+        _write_array(output, surfaces, grid, beams, orientations)
     else:
-        if orientations is not None:
-            surfaces = [best_view(s)[0] for s in surfaces]
-        what = f"{beams} beams" + (f", {fov:g}° field of view" if fov is not None else "")
-        what += f", {max_range:g} m range" if max_range is not None else ""
-        what += f", best of {orientations} yaws" if (orientations is not None) else ""
-        name = Path(map_path).name
-        if len(surfaces) == 1:
-            title = "mutual information" if not positions else f"conditional MI, {bound} bound"
-            axes = viz.plot_surface(surfaces[0], grid, title=f"{title}, {what} ({name})")
-            figure = axes.figure
-        else:
-            figure = viz.bounds_side_by_side(
-                surfaces[0],
-                surfaces[1],
-                grid,
-                positions,
-                title=f"conditional MI bounds, {what} ({name})",
-            )
+        what = _describe_scan(beams, fov, max_range, orientations)
+        title = "mutual information" if not positions else f"conditional MI, {bound} bound"
+        figure = _picture(surfaces, grid, positions, heights, orientations, title, what, map_path)
+        from .. import viz
+
         viz.save_figure(figure, output)
     click.echo(f"wrote {output}")
+
+
+def _check_output_kind(output, grid, positions, heights) -> None:
+    """Refuse, before computing, an output that cannot hold this map's result."""
+    suffix = output.suffix.lower()
+    if suffix in PICTURE_SUFFIXES and grid.ndim == 1:
+        raise ValueError(
+            "a heatmap needs a 2-D or 3-D map, this one is 1-D; write the array with "
+            "-o OUT.npy instead"
+        )
+    if suffix == ".ot" and grid.ndim != 3:
+        raise ValueError(
+            f".ot (OctoMap) holds the MI of 3-D maps, this one is {grid.ndim}-D; write .npz"
+        )
+    if positions and suffix in (".npz", ".ot"):
+        raise ValueError("--given bounds are written as .npy ([lower, upper]) or a picture")
+    if heights is not None:
+        if not (suffix in PICTURE_SUFFIXES and grid.ndim == 3):
+            raise ValueError(
+                "--slices chooses the heights drawn in a 3-D map's picture (-o OUT.png)"
+            )
+        from ..viz.volumes import layer_at
+
+        for z in heights:
+            layer_at(grid, z)  # outside the map: fail before computing
+
+
+def _write_array(output, surfaces, grid, beams, orientations) -> None:
+    import numpy as np
+
+    from ..io import save_surface
+    from ..mi.views import best_view, view_yaws
+
+    suffix = output.suffix.lower()
+    if suffix == ".npy":
+        array = surfaces[0] if len(surfaces) == 1 else np.stack(surfaces)
+        np.save(output, array, allow_pickle=False)
+    elif orientations is None:
+        save_surface(surfaces[0], grid, output)
+    elif suffix == ".npz":
+        save_surface(surfaces[0], grid, output, yaws=view_yaws(grid.ndim, beams, orientations))
+    else:  # .ot: one value per voxel, the best view's
+        save_surface(best_view(surfaces[0])[0], grid, output)
+
+
+def _describe_scan(beams, fov, max_range, orientations) -> str:
+    import math
+
+    what = f"{beams} beams"
+    if isinstance(fov, tuple):
+        what += f", {math.degrees(fov[0]):g}x{math.degrees(fov[1]):g}° frustum"
+    elif fov is not None:
+        what += f", {math.degrees(fov):g}° field of view"
+    what += f", {max_range:g} m range" if max_range is not None else ""
+    what += f", best of {orientations} yaws" if (orientations is not None) else ""
+    return what
+
+
+def _picture(surfaces, grid, positions, heights, orientations, title, what, map_path):
+    """The figure of the computed surfaces (the best view's when there are orientations)."""
+    from pathlib import Path
+
+    from .. import viz
+    from ..mi.views import best_view
+
+    if orientations is not None:
+        surfaces = [best_view(s)[0] for s in surfaces]
+    name = Path(map_path).name
+    if grid.ndim == 3:
+        return viz.plot_volume(surfaces[0], grid, heights, title=f"{title}, {what} ({name})")
+    if len(surfaces) == 1:
+        return viz.plot_surface(surfaces[0], grid, title=f"{title}, {what} ({name})").figure
+    return viz.bounds_side_by_side(
+        surfaces[0],
+        surfaces[1],
+        grid,
+        positions,
+        title=f"conditional MI bounds, {what} ({name})",
+    )
 
 
 def _parse_position(text):

@@ -23,7 +23,10 @@ __all__ = [
     "load_grid",
     "load_world",
     "map_argument",
+    "parse_fov",
+    "parse_numbers",
     "parse_start",
+    "reading_options",
     "run_folder_options",
     "sensor_options",
     "unknown_option",
@@ -96,12 +99,86 @@ def check_output(path: Path, force: bool, suffixes=None) -> Path:
     return check_folder(path)
 
 
-def load_grid(map_path, values: str, unknown):
-    """Load a map with the CLI's prior handling (None = the library default)."""
+def parse_numbers(text: str, option: str, count: int | None = None) -> list[float]:
+    """``A,B,...`` as floats (``count`` of them if given), else a one-line error."""
+    try:
+        numbers = [float(v) for v in text.split(",")]
+    except ValueError:
+        numbers = []
+    if not numbers or (count is not None and len(numbers) != count):
+        many = f"{count} numbers" if count else "numbers"
+        raise click.BadParameter(
+            f"expected {many} separated by commas, got {text!r}", param_hint=f"'{option}'"
+        )
+    return numbers
+
+
+def parse_fov(text: str, ndim: int):
+    """A field of view in degrees as the API's radians: ``DEG`` (2-D) or ``HxV`` (3-D)."""
+    parts = text.lower().split("x")
+    try:
+        degrees = [float(v) for v in parts]
+    except ValueError:
+        degrees = []
+    if ndim == 3 and len(degrees) != 2:
+        raise click.BadParameter(
+            f"a 3-D map's sensor has a frustum: give HxV in degrees (e.g. 87x58), got {text!r}",
+            param_hint="'--fov'",
+        )
+    if ndim != 3 and len(degrees) != 1:
+        raise click.BadParameter(
+            f"a {ndim}-D map's field of view is one angle in degrees (e.g. 90), got {text!r}",
+            param_hint="'--fov'",
+        )
+    limits = (360.0, 180.0)
+    for value, limit in zip(degrees, limits, strict=False):
+        if not 0.0 < value <= limit:
+            raise click.BadParameter(
+                f"{text!r}: angles must lie in (0, 360] degrees (vertical: (0, 180])",
+                param_hint="'--fov'",
+            )
+    radians = [math.radians(v) for v in degrees]
+    return radians[0] if ndim != 3 else tuple(radians)
+
+
+def reading_options(func):
+    """``--depth`` (OctoMap), ``--resolution`` and ``--sensor-origin`` (point clouds)."""
+    func = click.option(
+        "--sensor-origin",
+        default=None,
+        metavar="X,Y,Z",
+        help="Point clouds: where the sensor was, metres (PLY needs it; PCD: its VIEWPOINT).",
+    )(func)
+    func = click.option(
+        "--resolution",
+        type=click.FloatRange(min=0.0, min_open=True),
+        default=None,
+        metavar="METRES",
+        help="Point clouds (.ply, .pcd): the voxel side of the map built from the scan.",
+    )(func)
+    return click.option(
+        "--depth",
+        type=click.IntRange(1, 16),
+        default=None,
+        help="OctoMap files (.bt, .ot): the tree level to read, 16 = leaves; each level "
+        "less doubles the voxel side [default: 16].",
+    )(func)
+
+
+def load_grid(map_path, values: str, unknown, depth=None, resolution=None, sensor_origin=None):
+    """Load a map with the CLI's prior handling (None = the library default) and the
+    options of :func:`reading_options` (those not given are not passed on)."""
     from ..io import load_map
 
+    if sensor_origin is not None:
+        sensor_origin = parse_numbers(sensor_origin, "--sensor-origin", 3)
     return load_map(
-        map_path, unknown=DEFAULT_MEAN_FREE_PATH if unknown is None else unknown, values=values
+        map_path,
+        unknown=DEFAULT_MEAN_FREE_PATH if unknown is None else unknown,
+        values=values,
+        depth=depth,
+        resolution=resolution,
+        sensor_origin=sensor_origin,
     )
 
 

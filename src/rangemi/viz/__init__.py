@@ -6,6 +6,8 @@ needs a display; :func:`save_figure` writes one. No algorithm draws: the
 modules here only draw what the API computed.
 
 * :mod:`~rangemi.viz.maps` — maps and MI surfaces (re-exported here);
+* :mod:`~rangemi.viz.volumes` — 3-D maps: slices at chosen heights and the
+  max over height (:func:`plot_volume`, re-exported here);
 * :mod:`~rangemi.viz.bench` — the speed and volume-element experiments;
 * :mod:`~rangemi.viz.explore` — exploration runs and planner comparisons.
 """
@@ -21,6 +23,7 @@ from .maps import (
     save_figure,
     surfaces_row,
 )
+from .volumes import plot_volume
 
 __all__ = [
     "OCCUPIED_COLOUR",
@@ -30,6 +33,7 @@ __all__ = [
     "new_figure",
     "plot_map",
     "plot_surface",
+    "plot_volume",
     "save_figure",
     "surfaces_row",
 ]
