@@ -289,6 +289,28 @@ def test_constructor_rejects(kwargs, match):
         OccupancyGrid(resolution=1.0, **kwargs)
 
 
+@pytest.mark.parametrize("resolution", [1e300, 1e10, 1e-10, 5e-324])
+def test_resolution_outside_the_finite_range_is_refused_with_the_range(resolution):
+    """Issue 16 §7: a resolution of 1e300 made every MI NaN; 1e-300 every 3-D MI."""
+    for build in (OccupancyGrid.from_vacancy, OccupancyGrid.from_occupancy, OccupancyGrid):
+        with pytest.raises(ValueError, match=r"from 1e-09 to 1e\+09 metres per cell"):
+            build([0.5], resolution)
+
+
+@pytest.mark.parametrize("resolution", [1e-9, 1e9])
+@pytest.mark.parametrize("shape", [(9,), (5, 6), (3, 4, 5)])
+def test_every_resolution_of_the_range_gives_a_finite_mi(resolution, shape):
+    from rangemi import mutual_information
+
+    rng = np.random.default_rng(len(shape))
+    p = rng.choice([0.0, 0.3, 1.0, np.nan], size=shape)
+    for unknown in (3.0, "half"):
+        grid = OccupancyGrid.from_occupancy(p, resolution, unknown=unknown)
+        mi = mutual_information(grid, 2 if len(shape) == 1 else 16)
+        assert np.isfinite(mi).all() and np.isfinite(grid.entropy())
+        assert np.isfinite(grid.extent).all()
+
+
 def test_repr_names_shape_and_resolution():
     text = repr(OccupancyGrid.from_occupancy([[0.0, np.nan]], 0.05))
     assert "1 x 2" in text and "0.05 m" in text and "50.0%" in text

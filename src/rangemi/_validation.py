@@ -13,11 +13,14 @@ import numbers
 
 import numpy as np
 
+from .defaults import MAX_MAP_CELLS, MAX_RESOLUTION, MIN_RESOLUTION
+
 __all__ = [
     "as_float_array",
     "check_angle",
     "check_beam_cells",
     "check_bool",
+    "check_cells",
     "check_choice",
     "check_dimensions",
     "check_instance",
@@ -25,6 +28,7 @@ __all__ = [
     "check_nonnegative",
     "check_positive",
     "check_real",
+    "check_resolution",
     "check_unit_interval",
     "whole_steps",
 ]
@@ -99,6 +103,42 @@ def check_positive(value, name: str) -> float:
     if not math.isfinite(value) or value <= 0.0:
         raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
     return value
+
+
+def check_resolution(value, name: str = "resolution") -> float:
+    """A cell side in metres: finite and within
+    [:data:`~rangemi.defaults.MIN_RESOLUTION`, :data:`~rangemi.defaults.MAX_RESOLUTION`].
+
+    Outside that range the extents, rates and MI of a map (volume element
+    ``r^(n-1)``) leave float64's range, so such a map is refused rather than
+    computed into NaN.
+    """
+    value = check_positive(value, name)
+    if not MIN_RESOLUTION <= value <= MAX_RESOLUTION:
+        raise ValueError(
+            f"{name} must be from {MIN_RESOLUTION:g} to {MAX_RESOLUTION:g} metres per cell, "
+            f"got {value:g}; give the cell side in metres"
+        )
+    return value
+
+
+def check_cells(shape, what: str = "the map") -> int:
+    """The number of cells of ``shape``, refused above
+    :data:`~rangemi.defaults.MAX_MAP_CELLS` before anything is allocated.
+
+    Raises
+    ------
+    ValueError
+        Naming ``what``, its shape and cells, and the limit.
+    """
+    cells = math.prod(int(n) for n in shape)
+    if cells > MAX_MAP_CELLS:
+        size = " x ".join(str(int(n)) for n in shape)
+        raise ValueError(
+            f"{what} has {size} = {cells} cells, more than rangemi's limit of "
+            f"{MAX_MAP_CELLS} (rangemi.defaults.MAX_MAP_CELLS); use a smaller or coarser map"
+        )
+    return cells
 
 
 def check_nonnegative(value, name: str) -> float:

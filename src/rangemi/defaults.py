@@ -19,6 +19,10 @@ __all__ = [
     "EXPLORE",
     "GAUSSIAN_STEPS_PER_SIGMA",
     "GAUSSIAN_TRUNCATE",
+    "MAX_BEAMS",
+    "MAX_MAP_CELLS",
+    "MAX_RESOLUTION",
+    "MIN_RESOLUTION",
     "UNIFORM_STEPS_PER_HALF_WIDTH",
 ]
 
@@ -45,6 +49,21 @@ DEFAULT_STEPS_PER_HALF_WIDTH = 16
 
 #: Default node-grid step of :class:`rangemi.UniformNoise` (``exact=False``): ``Δ / 64``.
 UNIFORM_STEPS_PER_HALF_WIDTH = 64
+
+#: The most beams a scan may have on the command line (``--beams``): more than
+#: any range sensor casts, and already hours of work on a large map.
+MAX_BEAMS = 1_000_000
+
+#: The most cells a map, an image or a world may have (8192 x 8192): about
+#: 0.5 GiB per float64 array, of which loading and the MI need several.
+#: Larger inputs are refused before anything is allocated.
+MAX_MAP_CELLS = 2**26
+
+#: The cell sides (metres) a map may have: a nanometre to a million
+#: kilometres. Inside this range every MI, entropy and extent is a finite
+#: float64 with room to spare; far outside it products such as the volume
+#: element ``r^(n-1)`` overflow.
+MIN_RESOLUTION, MAX_RESOLUTION = 1e-9, 1e9
 
 #: Beams of the demo's scan (``rangemi demo``).
 DEMO_BEAMS = 200

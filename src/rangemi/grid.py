@@ -29,7 +29,7 @@ from ._validation import (
     check_dimensions,
     check_instance,
     check_int,
-    check_positive,
+    check_resolution,
     check_unit_interval,
 )
 from .defaults import DEFAULT_MEAN_FREE_PATH
@@ -112,7 +112,7 @@ class OccupancyGrid:
             raise ValueError("rate holds NaN; every cell needs a rate λ >= 0 (inf = occupied)")
         if (rate < 0).any():
             raise ValueError(f"rate must be >= 0 (per metre), got a minimum of {rate.min():g}")
-        self._resolution = check_positive(resolution, "resolution")
+        self._resolution = check_resolution(resolution)
         self._origin, self._yaw = _as_origin(origin, rate.ndim)
         if known is None:
             known = np.ones(rate.shape, dtype=bool)
@@ -185,7 +185,7 @@ class OccupancyGrid:
         p = as_float_array(occupancy, "occupancy", allow_nan=True)
         check_dimensions(p, "occupancy")
         check_unit_interval(p, "occupancy")
-        resolution = check_positive(resolution, "resolution")
+        resolution = check_resolution(resolution)
         unknown_cells = np.isnan(p)
         if mask is not None:
             mask = np.asarray(mask)

@@ -316,3 +316,65 @@ def test_shared_world_round_trips_through_save(shared_maps, tmp_path):
     grid = load_map(shared_maps / "worlds" / "turtlebot3_world.yaml")
     save_map(grid, tmp_path / "copy.yaml")
     assert load_map(tmp_path / "copy.yaml") == grid
+
+
+# ---------------------------------------------------------------- issue 16
+
+
+@pytest.mark.parametrize(
+    ("arrays", "match"),
+    [
+        ({"occupancy": np.zeros(2), "resolution": -1.0}, r"map\.npz: resolution must be"),
+        ({"occupancy": np.zeros(2), "resolution": 1e300}, r"map\.npz: resolution must be from"),
+        ({"occupancy": np.zeros((2, 2)), "origin": np.zeros(5)}, r"map\.npz: origin must have"),
+        ({"occupancy": np.zeros((2, 2)), "origin": [0.0, np.nan]}, r"map\.npz: origin holds"),
+        ({"occupancy": np.full(2, 2.0)}, r"map\.npz: occupancy must lie in \[0, 1\]"),
+    ],
+)
+def test_npz_errors_name_the_file(tmp_path, arrays, match):
+    """Issue 16 §11: resolution and origin errors of an .npz did not say which file."""
+    np.savez(tmp_path / "map.npz", **arrays)
+    with pytest.raises(ValueError, match=match):
+        load_map(tmp_path / "map.npz")
+
+
+def _huge_npy(handle):
+    header = np.lib.format.header_data_from_array_1_0(np.zeros((2, 2)))
+    header["shape"] = (100000, 100000)
+    np.lib.format.write_array_header_1_0(handle, header)
+    handle.write(bytes(64))
+
+
+def test_npy_and_npz_headers_claiming_huge_maps_are_refused(tmp_path):
+    """Issue 16 §6: numpy tried to allocate the 75 GiB the header claims (MemoryError)."""
+    with (tmp_path / "huge.npy").open("wb") as f:
+        _huge_npy(f)
+    with pytest.raises(ValueError, match=r"huge\.npy: .*10000000000 cells, more than"):
+        load_map(tmp_path / "huge.npy")
+    import zipfile
+
+    with (
+        zipfile.ZipFile(tmp_path / "huge.npz", "w") as archive,
+        archive.open("occupancy.npy", "w") as f,
+    ):
+        _huge_npy(f)
+    with pytest.raises(ValueError, match=r"huge\.npz: .*'occupancy' has 100000 x 100000"):
+        load_map(tmp_path / "huge.npz")
+
+
+def test_truncated_npy_is_a_value_error(tmp_path):
+    np.save(tmp_path / "m.npy", np.zeros((4, 5)))
+    (tmp_path / "cut.npy").write_bytes((tmp_path / "m.npy").read_bytes()[:-16])
+    with pytest.raises(ValueError, match=r"cut\.npy: not a plain numeric \.npy array"):
+        load_map(tmp_path / "cut.npy")
+
+
+@pytest.mark.parametrize("name", ["out.NPY", "out.Npz"])
+def test_save_map_writes_exactly_the_name_given(tmp_path, name):
+    """Issue 16 §3: np.save appended .npy to 'out.NPY'."""
+    grid = _trinary_grid()
+    assert save_map(grid, tmp_path / name) == [tmp_path / name]
+    assert [p.name for p in tmp_path.iterdir()] == [name]
+    back = load_map(tmp_path / name, unknown=2.0)
+    np.testing.assert_array_equal(back.known, grid.known)
+    np.testing.assert_array_equal(back.occupancy[back.known], grid.occupancy[grid.known])

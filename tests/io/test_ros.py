@@ -354,3 +354,93 @@ def test_bad_unknown_argument(tmp_path):
     write_image(tmp_path, np.array([[205]], dtype=np.uint8))
     with pytest.raises(ValueError, match="mean free path"):
         load_map(write_yaml(tmp_path, "map.png"), unknown=-3.0)
+
+
+# ---------------------------------------------------------------- issue 16
+
+
+@pytest.mark.parametrize(
+    ("fields", "expected"),
+    [
+        ({"resolution": "1e-3"}, {"resolution": 1e-3}),
+        ({"resolution": "1.0e6"}, {"resolution": 1e6}),
+        ({"resolution": "5E-2"}, {"resolution": 0.05}),
+        ({"origin": "[-2e1, 1.5e+1, 0e0]"}, {"origin": (-20.0, 15.0, 0.0)}),
+        (
+            {"occupied_thresh": "65e-2", "free_thresh": "1.96e-1"},
+            {"occupied_thresh": 0.65, "free_thresh": 0.196},
+        ),
+    ],
+)
+def test_numbers_in_exponent_form_as_map_server_reads_them(tmp_path, fields, expected):
+    """Issue 16 §5: yaml-cpp reads 1e-3 as a number; PyYAML's YAML 1.1 as a string."""
+    from rangemi.io.ros import read_map_yaml
+
+    write_image(tmp_path, np.zeros((1, 1), dtype=np.uint8))
+    meta = read_map_yaml(write_yaml(tmp_path, "map.png", **fields))
+    for key, value in expected.items():
+        assert getattr(meta, key) == pytest.approx(value, rel=1e-15)
+    grid = load_map(write_yaml(tmp_path, "map.png", **fields))
+    assert grid.resolution == pytest.approx(meta.resolution, rel=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("fields", "match"),
+    [
+        ({"resolution": "abc"}, "resolution must be a number, got 'abc'"),
+        ({"resolution": '"1e-3"'}, "resolution must be a number, got '1e-3'"),  # quoted: text
+        ({"resolution": "1e"}, "resolution must be a number"),
+        ({"origin": "[0, 1e, 0]"}, "origin must hold three numbers"),
+        ({"free_thresh": "e-1"}, "free_thresh must be a number"),
+    ],
+)
+def test_words_are_still_not_numbers(tmp_path, fields, match):
+    write_image(tmp_path, np.zeros((1, 1), dtype=np.uint8))
+    with pytest.raises(ValueError, match=match):
+        load_map(write_yaml(tmp_path, "map.png", **fields))
+
+
+def test_exponent_numbers_leave_pyyaml_alone():
+    import yaml
+
+    assert yaml.safe_load("a: 1e-3") == {"a": "1e-3"}  # the global loader is unchanged
+
+
+@pytest.mark.parametrize("resolution", ["1.0e+300", "1e-12", "2e9"])
+def test_resolution_outside_the_range_that_stays_finite(tmp_path, resolution):
+    """Issue 16 §7: a resolution of 1e300 gave an all-NaN MI; the range is in the message."""
+    write_image(tmp_path, np.zeros((1, 1), dtype=np.uint8))
+    path = write_yaml(tmp_path, "map.png", resolution=resolution)
+    with pytest.raises(ValueError, match=r"map\.yaml: resolution must be from 1e-09 to 1e\+09"):
+        load_map(path)
+
+
+@pytest.mark.parametrize("image", [".", "sub"])
+def test_image_naming_a_folder_is_said_so(tmp_path, image):
+    """Issue 16 §11: ``image: .`` was reported as a missing image with an empty name."""
+    (tmp_path / "sub").mkdir()
+    path = write_yaml(tmp_path, image)
+    with pytest.raises(ValueError, match=r"map\.yaml: image names a folder \(.+\), not an image"):
+        load_map(path)
+    from rangemi.explore.world import load_world
+
+    with pytest.raises(ValueError, match="image names a folder"):
+        load_world(path)
+
+
+def test_image_larger_than_the_map_limit_is_refused_from_its_header(tmp_path):
+    """Issue 16 §6: Pillow's DecompressionBombError reached the CLI as an internal error."""
+    from PIL import Image as PILImage
+
+    from rangemi.defaults import MAX_MAP_CELLS
+
+    pillow_limit = PILImage.MAX_IMAGE_PIXELS
+    (tmp_path / "map.pgm").write_bytes(b"P5\n9000 9000\n255\n" + bytes(16))
+    with pytest.raises(
+        ValueError, match=f"81000000 pixels, more than rangemi's limit of {MAX_MAP_CELLS}"
+    ):
+        load_map(write_yaml(tmp_path, "map.pgm"))
+    (tmp_path / "map.pgm").write_bytes(b"P5\n100000 100000\n255\n" + bytes(16))
+    with pytest.raises(ValueError, match="10000000000 pixels, more than"):
+        load_map(write_yaml(tmp_path, "map.pgm"))
+    assert pillow_limit == PILImage.MAX_IMAGE_PIXELS  # Pillow's own setting is restored

@@ -134,9 +134,9 @@ def weighted_mutual_information_2d(grid, beams, noise_rate, weight):
 def mutual_information_3d(grid, beams, noise_rate, volume_element=True):
     """The 3-D sweep in Python: lattice lines across each direction, every voxel
     the width-weighted mean of its crossings (SPEC §3)."""
-    from rangemi.kernels.raycast import trace3d
     from rangemi.kernels.lattice import LATTICE_3D
     from rangemi.kernels.lines import LINE_OFFSET
+    from rangemi.kernels.raycast import trace3d
 
     nz, ny, nx = grid.shape
     h = grid.resolution

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .._files import check_file, check_folder
+from .._validation import check_cells
 from ..grid import OccupancyGrid
 
 __all__ = ["load_npy", "load_npz", "save_npy", "save_npz"]
@@ -34,23 +35,56 @@ def _as_map_array(values, path: Path, what: str) -> np.ndarray:
     return np.asarray(values, dtype=np.float64)
 
 
-def _grid(values: np.ndarray, kind: str, resolution, origin, unknown) -> OccupancyGrid:
-    if kind == "occupancy":
-        return OccupancyGrid.from_occupancy(values, resolution, unknown=unknown, origin=origin)
-    mask = np.isnan(values)
-    grid = OccupancyGrid.from_vacancy(np.where(mask, 1.0, values), resolution, origin=origin)
-    return grid.with_unknown(mask, unknown)
+def _header_shape(handle) -> tuple[int, ...]:
+    """The shape a ``.npy`` stream's header declares, read without its data."""
+    version = np.lib.format.read_magic(handle)
+    if version == (1, 0):
+        shape, _, _ = np.lib.format.read_array_header_1_0(handle)
+    elif version == (2, 0):
+        shape, _, _ = np.lib.format.read_array_header_2_0(handle)
+    else:
+        raise ValueError(f".npy format version {version[0]}.{version[1]} is not supported")
+    return shape
+
+
+def _check_declared_size(handle, path: Path, what: str) -> None:
+    """Refuse an array whose header declares more cells than rangemi loads
+    (before numpy allocates them)."""
+    try:
+        shape = _header_shape(handle)
+    except (ValueError, EOFError) as exc:
+        raise ValueError(f"{path}: not a plain numeric .npy array ({exc})") from exc
+    try:
+        check_cells(shape, what)
+    except ValueError as exc:
+        raise ValueError(f"{path}: {exc}") from None
+
+
+def _grid(values: np.ndarray, kind: str, resolution, origin, unknown, path) -> OccupancyGrid:
+    try:
+        if kind == "occupancy":
+            return OccupancyGrid.from_occupancy(values, resolution, unknown=unknown, origin=origin)
+        mask = np.isnan(values)
+        grid = OccupancyGrid.from_vacancy(np.where(mask, 1.0, values), resolution, origin=origin)
+        return grid.with_unknown(mask, unknown)
+    except ValueError as exc:  # name the file: which map has the bad resolution, origin, ...
+        raise ValueError(f"{path}: {exc}") from None
 
 
 def load_npy(path, unknown, values="cell") -> OccupancyGrid:
     """A grid (1 m cells, origin 0) from a ``.npy`` array; see the module doc."""
     path = check_file(path)
-    try:
-        array = np.load(path, allow_pickle=False)
-    except ValueError as exc:
-        raise ValueError(f"{path}: not a plain numeric .npy array ({exc})") from exc
     kind = "vacancy" if values == "metre" else "occupancy"
-    return _grid(_as_map_array(array, path, kind), kind, 1.0, None, unknown)
+    try:
+        with path.open("rb") as handle:
+            _check_declared_size(handle, path, f"the {kind} array")
+            handle.seek(0)
+            array = np.load(handle, allow_pickle=False)
+    except (ValueError, EOFError) as exc:
+        if str(exc).startswith(str(path)):
+            raise
+        raise ValueError(f"{path}: not a plain numeric .npy array ({exc})") from exc
+    return _grid(_as_map_array(array, path, kind), kind, 1.0, None, unknown, path)
 
 
 def load_npz(path, unknown, values="cell") -> OccupancyGrid:
@@ -71,15 +105,28 @@ def load_npz(path, unknown, values="cell") -> OccupancyGrid:
                 f"or 'vacancy' (per metre), found {sorted(archive.files)}"
             )
         kind = present[0]
-        array = _as_map_array(archive[kind], path, kind)
+        array = _as_map_array(_member(archive, kind, path), path, kind)
         resolution = 1.0
         if "resolution" in archive.files:
-            res = archive["resolution"]
+            res = _member(archive, "resolution", path)
             if res.size != 1 or res.dtype.kind not in "iuf":
                 raise ValueError(f"{path}: resolution must be one number (metres per cell)")
             resolution = float(res.reshape(()))
-        origin = archive["origin"] if "origin" in archive.files else None
-    return _grid(array, kind, resolution, origin, unknown)
+        origin = _member(archive, "origin", path) if "origin" in archive.files else None
+    return _grid(array, kind, resolution, origin, unknown, path)
+
+
+def _member(archive, key: str, path: Path) -> np.ndarray:
+    """``archive[key]``, its declared size checked first; a damaged member is a ValueError."""
+    name = f"{key}.npy" if f"{key}.npy" in archive.zip.namelist() else key
+    try:
+        with archive.zip.open(name) as handle:
+            _check_declared_size(handle, path, f"the array {key!r}")
+        return archive[key]
+    except (ValueError, EOFError, OSError, zipfile.BadZipFile, KeyError) as exc:
+        if str(exc).startswith(str(path)):
+            raise
+        raise ValueError(f"{path}: cannot read the array {key!r} ({exc})") from exc
 
 
 def _occupancy_with_nan(grid: OccupancyGrid) -> np.ndarray:
@@ -91,7 +138,8 @@ def _occupancy_with_nan(grid: OccupancyGrid) -> np.ndarray:
 def save_npy(grid: OccupancyGrid, path) -> list[Path]:
     """Write per-cell occupancy (NaN = unknown) as ``.npy``; the geometry is not kept."""
     path = check_folder(path)
-    np.save(path, _occupancy_with_nan(grid), allow_pickle=False)
+    with path.open("wb") as handle:  # exactly this name (np.save appends .npy to "x.NPY")
+        np.save(handle, _occupancy_with_nan(grid), allow_pickle=False)
     return [path]
 
 

@@ -7,11 +7,15 @@ raw, vacancy per metre) is decided in :mod:`rangemi.io.ros`.
 
 from __future__ import annotations
 
+import re
+import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
 
 from .._files import check_file
+from ..defaults import MAX_MAP_CELLS
 
 __all__ = ["Pixels", "read_pixels"]
 
@@ -71,6 +75,52 @@ class Pixels:
         return self.alpha < self.levels
 
 
+@contextmanager
+def _pixel_limit(image_module, limit: int):
+    """Pillow's decompression-bomb limit set to ``limit`` pixels while the block runs
+    (restored after), its warning above the limit raised as an error."""
+    saved = image_module.MAX_IMAGE_PIXELS
+    image_module.MAX_IMAGE_PIXELS = limit
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", image_module.DecompressionBombWarning)
+            yield
+    finally:
+        image_module.MAX_IMAGE_PIXELS = saved
+
+
+def _open_image(path):
+    """``PIL.Image.open(path)``, refusing images of more than
+    :data:`~rangemi.defaults.MAX_MAP_CELLS` pixels from their header (before
+    any pixel is decoded)."""
+    from PIL import Image
+
+    try:
+        with _pixel_limit(Image, MAX_MAP_CELLS):
+            return Image.open(path)
+    except (Image.DecompressionBombError, Image.DecompressionBombWarning) as exc:
+        size = re.search(r"\((\d+) pixels\)", str(exc))
+        raise ValueError(
+            f"{path}: the image has {size.group(1) if size else 'too many'} pixels, more than "
+            f"rangemi's limit of {MAX_MAP_CELLS} (rangemi.defaults.MAX_MAP_CELLS); use a "
+            "smaller or coarser map"
+        ) from None
+
+
+def _decode(image) -> tuple[str, np.ndarray]:
+    """The pixels of an opened image as an array, and the mode they are in:
+    1-bit images as 0/255 grey, palette images expanded to RGB(A)."""
+    image.load()
+    mode = image.mode
+    if mode == "1":
+        image = image.convert("L")
+    elif mode == "P":
+        image = image.convert("RGBA" if "transparency" in image.info else "RGB")
+    elif mode == "PA":
+        image = image.convert("RGBA")
+    return image.mode, np.asarray(image)
+
+
 def read_pixels(path) -> Pixels:
     """Read an image file (PNG, PGM, BMP, ...) into :class:`Pixels`.
 
@@ -84,27 +134,23 @@ def read_pixels(path) -> Pixels:
     FileNotFoundError
         The file does not exist.
     ValueError
-        Pillow cannot read the file, or the image mode (e.g. floating point,
-        CMYK) has no map meaning.
+        Pillow cannot read the file, the image mode (e.g. floating point,
+        CMYK) has no map meaning, or its header claims more than
+        :data:`~rangemi.defaults.MAX_MAP_CELLS` pixels.
     """
-    from PIL import Image, UnidentifiedImageError
+    from PIL import UnidentifiedImageError
 
     path = check_file(path, "image")
     try:
-        with Image.open(path) as image:
-            image.load()
-            mode = image.mode
-            if mode == "1":
-                image = image.convert("L")
-            elif mode == "P":
-                image = image.convert("RGBA" if "transparency" in image.info else "RGB")
-            elif mode == "PA":
-                image = image.convert("RGBA")
-            mode = image.mode
-            data = np.asarray(image)
+        image = _open_image(path)
     except UnidentifiedImageError as exc:
         raise ValueError(f"{path}: not an image that Pillow can read") from exc
     except OSError as exc:
+        raise ValueError(f"{path}: cannot read the image ({exc})") from exc
+    try:
+        with image:
+            mode, data = _decode(image)
+    except (OSError, ValueError, EOFError, SyntaxError) as exc:  # a damaged file
         raise ValueError(f"{path}: cannot read the image ({exc})") from exc
 
     if mode in _DIRECT:

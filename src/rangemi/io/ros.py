@@ -9,6 +9,10 @@ whose rules agree with ROS 1's ``map_server`` for grey images):
   ``occupied_thresh`` and ``free_thresh``; ``mode`` is optional
   (``trinary``, ``scale`` or ``raw``; default ``trinary``). Other keys are
   ignored, as map_server ignores them.
+* Numbers are read as map_server (yaml-cpp) reads them: exponent forms such
+  as ``1e-3``, ``1.0e6`` or ``-2e1``, which PyYAML's YAML 1.1 rules leave as
+  strings, are numbers in every field (:func:`yaml_loader`). Quoted
+  scalars stay strings.
 * A pixel's *shade* is the mean of its colour channels over full scale
   (``v / 255`` for 8-bit images, ``v / 65535`` for 16-bit ones); in
   ``trinary`` mode map_server averages the alpha channel in as well. The
@@ -36,14 +40,17 @@ Mark a grey level as unknown afterwards with
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .._files import check_file, check_folder
+from .._validation import check_resolution
 from ..grid import OccupancyGrid
 from .images import Pixels, read_pixels
 
@@ -51,12 +58,14 @@ __all__ = [
     "MODES",
     "REQUIRED_FIELDS",
     "MapMetadata",
+    "image_file",
     "load_image",
     "load_yaml",
     "occupancy_from_pixels",
     "read_map_yaml",
     "save_yaml",
     "vacancy_from_pixels",
+    "yaml_loader",
 ]
 
 MODES = ("trinary", "scale", "raw")
@@ -103,6 +112,33 @@ def check_values(values) -> str:
 
 # ---------------------------------------------------------------------- YAML
 
+#: A plain scalar in exponent form (``1e-3``, ``1.0e6``, ``-2E+1``, ``.5e1``):
+#: a number to yaml-cpp and YAML 1.2, a string to YAML 1.1's resolver.
+EXPONENT_FLOAT = re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$")
+
+
+@functools.cache
+def yaml_loader():
+    """PyYAML's safe loader, reading numbers in exponent form as floats.
+
+    ROS map_server reads its YAML with yaml-cpp, whose numeric conversion
+    accepts ``1e-3`` or ``1.0e6``; PyYAML's YAML 1.1 resolver needs a dot
+    and a signed exponent (``1.0e+6``) and returns the others as strings.
+    This subclass of ``yaml.SafeLoader`` adds an implicit resolver for the
+    exponent forms (:data:`EXPONENT_FLOAT`) and leaves everything else,
+    ``yaml.SafeLoader`` included, unchanged: a word such as ``fine`` is still
+    a string, and a quoted number too.
+    """
+    import yaml
+
+    class MapYamlLoader(yaml.SafeLoader):
+        """yaml.SafeLoader + numbers in exponent form (see :func:`yaml_loader`)."""
+
+    MapYamlLoader.add_implicit_resolver(
+        "tag:yaml.org,2002:float", EXPONENT_FLOAT, list("-+0123456789.")
+    )
+    return MapYamlLoader
+
 
 def _number(doc: dict, key: str, source: Path) -> float:
     value = doc[key]
@@ -129,7 +165,9 @@ def read_map_yaml(path) -> MapMetadata:
 
     path = check_file(path)
     try:
-        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+        doc = yaml.load(path.read_text(encoding="utf-8"), Loader=yaml_loader())
+    except RecursionError:
+        raise ValueError(f"{path}: not a map YAML (nested too deeply)") from None
     except yaml.YAMLError as exc:
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise ValueError(f"{path}: not valid YAML ({first})") from exc
@@ -156,6 +194,10 @@ def read_map_yaml(path) -> MapMetadata:
     resolution = _number(doc, "resolution", path)
     if resolution <= 0:
         raise ValueError(f"{path}: resolution must be > 0 (metres per cell), got {resolution:g}")
+    try:
+        resolution = check_resolution(resolution)
+    except ValueError as exc:
+        raise ValueError(f"{path}: {exc}") from None
 
     origin = doc["origin"]
     if not isinstance(origin, list | tuple) or len(origin) != 3:
@@ -244,16 +286,35 @@ def _grid_from_pixels(pixels: Pixels, meta: MapMetadata, unknown, values) -> Occ
     return OccupancyGrid.from_occupancy(p, meta.resolution, unknown=unknown, origin=meta.origin)
 
 
+def image_file(meta: MapMetadata, source) -> Path:
+    """The image a map YAML (``source``) names, checked to be an existing file.
+
+    Raises
+    ------
+    FileNotFoundError
+        Nothing is there (the message gives the resolved path and the rule).
+    ValueError
+        The name resolves to a folder (``image: .``, or a folder's name).
+    """
+    image = meta.image
+    if image.is_dir():
+        raise ValueError(
+            f"{source}: image names a folder ({image}), not an image file; give the file "
+            "name of the map's picture (e.g. map.pgm), relative to the YAML file's folder"
+        )
+    if not image.is_file():
+        raise FileNotFoundError(
+            f"image {image.name!r} named by {source} not found at {image} (the image "
+            "path is resolved relative to the YAML file's folder)"
+        )
+    return image
+
+
 def load_yaml(path, unknown, values="cell") -> OccupancyGrid:
     """A grid from a map_server YAML and its image (see the module doc)."""
     check_values(values)
     meta = read_map_yaml(path)
-    if not meta.image.is_file():
-        raise FileNotFoundError(
-            f"image {meta.image.name!r} named by {path} not found at {meta.image} (the image "
-            "path is resolved relative to the YAML file's folder)"
-        )
-    return _grid_from_pixels(read_pixels(meta.image), meta, unknown, values)
+    return _grid_from_pixels(read_pixels(image_file(meta, path)), meta, unknown, values)
 
 
 def load_image(path, unknown, values="cell") -> OccupancyGrid:
