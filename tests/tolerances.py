@@ -34,6 +34,10 @@ EIGHT_BIT_ATOL = 0.5 / 255 + 1e-12
 MC_RATIO_MARGIN = 0.05
 #: Share of cells whose Monte Carlo ratio must lie within the bounds.
 MC_RATIO_INSIDE = 0.95
+#: The upper conditional bound where it is tight (independent paths) against the
+#: Monte Carlo ratio: 400 samples of a probability near 1/2 (standard error 0.025,
+#: this is 3.2 of them) plus the spread of a scan's coverage over a cell (~0.02).
+MC_TIGHT_ATOL = 0.08
 
 # --- baselines (rangemi.baselines) -------------------------------------------------
 #: Closed forms against sums of the same terms in another order (float64, <= 100 cells).

@@ -204,3 +204,55 @@ def test_built_in_bounds_compute_what_the_planner_ranks_by(bound):
             np.testing.assert_allclose(got[0], want, rtol=1e-12, atol=0)
         else:
             assert got is None
+
+
+@pytest.mark.parametrize("after", [1, 7])
+def test_ctrl_c_hands_back_the_run_so_far(after):
+    """Issue 16 §10: an interrupted run keeps its complete scans (stop reason
+    "interrupted") and still stops its caller as a KeyboardInterrupt."""
+    from rangemi.explore.run import ExplorationInterrupted
+
+    world = generate_world("rooms", (30, 30), 0.25, seed=1)
+    cfg = ExplorationConfig(planner="frontier", beams=40, seed=0)
+    calls = []
+
+    def progress(done, total, label):
+        calls.append(done)
+        if len(calls) == after:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt) as caught:
+        explore(world, cfg, progress=progress)
+    assert isinstance(caught.value, ExplorationInterrupted)
+    result = caught.value.result
+    assert result.summary["stop_reason"] == "interrupted"
+    assert {len(v) for v in result.log.values()} == {after} == {result.summary["steps"]}
+    assert result.summary["coverage"] == result.log["coverage"][-1] == calls[-1]
+    assert result.summary["distance"] == pytest.approx(result.log["distance"][-1])
+    traj = result.trajectory
+    assert np.hypot(*np.diff(traj, axis=0).T).sum() == pytest.approx(result.log["distance"][-1])
+    _check_safe(result)
+    # the same run uninterrupted starts with the same scans
+    full = explore(world, cfg)
+    np.testing.assert_array_equal(full.log["coverage"][:after], result.log["coverage"])
+
+
+def test_ctrl_c_before_the_first_scan_has_no_run(monkeypatch):
+    import rangemi.explore.run as run_module
+    from rangemi.explore.run import ExplorationInterrupted
+
+    def interrupted(grid, target):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(run_module, "coverage", interrupted)
+    world = generate_world("rooms", (30, 30), 0.25, seed=1)
+    with pytest.raises(ExplorationInterrupted) as caught:
+        explore(world, ExplorationConfig(planner="frontier", beams=40, seed=0))
+    assert caught.value.result is None
+
+
+def test_a_field_of_view_needing_too_many_mi_beams_is_refused():
+    with pytest.raises(ValueError, match=r"0\.001°\) with 100 beams means 36000000 beams"):
+        ExplorationConfig(fov=math.radians(0.001), beams=100)
+    with pytest.raises(ValueError, match="eta must be a finite number"):
+        ExplorationConfig(eta=math.nan)

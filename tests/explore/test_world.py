@@ -9,6 +9,7 @@ import pytest
 from PIL import Image
 from scipy import ndimage
 
+from rangemi import load_map
 from rangemi.explore.generate import KINDS, generate_world
 from rangemi.explore.world import (
     World,
@@ -75,15 +76,42 @@ def test_ros_errors(tmp_path):
         load_world(tmp_path / "noimg.yaml")
 
 
-def test_world_from_image_threshold_and_alpha(tmp_path):
+def test_world_from_image_reads_by_the_rules_of_load_map(tmp_path):
+    """Issue 16 §4: a bare image is read as map_server reads it, unknown counts as wall
+    (it was thresholded at grey 0.5, so map_saver's unknown 205 became floor)."""
+    levels = np.array([[0, 205, 254, 128], [180, 230, 100, 254]], dtype=np.uint8)
+    Image.fromarray(levels).save(tmp_path / "w.pgm")
+    w = world_from_image(tmp_path / "w.pgm", resolution=0.1)
+    # p = (255 - v) / 255: > 0.65 occupied, < 0.196 free, between unknown (a wall);
+    # row 0 is the bottom row of the picture
+    assert w.occupied.tolist() == [[True, False, True, False], [True, True, False, True]]
+    grid = load_map(tmp_path / "w.pgm")
+    assert w.occupied.tolist() == (~(grid.known & (grid.occupancy == 0.0))).tolist()
+    assert w.resolution == 0.1 and w.origin.tolist() == [0.0, 0.0]
+
+
+def test_world_from_image_alpha_as_map_server_averages_it(tmp_path):
     rgba = np.zeros((2, 2, 4), dtype=np.uint8)
     rgba[..., :3] = [[[255] * 3, [10] * 3], [[200] * 3, [255] * 3]]
     rgba[..., 3] = [[255, 255], [255, 0]]
     Image.fromarray(rgba, "RGBA").save(tmp_path / "w.png")
-    w = world_from_image(tmp_path / "w.png", resolution=0.1)
+    w = world_from_image(tmp_path / "w.png", resolution=0.1, origin=(1.0, 2.0))
+    # trinary averages alpha in: (3 * 200 + 255) / 4 is free, transparent white unknown
     assert w.occupied.tolist() == [[False, True], [False, True]]
-    with pytest.raises(ValueError, match="threshold"):
-        world_from_image(tmp_path / "w.png", resolution=0.1, threshold=1.5)
+    assert w.origin.tolist() == [1.0, 2.0]
+    grid = load_map(tmp_path / "w.png")
+    assert w.occupied.tolist() == (~(grid.known & (grid.occupancy == 0.0))).tolist()
+
+
+def test_unknown_205_of_a_bare_image_is_a_wall_in_explore(tmp_path):
+    """The CLI path (a bare PGM given to ``rangemi explore``) reads the same world."""
+    from rangemi.cli.options import load_world as cli_world
+
+    pixels = np.full((12, 12), 254, dtype=np.uint8)
+    pixels[:, 6:] = 205  # the unexplored half of a map_saver map
+    Image.fromarray(pixels).save(tmp_path / "saved.pgm")
+    w = cli_world(str(tmp_path / "saved.pgm"), 1)
+    assert w.occupied[:, 6:].all() and not w.occupied[:, :6].any()
 
 
 def test_shared_worlds_load(worlds_dir):

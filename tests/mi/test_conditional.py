@@ -14,7 +14,7 @@ from rangemi.geometry import beam_directions
 from rangemi.mi.engine import Sweeper as _Sweeper
 from tests.reference.monte_carlo import expected_entropy_reduction
 from tests.reference.serial import weighted_mutual_information_2d
-from tests.tolerances import MC_RATIO_INSIDE, MC_RATIO_MARGIN, TWIN_RTOL
+from tests.tolerances import MC_RATIO_INSIDE, MC_RATIO_MARGIN, MC_TIGHT_ATOL, TWIN_RTOL
 
 
 def open_room():
@@ -112,6 +112,13 @@ def test_limited_field_of_view_given_and_candidate():
         ([(1.0, 2.0, 3.0)], {}, "2-D world positions"),
         ([(1.0, 1.0)], {"given_yaws": [0.0, 1.0]}, "one yaw per given scan"),
         ([(1.0, 1.0)], {"given_fov": -1.0}, "given_fov"),
+        (None, {}, r"given is None; .* or \[\] for none"),
+        (
+            [(0.35, 0.35)],
+            {},
+            r"given scan 0 at \(0\.35, 0\.35\) m lies in the occupied cell \[3, 3\]",
+        ),
+        ([(1.0, 0.8), (2.55, 0.5)], {}, r"given scan 1 .* occupied cell \[5, 25\]"),
     ],
 )
 def test_bad_given_scans(given, kwargs, message):
@@ -174,3 +181,85 @@ def test_one_weighted_state_matches_the_python_twin():
 def test_bound_must_be_named():
     with pytest.raises(ValueError, match="bound must be"):
         conditional_mutual_information(open_room(), [], 12, bound="mean")
+
+
+# ---------------------------------------------------------------- issue 16: tightness
+
+
+def corner_map():
+    """1 m cells, walls everywhere but: a corridor (row 4) from a given scan at its west
+    end, past two partly occupied cells (p = 0.3), to a junction (p = 0.5) with a dead
+    end south of it (the candidates), and a pocket (column 9) no scan in the corridor
+    sees. From the dead end the junction is the only uncertain cell in view, and the
+    given scan reaches it through other cells than the candidates do (independent
+    events: the Harris-FKG bound is an equality up to the spread of coverage)."""
+    p = np.ones((9, 11))
+    p[4, 1:8] = 0.0
+    p[4, 3:5] = 0.3
+    p[4, 7] = 0.5
+    p[1:4, 7] = 0.0
+    p[1:8, 9] = 0.0
+    p[3, 9] = 0.5
+    return OccupancyGrid.from_occupancy(p, 1.0)
+
+
+CORNER_GIVEN = [(1.5, 4.5)]
+
+
+def test_upper_bound_is_the_unconditional_mi_where_no_given_scan_reaches():
+    grid = corner_map()
+    bounds = conditional_mutual_information(grid, CORNER_GIVEN, 360)
+    full = mutual_information(grid, 360)
+    pocket = (slice(1, 8), 9)
+    assert np.all(full[pocket] > 0)
+    np.testing.assert_allclose(bounds.upper[pocket], full[pocket], rtol=1e-12, atol=0)
+    np.testing.assert_allclose(bounds.lower[pocket], full[pocket], rtol=1e-12, atol=0)
+
+
+def test_upper_bound_is_close_to_monte_carlo_where_one_scan_covers_a_cell():
+    """Issue 16 test gap: weighting by sqrt(q) (a looser but still valid upper bound)
+    passed every test; here it would give 0.72 where Monte Carlo gives 0.5."""
+    grid = corner_map()
+    bounds = conditional_mutual_information(grid, CORNER_GIVEN, 360)
+    full = mutual_information(grid, 360)
+    dirs = beam_directions(2, 90)[0]
+    mc = expected_entropy_reduction(grid.occupancy, dirs, 400, seed=0)
+    mc_given = expected_entropy_reduction(grid.occupancy, dirs, 400, seed=0, given=CORNER_GIVEN)
+    dead_end = (slice(1, 4), 7)
+    ratio = mc_given[dead_end] / mc[dead_end]  # P(junction unmeasured) = 1 - 0.7^2 = 0.51
+    upper = bounds.upper[dead_end] / full[dead_end]
+    np.testing.assert_allclose(upper, ratio, atol=MC_TIGHT_ATOL, rtol=0)
+    assert bounds.q[1, 4, 7] == pytest.approx(0.51, abs=MC_TIGHT_ATOL)
+
+
+def test_upper_bound_weights_are_the_given_scans_own_unmeasured_share():
+    """The weights the bound uses are min_j q_j from each scan's own coverage
+    (another kernel), not a transform of it."""
+    grid = open_room()
+    given = [(1.0, 0.8), (2.0, 1.6)]
+    q = unmeasured_probability(grid, given, 48).min(axis=0)
+    bounds = conditional_mutual_information(grid, given, 48, bound="upper")
+    ref = weighted_mutual_information_2d(grid, 48, DEFAULT_NOISE_RATE, q)
+    np.testing.assert_allclose(bounds.upper, ref, rtol=TWIN_RTOL, atol=0)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_bounds_are_ordered_before_any_clamp(seed):
+    """lower <= upper straight from the kernel's two recursion states (the API's
+    np.maximum guard is shown not to act, so it cannot be what makes this hold)."""
+    rng = np.random.default_rng(seed)
+    p = rng.choice([0.0, 0.3, 0.9, 1.0, np.nan], size=(10, 12), p=[0.5, 0.15, 0.1, 0.1, 0.15])
+    grid = OccupancyGrid.from_occupancy(p, 0.25, unknown=1.0)
+    free = np.argwhere(~np.isinf(grid.rate))
+    picks = free[rng.choice(len(free), size=3, replace=False)]
+    given = grid.cell_to_world(picks)
+    beams = 24 + seed
+    bounds = conditional_mutual_information(grid, given, beams)
+    dirs, weights = beam_directions(2, beams)
+    sweeper = _Sweeper(grid, DEFAULT_NOISE_RATE, True, q=(bounds.q[0].ravel(), bounds.q[1].ravel()))
+    sweeper.run(dirs, weights)
+    lower, upper = (sweeper.total(i).reshape(grid.shape) for i in range(2))
+    assert np.all(lower <= upper)
+    assert np.any(lower < upper)  # the bounds differ: the order is not trivial
+    np.testing.assert_array_equal(bounds.lower, lower)
+    np.testing.assert_array_equal(bounds.upper, upper)  # the clamp did not act

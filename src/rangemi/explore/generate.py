@@ -15,7 +15,7 @@ import re
 import numpy as np
 from scipy import ndimage
 
-from .._validation import check_positive, whole_steps
+from .._validation import check_cells, check_positive, check_resolution, whole_steps
 from .world import World, footprint, traversable_mask
 
 __all__ = ["KINDS", "generate_world", "world_from_spec"]
@@ -154,6 +154,18 @@ def _offices(shape, resolution, rng, *, cubicle, passage, opening):
 
 
 # ---------------------------------------------------------------------- public
+def _check_room_for_a_passage(ny: int, nx: int, resolution: float, passage: float) -> None:
+    """The free interior (inside the one-cell outer wall) must be one passage wide."""
+    inner = (min(ny, nx) - 2) * resolution
+    if inner < passage:
+        need = passage / (min(ny, nx) - 2)
+        raise ValueError(
+            f"a {ny} x {nx} world of {resolution:g} m cells is {ny * resolution:g} x "
+            f"{nx * resolution:g} m, too small for its passages of {passage:g} m (doors, "
+            f"corridors, aisles); use cells of at least {need:.3g} m for this shape, or more cells"
+        )
+
+
 def generate_world(
     kind: str,
     shape=(80, 80),
@@ -196,7 +208,9 @@ def generate_world(
     Raises
     ------
     ValueError
-        Unknown kind or option, a shape too small, bad sizes.
+        Unknown kind or option, a shape too small or larger than
+        :data:`~rangemi.defaults.MAX_MAP_CELLS`, a world too small for one
+        passage, bad sizes.
     """
     if kind not in KINDS:
         raise ValueError(f"kind must be one of {', '.join(KINDS)}; got {kind!r}")
@@ -206,8 +220,10 @@ def generate_world(
         raise ValueError(f"shape must be two cell counts (ny, nx), got {shape!r}") from exc
     if ny < 12 or nx < 12:
         raise ValueError(f"shape must be at least 12 x 12 cells, got {ny} x {nx}")
-    resolution = check_positive(resolution, "resolution")
+    check_cells((ny, nx), "the world")
+    resolution = check_resolution(resolution)
     passage = max(0.8, 3 * resolution) if passage is None else check_positive(passage, "passage")
+    _check_room_for_a_passage(ny, nx, resolution, passage)
     rng = np.random.default_rng(seed)
     defaults = {
         "rooms": {"room": (2.5, 6.0), "corridor": 1.5 * passage, "corridor_probability": 0.7},
@@ -234,31 +250,62 @@ def generate_world(
     return World(~free, resolution, (0.0, 0.0), name=f"{kind}-{seed}" if name is None else name)
 
 
-_SPEC = re.compile(r"^(rooms|caves|offices)(?::(\d+)x(\d+))?(?::([0-9]*\.?[0-9]+))?(?::(\d+))?$")
+_SHAPE = re.compile(r"^(\d+)x(\d+)$")
+_SPEC_FORM = "KIND[:NYxNX[:RES[:SEED]]]"
+
+
+def _spec_error(spec: str, problem: str) -> ValueError:
+    return ValueError(
+        f"world spec {spec!r}: {problem} (the form is {_SPEC_FORM}, e.g. rooms:80x80:0.1:3)"
+    )
+
+
+def _spec_fields(spec: str, fields: list[str]) -> tuple[tuple[int, int], float, int]:
+    """Shape, resolution and seed of a spec's fields after the kind (each optional, in order;
+    the shape is the field with an ``x``)."""
+    shape, resolution, seed = (80, 80), 0.1, 0
+    if fields and _SHAPE.match(fields[0]):
+        m = _SHAPE.match(fields.pop(0))
+        shape = (int(m.group(1)), int(m.group(2)))
+    elif fields and "x" in fields[0].lower():
+        raise _spec_error(spec, f"the shape {fields[0]!r} must be NYxNX in cells (e.g. 80x80)")
+    if fields:
+        resolution = _spec_value(spec, fields.pop(0), float, "the resolution", "metres per cell")
+    if fields:
+        seed = _spec_value(spec, fields.pop(0), int, "the seed", "a whole number")
+    if fields:
+        raise _spec_error(spec, f"{len(fields)} field(s) too many")
+    return shape, resolution, seed
+
+
+def _spec_value(spec: str, text: str, convert, name: str, meaning: str):
+    try:
+        return convert(text)
+    except ValueError:
+        raise _spec_error(spec, f"{name} {text!r} must be {meaning}") from None
 
 
 def world_from_spec(spec: str) -> World:
     """A generated world from ``KIND[:NYxNX[:RESOLUTION[:SEED]]]``.
 
-    Examples: ``rooms`` (80 x 80 cells of 0.1 m, seed 0), ``caves:120x160:0.05:3``.
+    Examples: ``rooms`` (80 x 80 cells of 0.1 m, seed 0), ``caves:120x160:0.05:3``,
+    ``offices:200x200:5e-2``. Numbers may be written in exponent form.
 
     Raises
     ------
     ValueError
-        If ``spec`` does not have that form.
+        If ``spec`` does not have that form (the message names the field at
+        fault), or :func:`generate_world` refuses its values (prefixed with the spec).
     """
-    m = _SPEC.match(spec.strip())
-    if m is None:
+    text = spec.strip()
+    kind, *fields = text.split(":")
+    if kind not in KINDS:
         raise ValueError(
-            f"{spec!r} is neither a map file nor a generated world KIND[:NYxNX[:RES[:SEED]]] "
+            f"{spec!r} is neither a map file nor a generated world {_SPEC_FORM} "
             f"with KIND one of {', '.join(KINDS)} (e.g. rooms:80x80:0.1:3)"
         )
-    kind, ny, nx, res, seed = m.groups()
-    shape = (int(ny), int(nx)) if ny else (80, 80)
-    return generate_world(
-        kind,
-        shape,
-        float(res) if res else 0.1,
-        int(seed) if seed else 0,
-        name=spec.strip().replace(":", "_"),
-    )
+    shape, resolution, seed = _spec_fields(text, [f.strip() for f in fields])
+    try:
+        return generate_world(kind, shape, resolution, seed, name=text.replace(":", "_"))
+    except ValueError as exc:
+        raise ValueError(f"world spec {text!r}: {exc}") from None

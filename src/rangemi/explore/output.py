@@ -1,7 +1,9 @@
 """Writing exploration runs: ``log.csv`` and ``run.json``.
 
 Nothing is overwritten unless asked: writers raise ``FileExistsError`` for an
-existing file when ``overwrite`` is False.
+existing file when ``overwrite`` is False. A log with a NaN or an infinity
+is not written (``ValueError``); in ``run.json`` a quantity that does not
+exist (no distance budget, 95 % never reached) is ``null``.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._files import refuse_overwrite
+from .._files import check_finite, refuse_overwrite
 from .run import LOG_COLUMNS, ExplorationResult
 
 __all__ = ["read_log_csv", "write_log_csv", "write_run_json"]
@@ -23,6 +25,8 @@ def write_log_csv(result: ExplorationResult, path, overwrite: bool = False) -> P
     """One row per scan with the columns of :data:`~rangemi.explore.run.LOG_COLUMNS`."""
     path = Path(path)
     refuse_overwrite([path], overwrite)
+    for column in LOG_COLUMNS:
+        check_finite(result.log[column], f"the log's column {column!r}", path)
     with path.open("w", newline="") as f:
         w = csv.writer(f)
         w.writerow(LOG_COLUMNS)

@@ -20,7 +20,12 @@ Rules the loop keeps:
   is dropped (its cell and neighbours are never chosen again), so no goal is
   retried forever;
 * it stops when the coverage target or the distance budget is reached, when
-  no informative state is reachable, or after ``max_decisions``.
+  no informative state is reachable, or after ``max_decisions``;
+* Ctrl-C (``KeyboardInterrupt``) stops it too: the run so far (every complete
+  log row, stop reason ``"interrupted"``) travels out on the
+  :class:`ExplorationInterrupted` it raises, a ``KeyboardInterrupt``, so that
+  callers that do not look still stop, and those that do (``rangemi
+  explore``) can write it before exiting.
 """
 
 from __future__ import annotations
@@ -33,7 +38,7 @@ import numpy as np
 from scipy import ndimage
 
 from .._validation import whole_steps
-from ..defaults import EXPLORE
+from ..defaults import EXPLORE, MAX_BEAMS
 from ..mi.conditional import conditional_mutual_information
 from ..mi.noise import as_noise
 from ..mi.plan import SurfacePlan
@@ -48,6 +53,7 @@ from .world import World, reachable_free, traversable_mask
 __all__ = [
     "LOG_COLUMNS",
     "ExplorationConfig",
+    "ExplorationInterrupted",
     "ExplorationResult",
     "distance_to",
     "explore",
@@ -155,6 +161,22 @@ class ExplorationConfig:
             raise ValueError(f"max_decisions must be >= 1, got {self.max_decisions!r}")
         if self.information_floor < 0:
             raise ValueError(f"information_floor must be >= 0, got {self.information_floor!r}")
+        if not math.isfinite(self.eta):
+            raise ValueError(f"eta must be a finite number (per metre), got {self.eta!r}")
+        self._check_sensor()
+
+    def _check_sensor(self) -> None:
+        """The sensor's own checks, and an MI scan of at most MAX_BEAMS beams."""
+        sensor = self.sensor
+        if self.mi_beams is None and not sensor.full_circle:
+            beams = whole_steps(self.beams * 2.0 * math.pi, sensor.fov)
+            if beams > MAX_BEAMS:
+                raise ValueError(
+                    f"a field of view of {sensor.fov:g} rad ({math.degrees(sensor.fov):g}°) "
+                    f"with {self.beams} beams means {beams} beams over the full circle for "
+                    f"the MI, more than {MAX_BEAMS} (rangemi.defaults.MAX_BEAMS); widen the "
+                    "field of view or use fewer beams"
+                )
 
     @property
     def sensor(self) -> RangeSensor:
@@ -204,6 +226,24 @@ class ExplorationResult:
     config: ExplorationConfig
     world: World = field(repr=False)
     trajectory: np.ndarray = field(default_factory=lambda: np.empty((0, 2)), repr=False)
+
+
+class ExplorationInterrupted(KeyboardInterrupt):
+    """Ctrl-C stopped :func:`explore`; the run so far is attached.
+
+    A ``KeyboardInterrupt``, so that code that does not expect it stops as
+    it would for any Ctrl-C.
+
+    Attributes
+    ----------
+    result : ExplorationResult or None
+        The run up to its last complete scan, with ``summary["stop_reason"]
+        == "interrupted"``; None if the interrupt came before the first scan.
+    """
+
+    def __init__(self, result):
+        super().__init__("exploration interrupted")
+        self.result = result
 
 
 def distance_to(log, fraction: float) -> float | None:
@@ -316,6 +356,13 @@ def explore(
     Returns
     -------
     ExplorationResult
+
+    Raises
+    ------
+    ExplorationInterrupted
+        On Ctrl-C (a ``KeyboardInterrupt``), carrying the run so far.
+    ValueError
+        A start outside the world or where the robot does not fit.
     """
     cfg = ExplorationConfig() if config is None else config
     progress = as_progress(progress)
@@ -338,7 +385,10 @@ def explore(
     state = {"x": float(start[0]), "y": float(start[1]), "yaw": 0.0, "distance": 0.0}
     excluded = np.zeros(world.shape, dtype=bool)
     trajectory = [np.array([[float(start[0]), float(start[1])]])]
+    leg = {"points": None, "travelled": 0.0}  # the path being travelled, until recorded
     t_start = time.perf_counter()
+    decision = 0
+    reason = None
 
     def sense(planning_time=0.0, decision=-1):
         nonlocal grid
@@ -364,94 +414,106 @@ def explore(
             progress(cov, cfg.coverage_target, f"{state['distance']:.1f} m")
         return cov
 
-    # initial look around: one scan, or a spin for a limited field of view
-    turns = 1 if sensor.full_circle else whole_steps(2.0 * math.pi, sensor.fov)
-    for j in range(turns):
-        state["yaw"] = 2.0 * math.pi * j / turns
-        cov = sense()
-    min_info = cfg.min_information
-    reason = "coverage target reached" if cov >= cfg.coverage_target else None
-    decision = 0
-    while reason is None:
-        if decision >= cfg.max_decisions:
-            reason = "decision limit"
-            break
-        t0 = time.perf_counter()
-        cell = world.cell_of((state["x"], state["y"]))
-        passable = traversable(grid, cfg.robot_radius)
-        passable[cell] = True  # the robot stands there (a free cell of the world)
-        dist = geodesic(passable, cell, h)
-        info = info_fn(grid) if info_fn is not None else None
-        if info is not None and min_info is None:
-            min_info = cfg.information_floor * float(info.max())
-        ctx = PlanningContext(
-            grid=grid,
-            distances=dist,
-            information=info,
-            yaws=yaws,
-            pose=(state["x"], state["y"], state["yaw"]),
-            rng=rng,
-            excluded=excluded,
-            min_information=0.0 if min_info is None else min_info,
-            radius=cfg.robot_radius,
-            conditional=(conditional_for(grid) if cfg.planner == "conditional" else None),
-        )
-        goal = planner.choose(ctx)
-        planning_time = time.perf_counter() - t0
-        if goal is None:
-            reason = "nothing informative reachable"
-            break
-        gy, gx = goal.cell
-        known_before = int(np.count_nonzero(grid.known))
-        path = dist.path(gy, gx)
-        points = np.vstack([[state["x"], state["y"]], grid.cell_to_world(path)])
-        positions, headings, arcs = resample_path(points, cfg.scan_spacing)
-        record = {
-            "decision": decision,
-            "cell": [gy, gx],
-            "position": [float(v) for v in grid.cell_to_world([gy, gx])],
-            "yaw": goal.yaw,
-            "information": goal.information,
-            "key_states": [s._asdict() for s in goal.key_states],
-            "path_length": float(dist.distance[gy, gx]),
-            "planning_time": planning_time,
-            "reached": False,
-        }
-        goals.append(record)
-        first = True
-        blocked = False
-        travelled = 0.0  # arc length along this path
-        for pos, heading, arc in zip(positions, headings, arcs, strict=True):
-            ci = world.cell_of(pos)
-            if model is not None and not (traversable(grid, cfg.robot_radius)[ci] or ci == cell):
-                blocked = True  # the map changed under the path (noise): replan
+    try:
+        # initial look around: one scan, or a spin for a limited field of view
+        turns = 1 if sensor.full_circle else whole_steps(2.0 * math.pi, sensor.fov)
+        for j in range(turns):
+            state["yaw"] = 2.0 * math.pi * j / turns
+            cov = sense()
+        min_info = cfg.min_information
+        reason = "coverage target reached" if cov >= cfg.coverage_target else None
+        while reason is None:
+            if decision >= cfg.max_decisions:
+                reason = "decision limit"
                 break
-            state.update(x=float(pos[0]), y=float(pos[1]), yaw=float(heading))
-            state["distance"] += arc - travelled
-            travelled = arc
-            cov = sense(planning_time if first else 0.0, decision)
-            first = False
-            if cov >= cfg.coverage_target:
-                reason = "coverage target reached"
+            t0 = time.perf_counter()
+            cell = world.cell_of((state["x"], state["y"]))
+            passable = traversable(grid, cfg.robot_radius)
+            passable[cell] = True  # the robot stands there (a free cell of the world)
+            dist = geodesic(passable, cell, h)
+            info = info_fn(grid) if info_fn is not None else None
+            if info is not None and min_info is None:
+                min_info = cfg.information_floor * float(info.max())
+            ctx = PlanningContext(
+                grid=grid,
+                distances=dist,
+                information=info,
+                yaws=yaws,
+                pose=(state["x"], state["y"], state["yaw"]),
+                rng=rng,
+                excluded=excluded,
+                min_information=0.0 if min_info is None else min_info,
+                radius=cfg.robot_radius,
+                conditional=(conditional_for(grid) if cfg.planner == "conditional" else None),
+            )
+            goal = planner.choose(ctx)
+            planning_time = time.perf_counter() - t0
+            if goal is None:
+                reason = "nothing informative reachable"
                 break
-            if state["distance"] >= cfg.distance_budget:
-                reason = "distance budget spent"
-                break
-        trajectory.append(polyline_prefix(points, travelled)[1:])
-        if reason is None and not blocked:
-            record["reached"] = True
-            if not sensor.full_circle or first:
-                # turn to the goal's yaw (no distance) and look
-                state["yaw"] = float(goal.yaw)
+            gy, gx = goal.cell
+            known_before = int(np.count_nonzero(grid.known))
+            path = dist.path(gy, gx)
+            points = np.vstack([[state["x"], state["y"]], grid.cell_to_world(path)])
+            positions, headings, arcs = resample_path(points, cfg.scan_spacing)
+            record = {
+                "decision": decision,
+                "cell": [gy, gx],
+                "position": [float(v) for v in grid.cell_to_world([gy, gx])],
+                "yaw": goal.yaw,
+                "information": goal.information,
+                "key_states": [s._asdict() for s in goal.key_states],
+                "path_length": float(dist.distance[gy, gx]),
+                "planning_time": planning_time,
+                "reached": False,
+            }
+            goals.append(record)
+            first = True
+            blocked = False
+            leg.update(points=points, travelled=0.0)  # arc length along this path
+            for pos, heading, arc in zip(positions, headings, arcs, strict=True):
+                ci = world.cell_of(pos)
+                if model is not None and not (
+                    traversable(grid, cfg.robot_radius)[ci] or ci == cell
+                ):
+                    blocked = True  # the map changed under the path (noise): replan
+                    break
+                state.update(x=float(pos[0]), y=float(pos[1]), yaw=float(heading))
+                state["distance"] += arc - leg["travelled"]
+                leg["travelled"] = arc
                 cov = sense(planning_time if first else 0.0, decision)
+                first = False
                 if cov >= cfg.coverage_target:
                     reason = "coverage target reached"
-        if reason is None and int(np.count_nonzero(grid.known)) == known_before:
-            # the trip revealed nothing: never choose this place again
-            excluded |= _disc(world.shape, gy, gx, max(1.0, cfg.robot_radius / h + 1.0))
-        if blocked and not record["reached"]:
-            excluded[gy, gx] |= not traversable(grid, cfg.robot_radius)[gy, gx]
-        decision += 1
+                    break
+                if state["distance"] >= cfg.distance_budget:
+                    reason = "distance budget spent"
+                    break
+            trajectory.append(polyline_prefix(points, leg["travelled"])[1:])
+            leg["points"] = None
+            if reason is None and not blocked:
+                record["reached"] = True
+                if not sensor.full_circle or first:
+                    # turn to the goal's yaw (no distance) and look
+                    state["yaw"] = float(goal.yaw)
+                    cov = sense(planning_time if first else 0.0, decision)
+                    if cov >= cfg.coverage_target:
+                        reason = "coverage target reached"
+            if reason is None and int(np.count_nonzero(grid.known)) == known_before:
+                # the trip revealed nothing: never choose this place again
+                excluded |= _disc(world.shape, gy, gx, max(1.0, cfg.robot_radius / h + 1.0))
+            if blocked and not record["reached"]:
+                excluded[gy, gx] |= not traversable(grid, cfg.robot_radius)[gy, gx]
+            decision += 1
+    except KeyboardInterrupt:
+        reason = "interrupted"
+        if not _keep_complete_rows(log):
+            raise ExplorationInterrupted(None) from None
+        # the run ends where its last complete scan was taken
+        back = state["distance"] - log["distance"][-1]
+        state["distance"] = log["distance"][-1]
+        if leg["points"] is not None:
+            trajectory.append(polyline_prefix(leg["points"], leg["travelled"] - back)[1:])
     summary = {
         "world": world.name,
         "planner": cfg.planner,
@@ -474,6 +536,18 @@ def explore(
         c: np.asarray(v, dtype=np.int64 if c in ("step", "decision") else np.float64)
         for c, v in log.items()
     }
-    return ExplorationResult(
+    result = ExplorationResult(
         arrays, grid, target, goals, summary, cfg, world, np.vstack(trajectory)
     )
+    if reason == "interrupted":
+        raise ExplorationInterrupted(result)
+    return result
+
+
+def _keep_complete_rows(log: dict) -> int:
+    """Drop a log row that an interrupt cut short (its columns are appended one by
+    one); return the number of complete rows."""
+    rows = min(len(values) for values in log.values())
+    for values in log.values():
+        del values[rows:]
+    return rows

@@ -6,23 +6,30 @@ metres and the world position of the outer corner of cell ``[0, 0]``. Space
 outside the array counts as occupied.
 
 Worlds come from ROS map_server maps (:func:`load_world`), from images
-(:func:`world_from_image`) or from the seeded generators of
-:mod:`rangemi.explore.generate`.
+(:func:`world_from_image`, read by the same rules as :func:`rangemi.load_map`)
+or from the seeded generators of :mod:`rangemi.explore.generate`. Unknown
+space in a map counts as wall in its world.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 from scipy import ndimage
 
-from .._validation import as_float_array, check_positive
+from .._validation import as_float_array, check_resolution
 from ..grid import DEFAULT_MEAN_FREE_PATH, OccupancyGrid, unknown_rate
 from ..io.images import read_pixels
-from ..io.ros import UNKNOWN_LEVEL, occupancy_from_pixels, read_map_yaml
+from ..io.ros import (
+    UNKNOWN_LEVEL,
+    MapMetadata,
+    image_file,
+    occupancy_from_pixels,
+    read_map_yaml,
+)
 
 __all__ = [
     "World",
@@ -30,6 +37,7 @@ __all__ = [
     "reachable_free",
     "traversable_mask",
     "world_from_image",
+    "world_from_pixels",
 ]
 
 
@@ -68,7 +76,7 @@ class World:
             raise ValueError(f"origin must be (x, y) in metres, got {origin.size} values")
         origin.flags.writeable = False
         object.__setattr__(self, "occupied", occ)
-        object.__setattr__(self, "resolution", check_positive(self.resolution, "resolution"))
+        object.__setattr__(self, "resolution", check_resolution(self.resolution))
         object.__setattr__(self, "origin", origin)
 
     # ------------------------------------------------------------------ geometry
@@ -233,18 +241,39 @@ def footprint(centres: np.ndarray, resolution: float, radius: float) -> np.ndarr
 
 
 # ---------------------------------------------------------------------- loaders
+def world_from_pixels(pixels, meta: MapMetadata, name: str) -> World:
+    """The world of an image read as map_server reads it (``meta``), unknown as wall.
+
+    A cell is free only when map_server calls it certainly free (``p = 0``
+    after thresholding); unknown cells count as **occupied** (the robot may
+    not go there), and so does map_saver's unknown level 205 in ``trinary``
+    mode whatever the thresholds say (the ``nav2_depot`` map's
+    ``free_thresh`` of 0.25 would otherwise turn its outside into floor).
+    """
+    free = occupancy_from_pixels(pixels, meta) == 0.0  # NaN (unknown) compares False
+    if meta.mode == "trinary" and pixels.levels == 255:
+        free &= pixels.mean_colour()[::-1] != UNKNOWN_LEVEL
+    return World(~free, meta.resolution, meta.origin[:2], name=name)
+
+
+def _check_world_file(path: Path) -> Path:
+    if path.is_dir():
+        raise ValueError(
+            f"{path} is a folder, not a world; give a map_server YAML (or its image) inside "
+            "it, or a generated world KIND[:NYxNX[:RES[:SEED]]]"
+        )
+    if not path.is_file():
+        raise FileNotFoundError(f"world file {path} does not exist")
+    return path
+
+
 def load_world(path, name: str | None = None) -> World:
     """Read a ground-truth world from a ROS map_server YAML (or an image).
 
     Cells are read as map_server reads them (:mod:`rangemi.io.ros`): with
     ``p = (255 - v) / 255`` (``v / 255`` when ``negate``), ``p >
     occupied_thresh`` is occupied, ``p < free_thresh`` free, the rest
-    unknown. A cell is free in the world only when map_server calls it
-    certainly free (``p = 0`` after thresholding); unknown cells count as
-    **occupied** (the robot may not go there), and so does the map_saver's
-    unknown level 205 in ``trinary`` mode whatever the thresholds say (the
-    ``nav2_depot`` map's ``free_thresh`` of 0.25 would otherwise turn its
-    outside into floor).
+    unknown; unknown counts as a wall (:func:`world_from_pixels`).
 
     Parameters
     ----------
@@ -259,11 +288,10 @@ def load_world(path, name: str | None = None) -> World:
     FileNotFoundError
         The YAML or the image it names does not exist.
     ValueError
-        Malformed YAML, an unknown mode, a rotated origin.
+        A folder instead of a file, malformed YAML, an unknown mode, a rotated
+        origin.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"world file {path} does not exist")
+    path = _check_world_file(Path(path))
     name = path.stem if name is None else name
     if path.suffix.lower() not in (".yaml", ".yml"):
         return world_from_image(path, resolution=1.0, name=name)
@@ -273,43 +301,41 @@ def load_world(path, name: str | None = None) -> World:
             f"{path}: the origin is rotated (yaw {meta.origin[2]:g} rad); rotated worlds are not "
             "supported, rotate the image instead"
         )
-    if not meta.image.is_file():
-        raise FileNotFoundError(f"image {meta.image} named by {path} does not exist")
-    pixels = read_pixels(meta.image)
-    free = occupancy_from_pixels(pixels, meta) == 0.0  # NaN (unknown) compares False
-    if meta.mode == "trinary" and pixels.levels == 255:
-        free &= pixels.mean_colour()[::-1] != UNKNOWN_LEVEL
-    return World(~free, meta.resolution, meta.origin[:2], name=name)
+    return world_from_pixels(read_pixels(image_file(meta, path)), meta, name)
 
 
 def world_from_image(
-    path, resolution: float, origin=(0.0, 0.0), threshold: float = 0.5, name: str | None = None
+    path, resolution: float = 1.0, origin=(0.0, 0.0), name: str | None = None
 ) -> World:
-    """A world from a picture: dark pixels are occupied.
+    """A world from a bare image, read by the rules of :func:`rangemi.load_map`.
+
+    The image is read as map_server reads a map with ROS's default settings
+    (``trinary``, ``occupied_thresh`` 0.65, ``free_thresh`` 0.196, no
+    ``negate``; :mod:`rangemi.io.ros`): dark pixels are occupied, light ones
+    free, the levels between them (map_saver's unknown 205 among them) and
+    transparent pixels unknown, and unknown counts as a wall
+    (:func:`world_from_pixels`).
 
     Parameters
     ----------
     path : str or Path
         Any image :func:`rangemi.io.images.read_pixels` reads (grey, RGB,
-        RGBA: pixels that are not fully opaque are occupied). The top row of
-        the picture is the far side from the origin (as ROS draws maps).
+        RGBA). The top row of the picture is the far side from the origin
+        (as ROS draws maps).
     resolution : float
         Metres per pixel.
     origin : (float, float)
         World position of the bottom-left corner, metres.
-    threshold : float in (0, 1)
-        Grey levels (0 black .. 1 white, the mean of the colour channels)
-        below this are occupied.
+    name : str, optional
+        Label (default: the file stem).
     """
-    path = Path(path)
-    if not 0.0 < threshold < 1.0:
-        raise ValueError(f"threshold must lie strictly between 0 and 1, got {threshold!r}")
-    pixels = read_pixels(path)
-    occupied = pixels.mean_colour() < threshold * pixels.levels
-    occupied |= pixels.transparent()
-    return World(
-        np.ascontiguousarray(occupied[::-1]),
-        resolution,
-        origin,
-        name=path.stem if name is None else name,
+    path = _check_world_file(Path(path))
+    corner = as_float_array(origin, "origin").ravel()
+    if corner.size != 2:
+        raise ValueError(f"origin must be (x, y) in metres, got {corner.size} values")
+    meta = replace(
+        MapMetadata.for_image(path),
+        resolution=check_resolution(resolution),
+        origin=(float(corner[0]), float(corner[1]), 0.0),
     )
+    return world_from_pixels(read_pixels(path), meta, path.stem if name is None else name)

@@ -120,6 +120,11 @@ def _check_map(grid):
 
 
 def _given_scans(grid, given, given_yaws):
+    if given is None:
+        raise ValueError(
+            "given is None; pass the world positions (metres) of the scans already planned, "
+            "e.g. [(1.0, 2.0)], or [] for none"
+        )
     pts = as_float_array(given, "given") if np.size(given) else np.zeros((0, grid.ndim))
     if pts.ndim == 1 and pts.size == grid.ndim:
         pts = pts[None]
@@ -129,7 +134,15 @@ def _given_scans(grid, given, given_yaws):
             f"{np.shape(given)}"
         )
     if pts.shape[0]:
-        grid.world_to_cell(pts)  # raises for positions outside the map
+        cells = grid.world_to_cell(pts)  # raises for positions outside the map
+        inside = np.isinf(grid.rate[tuple(cells.T)])
+        if inside.any():
+            j = int(np.flatnonzero(inside)[0])
+            raise ValueError(
+                f"given scan {j} at ({pts[j, 0]:g}, {pts[j, 1]:g}) m lies in the occupied cell "
+                f"[{cells[j, 0]}, {cells[j, 1]}] (row, column); a scan is taken from free "
+                "space, move it"
+            )
     if given_yaws is None:
         yaws = np.zeros(pts.shape[0])
     else:
