@@ -8,35 +8,7 @@ from PIL import Image
 
 from rangemi import OccupancyGrid, load_map, mutual_information, save_map
 from rangemi.cli import COMMANDS, main
-
-
-def run(capsys, *args):
-    """Run the CLI in-process; return (status, stdout, stderr)."""
-    status = main([str(a) for a in args])
-    out, err = capsys.readouterr()
-    return status, out, err
-
-
-def assert_one_line_error(status, err, expected_status=1, contains=""):
-    assert status == expected_status
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    assert lines[0].startswith("Error: ")
-    assert contains in lines[0]
-    assert "Traceback" not in err
-
-
-@pytest.fixture
-def small_map(tmp_path):
-    """A 3 x 4 trinary map at 0.5 m: 2 occupied, 2 unknown, 8 free cells."""
-    pixels = np.array([[0, 254, 254, 205], [254, 254, 205, 254], [254, 0, 254, 254]], np.uint8)
-    Image.fromarray(pixels).save(tmp_path / "small.pgm")
-    (tmp_path / "small.yaml").write_text(
-        "image: small.pgm\nresolution: 0.5\norigin: [-1.0, 2.0, 0.0]\nnegate: 0\n"
-        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
-    )
-    return tmp_path / "small.yaml"
-
+from tests.cli.helpers import assert_one_line_error, load_map_raises, run
 
 # ---------------------------------------------------------------- info
 
@@ -138,12 +110,7 @@ def test_mi_output_folder_must_exist(capsys, small_map, tmp_path):
 
 
 def test_internal_errors_are_one_line_too(capsys, small_map, monkeypatch):
-    import rangemi.io
-
-    def broken(*args, **kwargs):
-        raise TypeError("something broke\nacross lines")
-
-    monkeypatch.setattr(rangemi.io, "load_map", broken)
+    load_map_raises(monkeypatch, TypeError("something broke\nacross lines"))
     monkeypatch.delenv("RANGEMI_DEBUG", raising=False)
     status, _, err = run(capsys, "info", small_map)
     assert_one_line_error(status, err, 1, "internal error (TypeError: something broke across")

@@ -10,6 +10,11 @@ list it in :data:`COMMANDS`. Options shared by several commands are in
 
 Errors print one line, ``Error: ...``, on stderr and exit non-zero (2 for
 usage errors, 1 otherwise); set ``RANGEMI_DEBUG=1`` to get the traceback.
+Ctrl-C (SIGINT) prints ``Error: interrupted`` and exits 130, the shell's
+code for a process ended by SIGINT (click would call it "aborted", exit 1:
+the group turns the ``KeyboardInterrupt`` into :class:`Interrupted` before
+click sees it). A command that has results worth keeping writes them first
+(``rangemi explore`` writes the run so far).
 """
 
 from __future__ import annotations
@@ -22,7 +27,10 @@ import click
 
 from .. import __version__
 
-__all__ = ["COMMANDS", "cli", "main"]
+__all__ = ["COMMANDS", "Interrupted", "cli", "main"]
+
+#: Exit status of a command stopped by Ctrl-C (128 + SIGINT), as shells report it.
+INTERRUPTED_STATUS = 130
 
 #: subcommand name -> module under rangemi.cli that defines ``command``.
 COMMANDS = {
@@ -35,8 +43,20 @@ COMMANDS = {
 }
 
 
+class Interrupted(Exception):
+    """Ctrl-C during a command, carried past click (which would turn a
+    ``KeyboardInterrupt`` into ``Abort``: "aborted", exit 1)."""
+
+
 class LazyGroup(click.Group):
-    """A click group that imports a subcommand's module only when it is needed."""
+    """A click group that imports a subcommand's module only when it is needed,
+    and reports Ctrl-C inside a command as :class:`Interrupted`."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except KeyboardInterrupt:
+            raise Interrupted() from None
 
     def list_commands(self, ctx):
         return list(COMMANDS)
@@ -87,14 +107,24 @@ def main(argv=None) -> int:
         return _exit(_fail(_one_line(exc.format_message()) + hint, exc.exit_code), argv)
     except click.ClickException as exc:
         return _exit(_fail(_one_line(exc.format_message()), exc.exit_code), argv)
-    except click.Abort:
+    except (Interrupted, KeyboardInterrupt):
+        return _exit(_fail("interrupted", INTERRUPTED_STATUS), argv)
+    except click.Abort as exc:  # Ctrl-C while click parsed the arguments, or a prompt's EOF
+        if isinstance(exc.__context__, KeyboardInterrupt):
+            return _exit(_fail("interrupted", INTERRUPTED_STATUS), argv)
         return _exit(_fail("aborted", 1), argv)
-    except KeyboardInterrupt:
-        return _exit(_fail("interrupted", 130), argv)
     except (ValueError, OSError, ImportError) as exc:
         if debug:
             raise
         return _exit(_fail(_describe(exc), 1), argv)
+    except MemoryError as exc:
+        if debug:
+            raise
+        detail = f" ({_describe(exc)})" if str(exc) else ""
+        return _exit(
+            _fail(f"not enough memory{detail}; use a smaller map, fewer beams or orientations", 1),
+            argv,
+        )
     except Exception as exc:
         if debug:
             raise

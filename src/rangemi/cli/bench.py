@@ -11,16 +11,19 @@ from pathlib import Path
 
 import click
 
-from ..defaults import DEFAULT_BEAMS
-from .options import force_option, map_argument, values_option
+from ..defaults import DEFAULT_BEAMS, MAX_MAP_CELLS
+from .options import BEAMS, check_run_folder, force_option, map_argument, values_option
 
 __all__ = ["command"]
 
+#: The largest side of a square map the benchmarks build (MAX_MAP_CELLS cells).
+MAX_SIDE = int(MAX_MAP_CELLS**0.5)
+#: The finest resolution of a figure (dots per inch).
+MAX_DPI = 1200
+
 
 def _check_outputs(out_dir: Path, names, force: bool) -> None:
-    from .._files import refuse_overwrite
-
-    refuse_overwrite([out_dir / n for n in names], force)
+    check_run_folder(out_dir, names, force)
 
 
 def _sides(ctx, param, value):
@@ -32,6 +35,11 @@ def _sides(ctx, param, value):
         raise click.BadParameter(f"give comma-separated integers, got {value!r}") from None
     if any(s < 2 for s in sides):
         raise click.BadParameter("map sides must be >= 2 cells")
+    if any(s > MAX_SIDE for s in sides):
+        raise click.BadParameter(
+            f"map sides must be at most {MAX_SIDE} cells ({MAX_SIDE} x {MAX_SIDE} = "
+            f"{MAX_MAP_CELLS} cells, rangemi.defaults.MAX_MAP_CELLS), got {max(sides)}"
+        )
     return sides
 
 
@@ -65,7 +73,7 @@ def command():
     "(tens of minutes) instead of extrapolating beyond 256 x 256.",
 )
 @_output_option("bench-speed", "CSV/JSON/PNG")
-@click.option("--beams", type=click.IntRange(min=1), default=DEFAULT_BEAMS, show_default=True)
+@click.option("--beams", type=BEAMS, default=DEFAULT_BEAMS, show_default=True)
 @click.option(
     "--sigma-cells",
     type=click.FloatRange(min=0.0, min_open=True),
@@ -172,10 +180,10 @@ def speed(full, out_dir, beams, sigma_cells, seed, sides, baseline_sides, thread
     show_default=True,
     help="Monte Carlo samples for the volume-element figure.",
 )
-@click.option("--beams", type=click.IntRange(min=1), default=DEFAULT_BEAMS, show_default=True)
+@click.option("--beams", type=BEAMS, default=DEFAULT_BEAMS, show_default=True)
 @click.option(
     "--side",
-    type=click.IntRange(min=8),
+    type=click.IntRange(min=8, max=MAX_SIDE),
     default=40,
     show_default=True,
     help="Side (cells) of the generated room of the volume-element figure.",
@@ -219,8 +227,8 @@ def accuracy(out_dir, samples, beams, side, seed, force):
     default=None,
     help="Comma-separated σ in metres (0: Algorithm 1) [default: 0,0.05,0.25].",
 )
-@click.option("--beams", type=click.IntRange(min=1), default=100, show_default=True)
-@click.option("--dpi", type=click.IntRange(min=10), default=80, show_default=True)
+@click.option("--beams", type=BEAMS, default=100, show_default=True)
+@click.option("--dpi", type=click.IntRange(min=10, max=MAX_DPI), default=80, show_default=True)
 @force_option
 def noise(map_path, out_dir, values, sigmas, beams, dpi, force):
     """What range noise does to the MI surface of MAP (thesis §5.6, Algorithm 2)."""

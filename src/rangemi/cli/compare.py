@@ -13,6 +13,7 @@ import click
 
 from .options import (
     PlannerChoice,
+    check_run_folder,
     exploration_config,
     load_world,
     planner_names,
@@ -20,7 +21,10 @@ from .options import (
     sensor_options,
 )
 
-__all__ = ["command"]
+__all__ = ["RUN_LOG_FILES", "command", "output_files"]
+
+#: The files of each run under ``runs/WORLD/PLANNER/seedN/``.
+RUN_LOG_FILES = ("log.csv", "run.json")
 
 
 @click.command("compare")
@@ -42,37 +46,35 @@ __all__ = ["command"]
 @run_folder_options("the runs, curves and table")
 def command(worlds, planners, seeds, out_dir, force, progress, coarsen, **sensor):
     """Run every planner from the same starts in each WORLD; overlay the curves and
-    tabulate the distance to 90 % and 95 % coverage (CSV + markdown)."""
-    from .._files import refuse_overwrite
+    tabulate the distance to 90 % and 95 % coverage (CSV + markdown).
+
+    Every file it will write is checked before the first run. Ctrl-C stops it:
+    the runs finished so far (and the interrupted one, stopped: interrupted)
+    are kept under runs/, no table is written, and it exits with status 130.
+    """
     from ..explore.compare import run_grid, summarise, write_table
-    from ..explore.output import write_log_csv, write_run_json
+    from ..explore.run import ExplorationInterrupted
     from ..viz import save_figure
     from ..viz.explore import compare_figure
     from .progress import progress_bar
 
-    names = [p.strip() for p in planners.split(",") if p.strip()]
-    known = PlannerChoice().choices
-    bad = [p for p in names if p not in known]
-    if bad or not names:
-        raise click.BadParameter(
-            f"unknown planner(s) {bad}; choose from {', '.join(known)}", param_hint="--planners"
-        )
-    out = Path(out_dir)
-    refuse_overwrite([out / "table.csv", out / "table.md"], force)
+    names = _planner_names(planners)
     loaded = [load_world(w, coarsen) for w in worlds]
     if len({w.name for w in loaded}) < len(loaded):
         raise click.BadParameter("two worlds share a name; give each world once")
     base = exploration_config(names[0], 0, None, **sensor)
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_run_folder(out_dir, output_files(loaded, names, seeds), force)
 
-    def save(result):
-        d = out / "runs" / result.world.name / result.config.planner / f"seed{result.config.seed}"
-        d.mkdir(parents=True, exist_ok=True)
-        write_log_csv(result, d / "log.csv", overwrite=True)
-        write_run_json(result, d / "run.json", overwrite=True)
+    def save(result):  # the folders are made as the runs come in: none for a failed first run
+        _save_run(result, out)
 
-    with progress_bar("exploration runs", unit="run", enabled=progress) as tick:
-        runs = run_grid(loaded, names, seeds, base, on_result=save, progress=tick)
+    try:
+        with progress_bar("exploration runs", unit="run", enabled=progress) as tick:
+            runs = run_grid(loaded, names, seeds, base, on_result=save, progress=tick)
+    except ExplorationInterrupted as stop:
+        if stop.result is not None:
+            save(stop.result)
+        raise
     rows = summarise(runs)
     write_table(rows, out / "table.csv", out / "table.md")
     for w in loaded:
@@ -84,3 +86,43 @@ def command(worlds, planners, seeds, out_dir, force, progress, coarsen, **sensor
             save_figure(figure, out / f"{column}_{w.name}.png")
     click.echo((out / "table.md").read_text().rstrip())
     click.echo(f"wrote {out}")
+
+
+def _planner_names(text: str) -> list[str]:
+    """The planners of ``--planners``: registered, each named once."""
+    names = [p.strip() for p in text.split(",") if p.strip()]
+    known = PlannerChoice().choices
+    bad = [p for p in names if p not in known]
+    if bad or not names:
+        raise click.BadParameter(
+            f"unknown planner(s) {bad}; choose from {', '.join(known)}", param_hint="--planners"
+        )
+    twice = sorted({p for p in names if names.count(p) > 1})
+    if twice:
+        raise click.BadParameter(
+            f"{', '.join(twice)} named more than once; name each planner once "
+            "(its runs would count twice)",
+            param_hint="--planners",
+        )
+    return names
+
+
+def output_files(worlds, planners, seeds: int) -> list[str]:
+    """Every file ``rangemi compare`` writes, relative to its output folder."""
+    names = ["table.csv", "table.md"]
+    for w in worlds:
+        names += [f"entropy_{w.name}.png", f"coverage_{w.name}.png"]
+        for p in planners:
+            for seed in range(seeds):
+                names += [f"runs/{w.name}/{p}/seed{seed}/{f}" for f in RUN_LOG_FILES]
+    return names
+
+
+def _save_run(result, out: Path) -> None:
+    """A run's log and parameters under ``runs/WORLD/PLANNER/seedN/`` (checked beforehand)."""
+    from ..explore.output import write_log_csv, write_run_json
+
+    folder = out / "runs" / result.world.name / result.config.planner / f"seed{result.config.seed}"
+    folder.mkdir(parents=True, exist_ok=True)
+    write_log_csv(result, folder / "log.csv", overwrite=True)
+    write_run_json(result, folder / "run.json", overwrite=True)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from ..defaults import DEMO_BEAMS
-from .options import force_option
+from .options import BEAMS, force_option
 
 
 @click.command("demo")
@@ -20,7 +20,7 @@ from .options import force_option
 )
 @click.option(
     "--beams",
-    type=click.IntRange(min=1),
+    type=BEAMS,
     default=DEMO_BEAMS,
     show_default=True,
     help="Beams per scan.",

@@ -14,6 +14,7 @@ import click
 from ..defaults import EXPLORE
 from .options import (
     PlannerChoice,
+    check_run_folder,
     exploration_config,
     load_world,
     parse_start,
@@ -21,7 +22,7 @@ from .options import (
     sensor_options,
 )
 
-__all__ = ["RUN_FILES", "command"]
+__all__ = ["RUN_FILES", "command", "write_run"]
 
 #: The files a run writes into its folder.
 RUN_FILES = ("log.csv", "run.json", "map.png", "entropy.png")
@@ -44,31 +45,40 @@ def command(world, planner, seed, start, out_dir, force, progress, coarsen, **se
     """Explore WORLD with one robot and write the log, the map and the curves.
 
     WORLD is a map_server YAML or a generated world KIND[:NYxNX[:RES[:SEED]]].
+    Ctrl-C stops the run: what was explored so far is written (stopped:
+    interrupted in run.json) and the command exits with status 130.
     """
-    from .._files import refuse_overwrite
-    from ..explore.output import write_log_csv, write_run_json
-    from ..explore.run import explore
-    from ..viz import save_figure
-    from ..viz.explore import curves_figure, run_figure
+    from ..explore.run import ExplorationInterrupted, explore
     from .progress import progress_bar
 
-    out = Path(out_dir)
-    refuse_overwrite([out / name for name in RUN_FILES], force)
+    out = check_run_folder(out_dir, RUN_FILES, force)  # checked first, created last
     w = load_world(world, coarsen)
     cfg = exploration_config(planner, seed, parse_start(start), **sensor)
-    with progress_bar(f"{w.name}/{planner}", percent=True, enabled=progress) as tick:
-        result = explore(w, cfg, progress=tick)
+    try:
+        with progress_bar(f"{w.name}/{planner}", percent=True, enabled=progress) as tick:
+            result = explore(w, cfg, progress=tick)
+    except ExplorationInterrupted as stop:
+        if stop.result is not None:  # keep the run so far, then exit as interrupted
+            write_run(stop.result, out, {"source": world, "coarsen": coarsen}, force)
+        raise
+    write_run(result, out, {"source": world, "coarsen": coarsen}, force)
+
+
+def write_run(result, out: Path, extra: dict, force: bool) -> None:
+    """Write a run's files (:data:`RUN_FILES`) into ``out`` (created) and say so."""
+    from ..explore.output import write_log_csv, write_run_json
+    from ..viz import save_figure
+    from ..viz.explore import curves_figure, run_figure
+
     out.mkdir(parents=True, exist_ok=True)
     write_log_csv(result, out / "log.csv", overwrite=force)
-    write_run_json(
-        result, out / "run.json", extra={"source": world, "coarsen": coarsen}, overwrite=force
-    )
+    write_run_json(result, out / "run.json", extra=extra, overwrite=force)
     save_figure(run_figure(result), out / "map.png")
     save_figure(curves_figure(result), out / "entropy.png")
     s = result.summary
     d95 = "-" if s["distance_to_95"] is None else f"{s['distance_to_95']:.1f} m"
     click.echo(
-        f"{w.name}: {planner} travelled {s['distance']:.1f} m, coverage {s['coverage']:.1%} "
-        f"(95 % at {d95}), {s['decisions']} decisions, stopped: {s['stop_reason']}; "
-        f"wrote {out}"
+        f"{result.world.name}: {s['planner']} travelled {s['distance']:.1f} m, coverage "
+        f"{s['coverage']:.1%} (95 % at {d95}), {s['decisions']} decisions, stopped: "
+        f"{s['stop_reason']}; wrote {out}"
     )

@@ -6,6 +6,7 @@ import click
 
 from ..defaults import DEFAULT_BEAMS, DEFAULT_NOISE_RATE
 from .options import (
+    BEAMS,
     check_output,
     force_option,
     load_grid,
@@ -23,7 +24,7 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
 @map_argument
 @click.option(
     "--beams",
-    type=click.IntRange(min=1),
+    type=BEAMS,
     default=None,
     help="Beams of the scan, spread evenly over the full circle (sphere in 3-D) "
     f"[default: {DEFAULT_BEAMS}; a 1-D map always has 2].",
@@ -52,7 +53,7 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
 )
 @click.option(
     "--orientations",
-    type=click.IntRange(min=1),
+    type=BEAMS,
     default=None,
     help="Compute the MI for this many evenly spaced yaws: .npy gets (K, rows, cols); "
     "a picture shows the best yaw's MI.",
@@ -123,6 +124,7 @@ def command(
     import numpy as np
 
     from .. import viz
+    from .._files import check_finite
     from ..mi.conditional import conditional_mutual_information
     from ..mi.information import mutual_information
     from ..mi.views import best_view
@@ -134,10 +136,12 @@ def command(
     if noise is not None:
         options["noise"] = noise
     if fov is not None:
-        if grid.ndim != 2:
-            raise ValueError("--fov is in degrees for 2-D maps; use the Python API for 3-D")
+        _check_fov(fov, beams, grid.ndim)
         options["fov"] = math.radians(fov)
     if orientations is not None:
+        from .._validation import check_cells
+
+        check_cells((orientations, *grid.shape), "the MI at every orientation (--orientations)")
         options["orientations"] = orientations
     shape = " x ".join(str(n) for n in grid.shape)
     label = f"mutual information on {shape} cells, {beams} beams"
@@ -157,10 +161,11 @@ def command(
         surfaces = [
             run_with_progress(mutual_information, grid, beams=beams, label=label, **options)
         ]
+    check_finite(surfaces, "the computed MI", output)
     if output.suffix.lower() in ARRAY_SUFFIXES:
-        np.save(
-            output, surfaces[0] if len(surfaces) == 1 else np.stack(surfaces), allow_pickle=False
-        )
+        array = surfaces[0] if len(surfaces) == 1 else np.stack(surfaces)
+        with output.open("wb") as handle:  # this very name: np.save(path) appends .npy to .NPY
+            np.save(handle, array, allow_pickle=False)
     else:
         if orientations is not None:
             surfaces = [best_view(s)[0] for s in surfaces]
@@ -181,6 +186,18 @@ def command(
             )
         viz.save_figure(figure, output)
     click.echo(f"wrote {output}")
+
+
+def _check_fov(fov: float, beams: int, ndim: int) -> None:
+    """``--fov`` (degrees) must be a 2-D sensor's and cover at least one of the beams."""
+    if ndim != 2:
+        raise ValueError("--fov is in degrees for 2-D maps; use the Python API for 3-D")
+    spacing = 360.0 / beams
+    if round(fov / spacing) < 1:
+        raise ValueError(
+            f"--fov {fov:g}° is narrower than one beam ({spacing:g}° apart with --beams "
+            f"{beams}); give a field of view wider than {0.5 * spacing:g}° or more beams"
+        )
 
 
 def _parse_position(text):

@@ -12,12 +12,14 @@ from pathlib import Path
 
 import click
 
-from ..defaults import DEFAULT_MEAN_FREE_PATH, EXPLORE
+from ..defaults import DEFAULT_MEAN_FREE_PATH, EXPLORE, MAX_BEAMS
 
 __all__ = [
+    "BEAMS",
     "PlannerChoice",
     "UnknownPrior",
     "check_output",
+    "check_run_folder",
     "exploration_config",
     "force_option",
     "load_grid",
@@ -29,6 +31,12 @@ __all__ = [
     "unknown_option",
     "values_option",
 ]
+
+
+#: The type of every ``--beams`` (and ``--orientations``): a whole number from 1 to
+#: :data:`~rangemi.defaults.MAX_BEAMS`, so that an absurd count is a one-line usage
+#: error before anything is allocated.
+BEAMS = click.IntRange(min=1, max=MAX_BEAMS)
 
 
 class UnknownPrior(click.ParamType):
@@ -83,7 +91,11 @@ def force_option(func):
 
 
 def check_output(path: Path, force: bool, suffixes=None) -> Path:
-    """Refuse an output that exists (unless ``force``), an odd suffix or a missing folder."""
+    """Refuse an output that exists (unless ``force``), an odd suffix (compared
+    case-insensitively: ``out.NPY`` is an array), a missing or unwritable folder.
+
+    The path returned is the file the command writes and reports, exactly.
+    """
     from .._files import check_folder, refuse_overwrite
 
     path = Path(path)
@@ -94,6 +106,18 @@ def check_output(path: Path, force: bool, suffixes=None) -> Path:
         )
     (path,) = refuse_overwrite([path], force)
     return check_folder(path)
+
+
+def check_run_folder(out_dir, names, force: bool) -> Path:
+    """The output folder of a command that writes several files: every file it
+    will write (``names``, relative to the folder) is refused if it exists
+    (unless ``force``), and the folder must be creatable and writable. Runs
+    before any computing; creates nothing."""
+    from .._files import check_writable, refuse_overwrite
+
+    out = Path(out_dir)
+    refuse_overwrite([out / name for name in names], force)
+    return check_writable(out)
 
 
 def load_grid(map_path, values: str, unknown):
@@ -139,7 +163,7 @@ _SENSOR_OPTIONS = (
         EXPLORE["eta"],
         "Distance penalty of gbl (per metre) / threshold e^-eta of conditional.",
     ),
-    ("--beams", click.IntRange(1), EXPLORE["beams"], "Beams of the sensor over its field of view."),
+    ("--beams", BEAMS, EXPLORE["beams"], "Beams of the sensor over its field of view."),
     (
         "--fov",
         click.FloatRange(0, 360, min_open=True),
@@ -172,7 +196,7 @@ _SENSOR_OPTIONS = (
     ("--budget", _POSITIVE, None, "Distance budget in metres (default: none)."),
     (
         "--orientations",
-        click.IntRange(1),
+        BEAMS,
         EXPLORE["orientations"],
         "Yaws evaluated per cell for a limited fov.",
     ),

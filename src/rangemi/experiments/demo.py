@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._files import refuse_overwrite
+from .._files import check_finite, check_writable, refuse_overwrite
 from .._validation import check_int
 from ..defaults import DEFAULT_MEAN_FREE_PATH, DEMO_BEAMS
 from ..grid import OccupancyGrid
@@ -169,13 +169,17 @@ def run_demo(
     ------
     FileExistsError
         A file exists and ``force`` is False.
+    ValueError
+        The folder cannot be created or written (found before computing).
     """
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise FileExistsError(f"{out} exists and is not a folder")
     refuse_overwrite([out / name for name in DEMO_FILES], force)
+    check_writable(out)
     grid = floor_plan()
     surface = mutual_information(grid, beams=beams, progress=as_progress(progress))
+    check_finite(surface, "the demo's MI", out / "mutual_information.npy")
     out.mkdir(parents=True, exist_ok=True)
     map_path, _ = save_map(grid, out / "floor_plan.yaml")
     surface_path = out / "mutual_information.npy"
