@@ -15,7 +15,10 @@ other format: files hold what is known, the prior is the reader's choice.
 
 from __future__ import annotations
 
+import lzma
+import tokenize
 import zipfile
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +30,20 @@ from ..grid import OccupancyGrid
 __all__ = ["load_npy", "load_npz", "save_npy", "save_npz"]
 
 _KEYS = ("occupancy", "vacancy")
+
+#: What numpy raises for a damaged .npy header or body (the header is a Python
+#: literal, parsed with tokenize and ast).
+_NPY_ERRORS = (ValueError, EOFError, OSError, KeyError, TypeError, SyntaxError, tokenize.TokenError)
+
+#: ...and zipfile and its decompressors for a damaged or exotic archive.
+_ZIP_ERRORS = (
+    *_NPY_ERRORS,
+    RuntimeError,  # an encrypted member
+    NotImplementedError,  # an unknown compression method
+    zipfile.BadZipFile,
+    zlib.error,
+    lzma.LZMAError,
+)
 
 
 def _as_map_array(values, path: Path, what: str) -> np.ndarray:
@@ -52,7 +69,7 @@ def _check_declared_size(handle, path: Path, what: str) -> None:
     (before numpy allocates them)."""
     try:
         shape = _header_shape(handle)
-    except (ValueError, EOFError) as exc:
+    except _NPY_ERRORS as exc:
         raise ValueError(f"{path}: not a plain numeric .npy array ({exc})") from exc
     try:
         check_cells(shape, what)
@@ -80,7 +97,7 @@ def load_npy(path, unknown, values="cell") -> OccupancyGrid:
             _check_declared_size(handle, path, f"the {kind} array")
             handle.seek(0)
             array = np.load(handle, allow_pickle=False)
-    except (ValueError, EOFError) as exc:
+    except _NPY_ERRORS as exc:
         if str(exc).startswith(str(path)):
             raise
         raise ValueError(f"{path}: not a plain numeric .npy array ({exc})") from exc
@@ -93,27 +110,36 @@ def load_npz(path, unknown, values="cell") -> OccupancyGrid:
     ``values`` is ignored: the key names the meaning of the array.
     """
     path = check_file(path)
-    try:
-        archive = np.load(path, allow_pickle=False)
-    except (ValueError, zipfile.BadZipFile) as exc:
-        raise ValueError(f"{path}: not a readable .npz archive ({exc})") from exc
-    with archive:
-        present = [key for key in _KEYS if key in archive.files]
-        if len(present) != 1:
-            raise ValueError(
-                f"{path}: a map archive holds exactly one of the arrays 'occupancy' (per cell) "
-                f"or 'vacancy' (per metre), found {sorted(archive.files)}"
-            )
-        kind = present[0]
-        array = _as_map_array(_member(archive, kind, path), path, kind)
-        resolution = 1.0
-        if "resolution" in archive.files:
-            res = _member(archive, "resolution", path)
-            if res.size != 1 or res.dtype.kind not in "iuf":
-                raise ValueError(f"{path}: resolution must be one number (metres per cell)")
-            resolution = float(res.reshape(()))
-        origin = _member(archive, "origin", path) if "origin" in archive.files else None
+    with path.open("rb") as handle:  # ours to close, whatever np.load makes of it
+        try:
+            archive = np.load(handle, allow_pickle=False)
+        except _ZIP_ERRORS as exc:
+            raise ValueError(f"{path}: not a readable .npz archive ({exc})") from exc
+        if not isinstance(archive, np.lib.npyio.NpzFile):
+            raise ValueError(f"{path}: a single .npy array, not a .npz archive; name it .npy")
+        with archive:
+            kind, array, resolution, origin = _archive_fields(archive, path)
     return _grid(array, kind, resolution, origin, unknown, path)
+
+
+def _archive_fields(archive, path: Path):
+    """``(kind, array, resolution, origin)`` of an opened map archive."""
+    present = [key for key in _KEYS if key in archive.files]
+    if len(present) != 1:
+        raise ValueError(
+            f"{path}: a map archive holds exactly one of the arrays 'occupancy' (per cell) "
+            f"or 'vacancy' (per metre), found {sorted(archive.files)}"
+        )
+    kind = present[0]
+    array = _as_map_array(_member(archive, kind, path), path, kind)
+    resolution = 1.0
+    if "resolution" in archive.files:
+        res = _member(archive, "resolution", path)
+        if res.size != 1 or res.dtype.kind not in "iuf":
+            raise ValueError(f"{path}: resolution must be one number (metres per cell)")
+        resolution = float(res.reshape(()))
+    origin = _member(archive, "origin", path) if "origin" in archive.files else None
+    return kind, array, resolution, origin
 
 
 def _member(archive, key: str, path: Path) -> np.ndarray:
@@ -123,7 +149,7 @@ def _member(archive, key: str, path: Path) -> np.ndarray:
         with archive.zip.open(name) as handle:
             _check_declared_size(handle, path, f"the array {key!r}")
         return archive[key]
-    except (ValueError, EOFError, OSError, zipfile.BadZipFile, KeyError) as exc:
+    except _ZIP_ERRORS as exc:
         if str(exc).startswith(str(path)):
             raise
         raise ValueError(f"{path}: cannot read the array {key!r} ({exc})") from exc
