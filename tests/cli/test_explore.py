@@ -200,6 +200,10 @@ def test_compare_refuses_a_planner_named_twice(tmp_path, capsys):
         ["explore", "rooms:20x20:0.25", "--radius", "5"],
         ["explore", "rooms:20x20:0.25", "--noise", "cauchy:1"],
         ["explore", "rooms:40x40:1e-9"],
+        ["explore", "rooms:20x20:0.25", "--spacing", "1e-9"],  # scanned forever
+        ["explore", "rooms:20x20:0.25", "--fov", "90", "--orientations", "1000000"],
+        ["explore", "rooms:20x20:0.25", "--coarsen", "1000000"],  # padded to 10^12 cells
+        ["explore", "rooms:20x20:0.25", "--start", "nan,nan"],
         ["compare", "rooms:20x20:0.25", "--radius", "5", "--planners", "frontier"],
         ["compare", "rooms:20x20:0.25", "--noise", "cauchy:1"],
     ],
@@ -208,7 +212,7 @@ def test_a_refused_run_leaves_no_folder(tmp_path, capsys, args):
     """Issue 16 §9: options are checked first, the folder is created last."""
     status = main([*args, "-o", str(tmp_path / "run"), "--no-progress"])
     _, err = capsys.readouterr()
-    assert_one_line_error(status, err, 1)
+    assert_one_line_error(status, err, 2 if "nan,nan" in args else 1)  # 2: a usage error
     assert not (tmp_path / "run").exists()
 
 

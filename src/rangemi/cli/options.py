@@ -258,6 +258,8 @@ def parse_start(text):
         x, y = (float(v) for v in text.split(","))
     except ValueError as exc:
         raise click.BadParameter(f"expected X,Y in metres, got {text!r}") from exc
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise click.BadParameter(f"expected X,Y in metres (finite numbers), got {text!r}")
     return (x, y)
 
 

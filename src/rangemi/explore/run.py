@@ -37,7 +37,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from scipy import ndimage
 
-from .._validation import whole_steps
+from .._validation import check_cells, whole_steps
 from ..defaults import EXPLORE, MAX_BEAMS
 from ..mi.conditional import conditional_mutual_information
 from ..mi.noise import as_noise
@@ -326,6 +326,24 @@ def information_sources(cfg: ExplorationConfig):
 
 
 # ---------------------------------------------------------------------- the loop
+#: The finest scan spacing, in cells: ten scans per cell side travelled.
+SCANS_PER_CELL = 10
+
+
+def check_work(cfg: ExplorationConfig, world: World) -> None:
+    """Refuse settings whose work has no useful bound in ``world``: scans closer
+    than a tenth of a cell (``scan_spacing=1e-9`` scanned forever), or an MI
+    stack of every orientation beyond :data:`~rangemi.defaults.MAX_MAP_CELLS`."""
+    finest = world.resolution / SCANS_PER_CELL
+    if cfg.scan_spacing < finest:
+        raise ValueError(
+            f"scan_spacing {cfg.scan_spacing:g} m is finer than a tenth of a cell of "
+            f"{world.name!r} ({finest:g} m); scans closer than that see nothing new"
+        )
+    if not cfg.sensor.full_circle:
+        check_cells((cfg.orientations, *world.shape), "the MI at every orientation")
+
+
 def _disc(shape, iy, ix, cells):
     yy, xx = np.ogrid[: shape[0], : shape[1]]
     return (yy - iy) ** 2 + (xx - ix) ** 2 <= cells * cells
@@ -362,9 +380,11 @@ def explore(
     ExplorationInterrupted
         On Ctrl-C (a ``KeyboardInterrupt``), carrying the run so far.
     ValueError
-        A start outside the world or where the robot does not fit.
+        A start outside the world or where the robot does not fit; settings
+        that ask for unbounded work in this world (:func:`check_work`).
     """
     cfg = ExplorationConfig() if config is None else config
+    check_work(cfg, world)
     progress = as_progress(progress)
     rng = np.random.default_rng(cfg.seed)
     sensor = cfg.sensor

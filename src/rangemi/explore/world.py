@@ -158,10 +158,13 @@ class World:
         if factor == 1:
             return self
         ny, nx = self.shape
-        py, px = -ny % factor, -nx % factor
-        occ = np.pad(self.occupied, ((0, py), (0, px)), constant_values=True)
-        occ = occ.reshape(occ.shape[0] // factor, factor, occ.shape[1] // factor, factor)
-        return World(occ.any(axis=(1, 3)), self.resolution * factor, self.origin, name=self.name)
+        rows = np.logical_or.reduceat(self.occupied, np.arange(0, ny, factor), axis=0)
+        occ = np.logical_or.reduceat(rows, np.arange(0, nx, factor), axis=1)
+        if ny % factor:  # coarse cells reaching past the picture hold wall
+            occ[-1, :] = True
+        if nx % factor:
+            occ[:, -1] = True
+        return World(occ, self.resolution * factor, self.origin, name=self.name)
 
 
 # ---------------------------------------------------------------------- reachability
