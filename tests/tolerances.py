@@ -39,6 +39,12 @@ MC_RATIO_INSIDE = 0.95
 #: this is 3.2 of them) plus the spread of a scan's coverage over a cell (~0.02).
 MC_TIGHT_ATOL = 0.08
 
+#: A scan's coverage of a cell from 3600 beams against the reach-weighted area
+#: sampled on 8 x 8 points per cell: the sampling's granularity at shadow
+#: edges (1/64 of a cell per point row, measured 0.017) and the beams' spacing
+#: (measured 0.004). A wrong swept area or reach is off by 0.5 or more.
+COVERAGE_SAMPLING_ATOL = 0.03
+
 # --- baselines (rangemi.baselines) -------------------------------------------------
 #: Closed forms against sums of the same terms in another order (float64, <= 100 cells).
 BASELINE_RTOL = 1e-10

@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 from tests.reference.quadrature import beam_mi_quadrature
+from tests.tolerances import MC_CORRELATION_GAP
 
 from rangemi.experiments.accuracy import (
     beam_quadrature,
@@ -40,7 +41,7 @@ def test_quadrature_table_has_every_dimension():
 def test_volume_element_outputs(tmp_path):
     grid = demo_room(12, seed=1)
     assert grid.shape == (12, 12) and (~grid.known).any() and np.isinf(grid.rate).any()
-    volume = volume_element(grid, beams=16, samples=3, seed=2)
+    volume = volume_element(grid, beams=32, samples=30, seed=2)
     for name in ("monte_carlo", "algorithm1", "no_volume_element"):
         values = volume[name]
         assert values.shape == grid.shape
@@ -48,7 +49,13 @@ def test_volume_element_outputs(tmp_path):
         assert np.isfinite(values[~np.isinf(grid.rate)]).all()
     corr = volume["correlation"]
     assert set(corr) == {"algorithm1", "no_volume_element"}
-    assert all(-1.0 <= c["pearson"] <= 1.0 for c in corr.values())
+    # the values, not only their range (issue 16): Algorithm 1 follows Monte Carlo,
+    # and clearly better than the same sum without the volume element
+    # (measured on this room: Pearson 0.992 against 0.951)
+    with_element = corr["algorithm1"]["pearson"]
+    assert with_element >= 0.95
+    assert with_element >= corr["no_volume_element"]["pearson"] + MC_CORRELATION_GAP
+    assert np.isfinite(volume["monte_carlo_error"][np.isfinite(volume["monte_carlo"])]).all()
     paths = write_accuracy(quadrature_table(beams=2, cells=4, noise_rates=(1e3,)), volume, tmp_path)
     assert {p.name for p in paths} == {
         "accuracy_quadrature.csv",

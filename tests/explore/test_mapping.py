@@ -98,6 +98,38 @@ def test_log_odds_update_follows_the_model():
     assert np.isfinite(g.rate).all()
 
 
+def test_log_odds_counts_every_beam_through_a_cell():
+    """Issue 16 test gap: clipping the beam counts to 1 passed; near the sensor a cell
+    is crossed by many beams of one scan and each adds its log-odds."""
+    occ = np.zeros((10, 12), bool)
+    occ[:, 0] = occ[:, -1] = occ[0, :] = occ[-1, :] = True
+    occ[4:6, 8] = True
+    w = World(occ, 0.5, (0.0, 0.0))
+    # noise of 0.02 m: no reading ends within the references' corner slack of a cell edge
+    sensor = RangeSensor(beams=48, max_range=20.0, noise=0.02)
+    model = InverseSensorModel(p_free=0.4, p_occupied=0.6, clamp=30.0)
+    grid = w.unknown_grid(unknown=2.0)
+    pose = (2.6, 2.35, 0.1)
+    scan = sensor.scan(w, pose, np.random.default_rng(1))
+    new = integrate_scan(grid, scan, model)
+    free, hit = reference_marks(
+        occ.shape,
+        pose[0] / 0.5,
+        pose[1] / 0.5,
+        scan.directions,
+        scan.ranges / 0.5,
+        scan.hits,
+        CROSSING_EPS,
+    )
+    assert free.max() >= 5 and hit.max() >= 2  # several beams through one cell
+    p0 = 1 - math.exp(-0.5 / 2.0)
+    logit = math.log(p0 / (1 - p0)) + free * model.l_free + hit * model.l_occupied
+    seen = (free > 0) | (hit > 0)
+    expected = np.where(seen, 1 / (1 + np.exp(-logit)), p0)
+    np.testing.assert_allclose(new.occupancy, expected, rtol=1e-9, atol=0)
+    assert np.array_equal(new.known, seen)
+
+
 def test_coverage_counts_known_target_cells():
     w = World(np.zeros((4, 4), bool), 1.0, (0, 0))
     g = w.unknown_grid()

@@ -4,10 +4,11 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from rangemi.kernels.raycast import trace2d, trace3d
+from tests.reference.raycasting import reference_walk_3d
 from tests.reference.serial import trace_python
 
 
@@ -32,6 +33,7 @@ def test_hand_computed_ray():
 )
 def test_trace2d_matches_reference(ny, nx, x0, y0, angle):
     x0, y0 = x0 * nx, y0 * ny
+    assume(min(abs(v - round(v)) for v in (x0, y0)) > 1e-6)  # on an edge the cell is a convention
     dx, dy = math.cos(angle), math.sin(angle)
     idx = np.empty(nx + ny + 4, np.int64)
     w = np.empty(nx + ny + 4)
@@ -62,3 +64,36 @@ def test_trace3d_lengths_add_up():
         # consecutive cells are face neighbours
         cells = np.stack(np.unravel_index(idx[:n], (7, 6, 5)), axis=1)
         assert np.all(np.abs(np.diff(cells, axis=0)).sum(axis=1) == 1)
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    shape=st.tuples(st.integers(1, 6), st.integers(1, 6), st.integers(1, 6)),
+    start=st.tuples(*(st.floats(0.01, 0.99),) * 3),
+    theta=st.floats(0.0, math.pi),
+    phi=st.floats(0.0, 2 * math.pi),
+    max_length=st.one_of(st.just(math.inf), st.floats(0.1, 8.0)),
+)
+def test_trace3d_cell_by_cell_matches_an_independent_walk(shape, start, theta, phi, max_length):
+    """Issue 16 test gap: trace3d was checked only for total length and adjacency."""
+    nz, ny, nx = shape
+    p = [start[0] * nx, start[1] * ny, start[2] * nz]
+    assume(all(abs(v - round(v)) > 1e-6 for v in p))  # on a face the voxel is a convention
+    d = [math.sin(theta) * math.cos(phi), math.sin(theta) * math.sin(phi), math.cos(theta)]
+    idx = np.empty(nx + ny + nz + 3, np.int64)
+    w = np.empty(nx + ny + nz + 3)
+    n = trace3d(nz, ny, nx, *p, *d, max_length, idx, w)
+    got = [(int(c), float(ln)) for c, ln in zip(idx[:n], w[:n], strict=True) if ln > 1e-9]
+    ref = [(c, ln) for c, ln in reference_walk_3d(shape, p, d, max_length) if ln > 1e-9]
+    assert [c for c, _ in got] == [c for c, _ in ref]
+    np.testing.assert_allclose([ln for _, ln in got], [ln for _, ln in ref], rtol=0, atol=1e-9)
+
+
+def test_trace3d_from_outside_the_grid():
+    idx = np.empty(16, np.int64)
+    w = np.empty(16)
+    p, d = [-1.5, 0.5, 0.5], [1.0, 0.0, 0.0]
+    n = trace3d(2, 2, 3, *p, *d, np.inf, idx, w)
+    assert list(zip(idx[:n].tolist(), w[:n].tolist(), strict=True)) == reference_walk_3d(
+        (2, 2, 3), p, d
+    )

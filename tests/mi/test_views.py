@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from rangemi import OccupancyGrid, best_view, mutual_information, orientation_yaws
-from tests.reference.serial import mutual_information_2d
+from rangemi.geometry import beam_directions
+from tests.reference.serial import mutual_information_2d, mutual_information_3d
 from tests.tolerances import SYMMETRY_RTOL
 
 MODERATE = 1e4
@@ -74,6 +75,37 @@ def test_depth_camera_frustum_windows():
     np.testing.assert_allclose(quarters.sum(axis=0), full, rtol=1e-10)
     narrow = mutual_information(grid, 80, fov=(math.pi / 2, math.pi / 4), orientations=4)
     assert np.all(narrow <= quarters + 1e-12)
+
+
+def _in_frustum(directions, yaw, hfov, vfov):
+    """Directions (x, y, z) with azimuth in [yaw - h/2, yaw + h/2) and |elevation| <= v/2,
+    and the smallest angular distance of any direction to either boundary."""
+    az = np.arctan2(directions[:, 1], directions[:, 0])
+    el = np.arcsin(np.clip(directions[:, 2], -1.0, 1.0))
+    rel = (az - yaw + math.pi) % (2 * math.pi) - math.pi
+    inside = (np.abs(el) <= 0.5 * vfov) & (rel >= -0.5 * hfov) & (rel < 0.5 * hfov)
+    margin = min(np.abs(np.abs(rel) - 0.5 * hfov).min(), np.abs(np.abs(el) - 0.5 * vfov).min())
+    return np.flatnonzero(inside), margin
+
+
+def test_each_frustum_equals_its_directions_summed_directly():
+    """Issue 16 test gap: 3-D views were checked only by "quarters add up"; here each
+    orientation against the serial twin over the directions inside its frustum."""
+    rng = np.random.default_rng(1)
+    p = np.where(rng.random((3, 4, 5)) < 0.5, 0.0, np.nan)
+    p[1, 2, 2] = 0.4
+    grid = OccupancyGrid.from_occupancy(p, 0.1, unknown=0.5)
+    beams = 30
+    directions = beam_directions(3, beams)[0]
+    per_direction = [mutual_information_3d(grid, beams, MODERATE, only=[i]) for i in range(beams)]
+    for hfov, vfov, k in ((math.pi / 2, math.pi / 2, 4), (2.0, 2.2, 5)):
+        got = mutual_information(grid, beams, fov=(hfov, vfov), orientations=k, noise_rate=MODERATE)
+        assert got.shape == (k, *grid.shape)
+        for o in range(k):
+            inside, margin = _in_frustum(directions, 2 * math.pi * o / k, hfov, vfov)
+            assert margin > 1e-3 and 0 < inside.size < beams  # no direction on a boundary
+            ref = sum((per_direction[i] for i in inside), np.zeros(grid.shape))
+            np.testing.assert_allclose(got[o], ref, rtol=SYMMETRY_RTOL, atol=1e-12 * ref.max())
 
 
 @pytest.mark.parametrize(

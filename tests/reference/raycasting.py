@@ -6,6 +6,7 @@ ray ``p + t d`` lies inside the closed square is computed directly.
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -64,3 +65,37 @@ def reference_marks(shape, px, py, dirs, ranges, hits, eps):
                 elif min(t_out, r) - t_in > eps:
                     free[iy, ix] += 1
     return free, hit
+
+
+def reference_walk_3d(shape, p, d, max_length=math.inf):
+    """Cells ``(flat index (z*ny + y)*nx + x, length)`` a 3-D ray crosses, in order.
+
+    Independent of any grid walk (the 3-D analogue of
+    :func:`tests.reference.serial.trace_python`): the ray parameters of every
+    crossing of a grid plane ``x = k``, ``y = k`` or ``z = k`` are listed and
+    sorted, clipped to ``[0, max_length]``, and each segment between
+    consecutive crossings goes to the voxel holding its midpoint (a ray along
+    a face belongs to the voxel above it, as ``floor`` says). ``p`` and ``d``
+    are in ``(x, y, z)`` order, cell units; ``shape`` is ``(nz, ny, nx)``.
+    """
+    nz, ny, nx = shape
+    sizes = (nx, ny, nz)
+    ts = {0.0}
+    for a in range(3):
+        if d[a] != 0.0:
+            ts.update(t for k in range(sizes[a] + 1) if (t := (k - p[a]) / d[a]) > 0.0)
+    if math.isfinite(max_length):
+        ts = {t for t in ts if t < max_length} | {max_length}
+    cells = []
+    for t0, t1 in itertools.pairwise(sorted(ts)):
+        mid = [p[a] + 0.5 * (t0 + t1) * d[a] for a in range(3)]
+        if not all(math.isfinite(v) for v in mid):  # far beyond the grid
+            break
+        ix, iy, iz = (math.floor(v) for v in mid)
+        if 0 <= ix < nx and 0 <= iy < ny and 0 <= iz < nz:
+            cell = (iz * ny + iy) * nx + ix
+            if cells and cells[-1][0] == cell:  # a plane crossed outside this voxel's faces
+                cells[-1] = (cell, cells[-1][1] + t1 - t0)
+            else:
+                cells.append((cell, t1 - t0))
+    return cells

@@ -131,9 +131,10 @@ def weighted_mutual_information_2d(grid, beams, noise_rate, weight):
     return out.reshape(grid.shape)
 
 
-def mutual_information_3d(grid, beams, noise_rate, volume_element=True):
+def mutual_information_3d(grid, beams, noise_rate, volume_element=True, only=None):
     """The 3-D sweep in Python: lattice lines across each direction, every voxel
-    the width-weighted mean of its crossings (SPEC §3)."""
+    the width-weighted mean of its crossings (SPEC §3). ``only``: the indices of
+    the directions to sum (default all), e.g. one field of view's."""
     from rangemi.kernels.lattice import LATTICE_3D
     from rangemi.kernels.lines import LINE_OFFSET
     from rangemi.kernels.raycast import trace3d
@@ -143,6 +144,8 @@ def mutual_information_3d(grid, beams, noise_rate, volume_element=True):
     vac = np.exp(-grid.rate).ravel()
     out = np.zeros(grid.size)
     dirs, weights = beam_directions(3, beams)
+    if only is not None:
+        dirs, weights = dirs[list(only)], weights[list(only)]
     centre = np.array([nx, ny, nz]) / 2.0
     far = nx + ny + nz + 3
     steps = int(0.5 * math.sqrt(nx * nx + ny * ny + nz * nz) / LATTICE_3D) + 1

@@ -86,9 +86,22 @@ def test_draws_into_given_axes_and_saves(tmp_path, grid):
 
 
 def test_nan_values_are_blank_not_an_error(grid):
+    """A NaN cell shows the axes' background; its neighbours and the colour scale are
+    those of the finite values (issue 16: this test used to assert nothing)."""
+    import matplotlib
+
     values = np.ones(grid.shape)
+    values[0, 0] = 0.0
     values[6, 0] = np.nan
-    viz.plot_surface(values, grid)
+    ax = viz.plot_surface(values, grid)
+    pixel, _ = rendered(ax)
+    np.testing.assert_allclose(pixel(0.5, 6.5), to_rgb(ax.get_facecolor()), atol=0.02)
+    top = matplotlib.colormaps["viridis"](1.0)[:3]
+    np.testing.assert_allclose(pixel(0.5, 5.5), top, atol=0.02)
+    np.testing.assert_allclose(pixel(0.5, 7.5), top, atol=0.02)
+    assert np.abs(pixel(0.5, 6.5) - np.asarray(top)).max() > 0.3
+    norm = ax.images[0].norm
+    assert (norm.vmin, norm.vmax) == (0.0, 1.0)
 
 
 def test_bad_input(tmp_path, grid):
