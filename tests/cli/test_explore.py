@@ -314,3 +314,34 @@ def test_ctrl_c_stops_a_long_explore_within_seconds(tmp_path):
     assert doc["summary"]["stop_reason"] == "interrupted"
     assert len(read_log_csv(out / "log.csv")["step"]) == doc["summary"]["steps"] >= 1
     assert b"stopped: interrupted" in stdout
+
+
+def test_an_interrupted_compare_keeps_the_runs_so_far(tmp_path, capsys, monkeypatch):
+    import rangemi.explore.compare as compare_module
+
+    runs_started = []
+    real = compare_module.explore
+
+    def second_run_interrupted(world, cfg, **kwargs):
+        runs_started.append(cfg.seed)
+
+        def progress(done, total, label):
+            if len(runs_started) == 2 and done > 0:
+                raise KeyboardInterrupt
+
+        return real(world, cfg, progress=progress)
+
+    monkeypatch.setattr(compare_module, "explore", second_run_interrupted)
+    out = tmp_path / "cmp"
+    args = ["compare", "rooms:20x20:0.25", "--planners", "frontier", "--seeds", "3", *TINY]
+    status = main([*args, "-o", str(out)])
+    _, err = capsys.readouterr()
+    assert_one_line_error(status, err, 130, "Error: interrupted")
+    runs = out / "runs" / "rooms_20x20_0.25" / "frontier"
+    assert sorted(p.name for p in runs.iterdir()) == ["seed0", "seed1"]  # seed2 never ran
+    reasons = [
+        json.loads((runs / seed / "run.json").read_text())["summary"]["stop_reason"]
+        for seed in ("seed0", "seed1")
+    ]
+    assert reasons == ["coverage target reached", "interrupted"]
+    assert not (out / "table.csv").exists()
