@@ -6,6 +6,7 @@ import click
 
 from ..defaults import DEFAULT_BEAMS, DEFAULT_NOISE_RATE
 from .options import (
+    BEAMS,
     check_output,
     force_option,
     load_grid,
@@ -27,7 +28,7 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
 @map_argument
 @click.option(
     "--beams",
-    type=click.IntRange(min=1),
+    type=BEAMS,
     default=None,
     help="Beams of the scan, spread evenly over the full circle (sphere in 3-D) "
     f"[default: {DEFAULT_BEAMS}; a 1-D map always has 2].",
@@ -67,7 +68,7 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
 )
 @click.option(
     "--orientations",
-    type=click.IntRange(min=1),
+    type=BEAMS,
     default=None,
     help="Compute the MI for this many evenly spaced yaws: .npy gets (K, *shape), .npz "
     "adds the yaws; a picture and .ot show the best yaw's MI.",
@@ -154,6 +155,7 @@ def command(
 
     import numpy as np
 
+    from .._files import check_finite
     from ..mi.conditional import conditional_mutual_information
     from ..mi.information import mutual_information
     from .progress import run_with_progress
@@ -166,8 +168,12 @@ def command(
     if noise is not None:
         options["noise"] = noise
     if fov is not None:
+        _check_fov(fov, beams, grid.ndim)
         options["fov"] = fov
     if orientations is not None:
+        from .._validation import check_cells
+
+        check_cells((orientations, *grid.shape), "the MI at every orientation (--orientations)")
         options["orientations"] = orientations
     shape = " x ".join(str(n) for n in grid.shape)
     label = f"mutual information on {shape} cells, {beams} beams"
@@ -187,6 +193,7 @@ def command(
         surfaces = [
             run_with_progress(mutual_information, grid, beams=beams, label=label, **options)
         ]
+    check_finite(surfaces, "the computed MI", output)
     if output.suffix.lower() in ARRAY_SUFFIXES:
         _write_array(output, surfaces, grid, beams, orientations)
     else:
@@ -224,6 +231,21 @@ def _check_output_kind(output, grid, positions, heights) -> None:
             layer_at(grid, z)  # outside the map: fail before computing
 
 
+def _check_fov(fov, beams: int, ndim: int) -> None:
+    """A 2-D ``--fov`` (radians here, degrees on the command line) must cover at least
+    one of the beams."""
+    import math
+
+    if ndim != 2:
+        return
+    spacing = 360.0 / beams
+    if round(math.degrees(fov) / spacing) < 1:
+        raise ValueError(
+            f"--fov {math.degrees(fov):g}° is narrower than one beam ({spacing:g}° apart with "
+            f"--beams {beams}); give a field of view wider than {0.5 * spacing:g}° or more beams"
+        )
+
+
 def _write_array(output, surfaces, grid, beams, orientations) -> None:
     import numpy as np
 
@@ -233,7 +255,8 @@ def _write_array(output, surfaces, grid, beams, orientations) -> None:
     suffix = output.suffix.lower()
     if suffix == ".npy":
         array = surfaces[0] if len(surfaces) == 1 else np.stack(surfaces)
-        np.save(output, array, allow_pickle=False)
+        with output.open("wb") as handle:  # this very name: np.save(path) appends .npy to .NPY
+            np.save(handle, array, allow_pickle=False)
     elif orientations is None:
         save_surface(surfaces[0], grid, output)
     elif suffix == ".npz":

@@ -12,12 +12,14 @@ from pathlib import Path
 
 import click
 
-from ..defaults import DEFAULT_MEAN_FREE_PATH, EXPLORE
+from ..defaults import DEFAULT_MEAN_FREE_PATH, EXPLORE, MAX_BEAMS
 
 __all__ = [
+    "BEAMS",
     "PlannerChoice",
     "UnknownPrior",
     "check_output",
+    "check_run_folder",
     "exploration_config",
     "force_option",
     "load_grid",
@@ -32,6 +34,12 @@ __all__ = [
     "unknown_option",
     "values_option",
 ]
+
+
+#: The type of every ``--beams`` (and ``--orientations``): a whole number from 1 to
+#: :data:`~rangemi.defaults.MAX_BEAMS`, so that an absurd count is a one-line usage
+#: error before anything is allocated.
+BEAMS = click.IntRange(min=1, max=MAX_BEAMS)
 
 
 class UnknownPrior(click.ParamType):
@@ -86,7 +94,11 @@ def force_option(func):
 
 
 def check_output(path: Path, force: bool, suffixes=None) -> Path:
-    """Refuse an output that exists (unless ``force``), an odd suffix or a missing folder."""
+    """Refuse an output that exists (unless ``force``), an odd suffix (compared
+    case-insensitively: ``out.NPY`` is an array), a missing or unwritable folder.
+
+    The path returned is the file the command writes and reports, exactly.
+    """
     from .._files import check_folder, refuse_overwrite
 
     path = Path(path)
@@ -165,6 +177,18 @@ def reading_options(func):
     )(func)
 
 
+def check_run_folder(out_dir, names, force: bool) -> Path:
+    """The output folder of a command that writes several files: every file it
+    will write (``names``, relative to the folder) is refused if it exists
+    (unless ``force``), and the folder must be creatable and writable. Runs
+    before any computing; creates nothing."""
+    from .._files import check_writable, refuse_overwrite
+
+    out = Path(out_dir)
+    refuse_overwrite([out / name for name in names], force)
+    return check_writable(out)
+
+
 def load_grid(map_path, values: str, unknown, depth=None, resolution=None, sensor_origin=None):
     """Load a map with the CLI's prior handling (None = the library default) and the
     options of :func:`reading_options` (those not given are not passed on)."""
@@ -216,7 +240,7 @@ _SENSOR_OPTIONS = (
         EXPLORE["eta"],
         "Distance penalty of gbl (per metre) / threshold e^-eta of conditional.",
     ),
-    ("--beams", click.IntRange(1), EXPLORE["beams"], "Beams of the sensor over its field of view."),
+    ("--beams", BEAMS, EXPLORE["beams"], "Beams of the sensor over its field of view."),
     (
         "--fov",
         click.FloatRange(0, 360, min_open=True),
@@ -249,7 +273,7 @@ _SENSOR_OPTIONS = (
     ("--budget", _POSITIVE, None, "Distance budget in metres (default: none)."),
     (
         "--orientations",
-        click.IntRange(1),
+        BEAMS,
         EXPLORE["orientations"],
         "Yaws evaluated per cell for a limited fov.",
     ),
@@ -311,6 +335,8 @@ def parse_start(text):
         x, y = (float(v) for v in text.split(","))
     except ValueError as exc:
         raise click.BadParameter(f"expected X,Y in metres, got {text!r}") from exc
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise click.BadParameter(f"expected X,Y in metres (finite numbers), got {text!r}")
     return (x, y)
 
 
