@@ -64,7 +64,7 @@ def test_coverage_is_the_reach_weighted_area_sampled_independently(seed):
     visible = np.zeros(ny * nx)
     idx = np.empty(nx + ny + 4, np.int64)
     wid = np.empty(nx + ny + 4)
-    coverage2d(lam, ny, nx, x0, y0, dirs, weights[0], measured, visible, idx, wid)
+    coverage2d(lam, ny, nx, x0, y0, dirs, weights[0], np.inf, measured, visible, idx, wid)
     ref_measured, ref_visible = sampled_coverage(lam, (ny, nx), x0, y0, samples=8)
     assert (ref_visible == 0.0).any()  # some cells lie in a wall's shadow
     assert ((ref_measured > 0.05) & (ref_measured < 0.95)).sum() >= 3  # partial reach

@@ -85,3 +85,9 @@ def test_ctrl_c_stops_a_long_surface_within_a_second():
     _, err = p.communicate(timeout=60)
     assert time.perf_counter() - t0 < 5.0  # about a second; slack for a loaded CI machine
     assert p.returncode != 0 and "KeyboardInterrupt" in err
+
+
+def test_a_stack_of_orientations_too_large_is_refused_before_allocating():
+    grid = rangemi.OccupancyGrid.from_occupancy(np.zeros((3000, 3000)), 0.1)
+    with pytest.raises(ValueError, match="orientation"):
+        rangemi.mutual_information(grid, 64, fov=1.0, orientations=64)

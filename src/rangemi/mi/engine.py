@@ -24,7 +24,7 @@ import math
 import numba
 import numpy as np
 
-from .._validation import check_bool, check_int, check_max_range, check_positive
+from .._validation import check_bool, check_cells, check_int, check_max_range, check_positive
 from ..defaults import DEFAULT_BEAMS
 from ..geometry import beam_directions, check_beam_count
 from ..kernels import lattice, sweep
@@ -520,6 +520,8 @@ def surface(grid, setup, progress=None, buffers=None):
     buffers : dict, optional
         Work arrays kept between maps of one shape (:class:`rangemi.SurfacePlan`).
     """
+    if setup.windows is not None:  # K surfaces: refused before allocating them
+        check_cells((setup.windows.start.size, *grid.shape), "the MI at every orientation")
     sweeper = Sweeper(
         grid,
         setup.noise_rate,
