@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 import os
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -47,6 +48,7 @@ __all__ = [
     "local_cluster",
     "mutual_information",
     "run_grid",
+    "session",
 ]
 
 #: How long :func:`connect` waits for a scheduler to answer (seconds).
@@ -143,6 +145,21 @@ def _held(client, value):
 
 def _identity(value):
     return value
+
+
+@contextmanager
+def session(scheduler: str, *, timeout: float = CONNECT_TIMEOUT):
+    """``with session("local:2") as client:`` — :func:`connect`, then on leaving:
+    a LocalCluster it made is shut down, a remote scheduler only disconnected."""
+    local = isinstance(scheduler, str) and scheduler.strip().startswith("local")
+    client = connect(scheduler, timeout=timeout)
+    try:
+        yield client
+    finally:
+        if local:
+            client.shutdown()
+        else:
+            client.close()
 
 
 # ---------------------------------------------------------------------- MI surfaces

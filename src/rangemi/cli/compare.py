@@ -18,6 +18,7 @@ from .options import (
     load_world,
     planner_names,
     run_folder_options,
+    scheduler_option,
     sensor_options,
 )
 
@@ -43,8 +44,9 @@ RUN_LOG_FILES = ("log.csv", "run.json")
     help="Starts per world (seeds 0..N-1; every planner gets the same starts).",
 )
 @sensor_options
+@scheduler_option
 @run_folder_options("the runs, curves and table")
-def command(worlds, planners, seeds, out_dir, force, progress, coarsen, **sensor):
+def command(worlds, planners, seeds, out_dir, force, progress, coarsen, scheduler, **sensor):
     """Run every planner from the same starts in each WORLD; overlay the curves and
     tabulate the distance to 90 % and 95 % coverage (CSV + markdown).
 
@@ -70,7 +72,15 @@ def command(worlds, planners, seeds, out_dir, force, progress, coarsen, **sensor
 
     try:
         with progress_bar("exploration runs", unit="run", enabled=progress) as tick:
-            runs = run_grid(loaded, names, seeds, base, on_result=save, progress=tick)
+            if scheduler is None:
+                runs = run_grid(loaded, names, seeds, base, on_result=save, progress=tick)
+            else:  # every run a task; only this process writes files
+                from .. import distributed
+
+                with distributed.session(scheduler) as client:
+                    runs = distributed.run_grid(
+                        loaded, names, seeds, base, client=client, on_result=save, progress=tick
+                    )
     except ExplorationInterrupted as stop:
         if stop.result is not None:
             save(stop.result)

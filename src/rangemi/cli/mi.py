@@ -14,6 +14,7 @@ from .options import (
     parse_fov,
     parse_numbers,
     reading_options,
+    scheduler_option,
     unknown_option,
     values_option,
 )
@@ -107,6 +108,7 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
     "for views, 'yaws'), .ot (3-D: an OctoMap whose node values are the MI) or "
     ".png/.pdf/.svg (a heatmap; 3-D: slices and the max over height).",
 )
+@scheduler_option
 @force_option
 def command(
     map_path,
@@ -126,6 +128,7 @@ def command(
     bound,
     output,
     force,
+    scheduler,
 ):
     """Compute the mutual information of a range scan at every cell of MAP.
 
@@ -138,6 +141,8 @@ def command(
 
     check_max_range(max_range, "--max-range")  # before any work: a one-line error
     positions = [_parse_position(text) for text in given]
+    if scheduler is not None and positions:
+        raise ValueError("--given bounds are computed here: drop --scheduler (or --given)")
     if bound != "both" and not positions:
         raise ValueError("--bound chooses a conditional MI bound: it needs --given X,Y")
     if noise is not None:
@@ -157,7 +162,6 @@ def command(
 
     from .._files import check_finite
     from ..mi.conditional import conditional_mutual_information
-    from ..mi.information import mutual_information
     from .progress import run_with_progress
 
     if beams is None:
@@ -191,7 +195,9 @@ def command(
         surfaces = [s for s in (bounds.lower, bounds.upper) if s is not None]
     else:
         surfaces = [
-            run_with_progress(mutual_information, grid, beams=beams, label=label, **options)
+            run_with_progress(
+                _surface_function(scheduler, grid), grid, beams=beams, label=label, **options
+            )
         ]
     check_finite(surfaces, "the computed MI", output)
     if output.suffix.lower() in ARRAY_SUFFIXES:
@@ -204,6 +210,23 @@ def command(
 
         viz.save_figure(figure, output)
     click.echo(f"wrote {output}")
+
+
+def _surface_function(scheduler, grid):
+    """``mutual_information`` here, or on the dask cluster ``--scheduler`` names."""
+    from ..mi.information import mutual_information
+
+    if scheduler is None:
+        return mutual_information
+    if grid.ndim == 1:
+        raise ValueError("--scheduler is for 2-D and 3-D maps (a 1-D map has two beams)")
+    from .. import distributed
+
+    def on_cluster(grid, **options):
+        with distributed.session(scheduler) as client:
+            return distributed.mutual_information(grid, client=client, **options)
+
+    return on_cluster
 
 
 def _check_output_kind(output, grid, positions, heights) -> None:

@@ -30,6 +30,7 @@ __all__ = [
     "parse_start",
     "reading_options",
     "run_folder_options",
+    "scheduler_option",
     "sensor_options",
     "unknown_option",
     "values_option",
@@ -313,6 +314,17 @@ def run_folder_options(what: str):
         )(f)
 
     return decorate
+
+
+def scheduler_option(func):
+    """``--scheduler local:N | tcp://HOST:PORT``: run on a dask cluster (rangemi[dask])."""
+    return click.option(
+        "--scheduler",
+        default=None,
+        metavar="local:N|tcp://HOST:PORT",
+        help="Run on a dask cluster: N local worker processes, or a scheduler's address "
+        '(pip install "rangemi[dask]"; docs/distributed.md).',
+    )(func)
 
 
 def load_world(spec: str, coarsen: int):
