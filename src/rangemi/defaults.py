@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 
 __all__ = [
+    "BAG",
     "DEFAULT_BEAMS",
     "DEFAULT_MEAN_FREE_PATH",
     "DEFAULT_NOISE_RATE",
@@ -19,6 +20,7 @@ __all__ = [
     "EXPLORE",
     "GAUSSIAN_STEPS_PER_SIGMA",
     "GAUSSIAN_TRUNCATE",
+    "KILLIAN",
     "UNIFORM_STEPS_PER_HALF_WIDTH",
 ]
 
@@ -64,4 +66,45 @@ EXPLORE = {
     "coverage_target": 0.95,
     "orientations": 36,
     "coarsen": 1,
+}
+
+#: Defaults of ``rangemi bag`` and :mod:`rangemi.ros` (ROS recordings in, MI out).
+BAG = {
+    # the topics read and written
+    "map_topic": "/map",
+    "scan_topic": "/scan",
+    "mi_topic": "/mi",
+    "raw_topic": "/mi_raw",
+    "view_topic": "/next_best_view",
+    # every Nth map message (or, replaying scans, a map after every Nth scan)
+    "every": 1,
+    # yaws evaluated for a limited field of view, unless told
+    "orientations": 36,
+    # a known cell with occupancy below this may be the next best view
+    "free_below": 0.5,
+    # replaying LaserScans: cell side (m), the mapper, and a bound on the map's cells
+    "resolution": 0.05,
+    "mapper": "log-odds",
+    "p_free": 0.35,
+    "p_occupied": 0.7,
+    "clamp": 6.0,
+    "initial_log_odds": 0.0,  # a real sensor's first reading starts from p = 1/2
+    "max_cells": 50_000_000,
+}
+
+#: The Killian Court log (``rangemi bench killian``, docs/ros.md): the map's cell
+#: side (m), a map and an MI surface every ``every`` scans, the trusted range (m)
+#: of the SICK scanner (50 m at most), the MI's sensor (a 180° field of view at
+#: ``orientations`` yaws, ``beams`` over the full circle, ``mi_range`` m), and the
+#: side (m) of the square window around the robot the MI is computed on.
+KILLIAN = {
+    "resolution": 0.2,
+    "every": 25,
+    "max_range": 30.0,
+    "beams": 360,
+    "fov": math.pi,
+    "orientations": 16,
+    "mi_range": 15.0,
+    "window": 60.0,
+    "unknown": DEFAULT_MEAN_FREE_PATH,
 }

@@ -10,8 +10,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rangemi.explore.generate import generate_world
-from rangemi.explore.mapping import InverseSensorModel, coverage, integrate_scan, scan_counts
-from rangemi.explore.sensor import RangeSensor
+from rangemi.explore.mapping import (
+    InverseSensorModel,
+    MapBuilder,
+    coverage,
+    integrate_scan,
+    scan_counts,
+)
+from rangemi.explore.sensor import RangeSensor, Scan
 from rangemi.explore.world import World, traversable_mask
 from tests.reference.raycasting import reference_marks
 from tests.tolerances import CROSSING_EPS, FLOAT_RTOL
@@ -121,3 +127,53 @@ def test_model_validation():
         InverseSensorModel(p_occupied=0.4)
     with pytest.raises(ValueError, match="clamp"):
         InverseSensorModel(clamp=math.inf)
+    with pytest.raises(ValueError, match="initial_log_odds"):
+        InverseSensorModel(clamp=2.0, initial_log_odds=3.0)
+
+
+@pytest.mark.parametrize(
+    "model", [None, InverseSensorModel(), InverseSensorModel(initial_log_odds=0.0, clamp=4.0)]
+)
+def test_map_builder_equals_integrate_scan(model):
+    world = generate_world("rooms", (30, 30), 0.25, seed=2)
+    rng = np.random.default_rng(1)
+    sensor = RangeSensor(beams=40, max_range=5.0, noise=None if model is None else 0.05)
+    grid = world.unknown_grid()
+    builder = MapBuilder(grid, model)
+    for pose in _walk(world, 8, rng):
+        scan = sensor.scan(world, pose, rng)
+        grid = integrate_scan(grid, scan, model)
+        reached = builder.add(scan)
+        assert reached == int(np.count_nonzero(sum(scan_counts(grid, scan))))
+    assert builder.scans == 8
+    assert builder.grid == grid  # the same rates, known cells and geometry
+    assert builder.grid is not builder.grid  # a fresh grid each time, the builder goes on
+
+
+def test_initial_log_odds_starts_unknown_cells_at_one_half():
+    occ = np.zeros((3, 10), bool)
+    occ[:, 8] = True
+    world = World(occ, 0.5, (0.0, 0.0))
+    model = InverseSensorModel(p_free=0.3, p_occupied=0.8, clamp=5.0, initial_log_odds=0.0)
+    scan = Scan.from_ranges((0.75, 0.75, 0.0), [0.0], [3.25], 20.0)  # ends in column 7.. 8
+    grid = integrate_scan(world.unknown_grid(), scan, model)
+    assert grid.occupancy[1, 1:8] == pytest.approx(0.3, rel=1e-12)  # sigmoid(0 + logit 0.3)
+    assert grid.occupancy[1, 8] == pytest.approx(0.8, rel=1e-12)
+    # known cells go on from where they are
+    again = integrate_scan(grid, scan, model)
+    assert again.occupancy[1, 3] == pytest.approx(1 / (1 + (0.7 / 0.3) ** 2), rel=1e-12)
+
+
+def test_scan_from_ranges_follows_rep_117():
+    angles = np.array([0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0])
+    ranges = np.array([1.0, np.inf, np.nan, -np.inf, 0.01, 12.0, 9.99])
+    scan = Scan.from_ranges((1.0, 2.0, 0.5), angles, ranges, max_range=10.0, min_range=0.05)
+    # NaN, -inf and readings below range_min are dropped; inf and >= max are "no return"
+    assert scan.ranges.tolist() == [1.0, 10.0, 10.0, 9.99]
+    assert scan.hits.tolist() == [True, False, False, True]
+    assert np.cos(scan.angles - 0.5 - np.array([0.0, 0.5, 2.5, 3.0])) == pytest.approx(1.0)
+    assert scan.endpoints[0] == pytest.approx([1 + math.cos(0.5), 2 + math.sin(0.5)])
+    with pytest.raises(ValueError, match="one per beam"):
+        Scan.from_ranges((0, 0, 0), [0.0, 1.0], [1.0], 5.0)
+    with pytest.raises(ValueError, match="finite"):
+        Scan.from_ranges((0, math.nan, 0), [0.0], [1.0], 5.0)

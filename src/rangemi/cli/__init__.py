@@ -32,6 +32,7 @@ COMMANDS = {
     "bench": "bench",
     "explore": "explore",
     "compare": "compare",
+    "bag": "bag",
 }
 
 

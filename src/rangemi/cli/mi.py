@@ -8,8 +8,10 @@ from ..defaults import DEFAULT_BEAMS, DEFAULT_NOISE_RATE
 from .options import (
     check_output,
     force_option,
+    fov_option,
     load_grid,
     map_argument,
+    max_range_option,
     unknown_option,
     values_option,
 )
@@ -44,20 +46,11 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
     help="Symmetric range noise, lengths in metres: gaussian:SIGMA[:TRUNCATE] or "
     "uniform:HALF_WIDTH (Algorithm 2). Default: the barely distorted sensor (Algorithm 1).",
 )
-@click.option(
-    "--max-range",
-    type=float,
-    default=None,
-    metavar="METRES",
-    help="The sensor's maximum range in metres; a beam that meets nothing within it "
-    "reports no return [default: unlimited].",
+@max_range_option(
+    "The sensor's maximum range in metres; a beam that meets nothing within it "
+    "reports no return [default: unlimited]."
 )
-@click.option(
-    "--fov",
-    type=click.FloatRange(min=0.0, max=360.0, min_open=True),
-    default=None,
-    help="Field of view of the sensor in degrees (2-D maps) [default: 360].",
-)
+@fov_option
 @click.option(
     "--orientations",
     type=click.IntRange(min=1),

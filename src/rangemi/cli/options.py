@@ -20,9 +20,11 @@ __all__ = [
     "check_output",
     "exploration_config",
     "force_option",
+    "fov_option",
     "load_grid",
     "load_world",
     "map_argument",
+    "max_range_option",
     "parse_start",
     "run_folder_options",
     "sensor_options",
@@ -75,6 +77,21 @@ def unknown_option(func):
         default=None,
         help=f"Prior for unknown cells: mean free path in metres (default "
         f"{DEFAULT_MEAN_FREE_PATH:g}), or 'half' for p = 1/2 per cell.",
+    )(func)
+
+
+def max_range_option(text: str):
+    """``--max-range METRES`` (None: unlimited), ``text`` saying what it does."""
+    return click.option("--max-range", type=float, default=None, metavar="METRES", help=text)
+
+
+def fov_option(func):
+    """``--fov`` in degrees, (0, 360] (None: the full circle)."""
+    return click.option(
+        "--fov",
+        type=click.FloatRange(min=0.0, max=360.0, min_open=True),
+        default=None,
+        help="Field of view of the sensor in degrees (2-D maps) [default: 360].",
     )(func)
 
 

@@ -47,6 +47,46 @@ class Scan:
     ranges: np.ndarray
     hits: np.ndarray
 
+    @classmethod
+    def from_ranges(cls, pose, angles, ranges, max_range, min_range=0.0) -> Scan:
+        """A scan from measured ranges (a real lidar's), read by ROS's rules (REP 117).
+
+        Parameters
+        ----------
+        pose : (float, float, float)
+            ``(x, y, yaw)`` of the sensor in the map's frame, metres and radians.
+        angles : array_like, shape (B,)
+            Angle of each beam relative to the sensor's yaw, radians
+            (``angle_min + i * angle_increment`` of a ``sensor_msgs/LaserScan``).
+        ranges : array_like, shape (B,)
+            Measured ranges in metres.
+        max_range : float
+            Readings at or beyond it (and ``+inf``) are "no return": the beam
+            was free up to ``max_range`` and hit nothing. Pass the smaller of
+            the sensor's ``range_max`` and the range you trust.
+        min_range : float
+            Readings below it, ``NaN`` and ``-inf`` are invalid and dropped.
+
+        Returns
+        -------
+        Scan
+            The valid beams only (possibly none).
+        """
+        x, y, yaw = (float(v) for v in pose)
+        if not all(math.isfinite(v) for v in (x, y, yaw)):
+            raise ValueError(f"pose must be finite (x, y, yaw), got {pose!r}")
+        max_range = check_positive(max_range, "max_range")
+        angles = np.asarray(angles, dtype=np.float64).ravel()
+        r = np.asarray(ranges, dtype=np.float64).ravel()
+        if angles.shape != r.shape:
+            raise ValueError(f"{angles.size} angles for {r.size} ranges; give one per beam")
+        with np.errstate(invalid="ignore"):
+            valid = (r >= min_range) & ~np.isnan(r)
+            hits = valid & (r < max_range)
+        a = yaw + angles[valid]
+        dirs = np.ascontiguousarray(np.stack([np.cos(a), np.sin(a)], axis=1))
+        return cls((x, y, yaw), dirs, np.where(hits, r, max_range)[valid], hits[valid])
+
     @property
     def angles(self) -> np.ndarray:
         """World angle of every beam, radians in (-π, π]."""

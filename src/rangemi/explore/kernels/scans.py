@@ -71,17 +71,26 @@ def cast_beams(occupied, x0, y0, dirs, max_length, ranges, hits):
 
 
 @jit
-def mark_beams(ny, nx, x0, y0, dirs, ranges, hits, free_count, hit_count):
+def mark_beams(ny, nx, x0, y0, dirs, ranges, hits, free_count, hit_count, touched):
     """Count, per cell, the beams that crossed it freely and that ended in it.
 
     ``free_count`` and ``hit_count`` (flat int arrays of ``ny * nx``) are
     incremented. A cell is crossed freely when the beam runs more than
     ``ENDPOINT_SLACK`` through it before its endpoint; the endpoint cell of
     a beam that hit is the first such cell reaching past the range.
+
+    ``touched`` (flat int64) receives, in order, the flat index of every cell
+    whose two counts were both zero before this call (the cells the scan
+    reached, each once) when it is large enough for them all (``ny * nx`` or
+    ``len(dirs) * (nx + ny + 4)``, whichever is less, always is); pass an
+    empty array not to list them.
+    Returns how many cells were listed (0 when ``touched`` is empty).
     """
     cap = nx + ny + 4
     idx = np.empty(cap, dtype=np.int64)
     w = np.empty(cap, dtype=np.float64)
+    listing = touched.size > 0
+    listed = 0
     for b in range(dirs.shape[0]):
         r = ranges[b]
         hit = hits[b]
@@ -91,8 +100,13 @@ def mark_beams(ny, nx, x0, y0, dirs, ranges, hits, free_count, hit_count):
         for i in range(n):
             wi = w[i]
             if wi > ENDPOINT_SLACK:
+                cell = idx[i]
+                if listing and free_count[cell] == 0 and hit_count[cell] == 0:
+                    touched[listed] = cell
+                    listed += 1
                 if hit and s + wi > r + ENDPOINT_SLACK:
-                    hit_count[idx[i]] += 1
+                    hit_count[cell] += 1
                     break
-                free_count[idx[i]] += 1
+                free_count[cell] += 1
             s += wi
+    return listed
