@@ -210,3 +210,16 @@ def scan_records(count: int = 10, *, fov=1.5 * math.pi, beams=120, max_range=4.0
         poses.append(pose)
     records.sort(key=lambda r: r[1])
     return records, poses
+
+
+def laser_log_records(log, *, frame="laser", base="base_link", odom="odom"):
+    """A :class:`rangemi.io.g2o.LaserLog` as bag records: a LaserScan per scan and, at
+    the same stamp, the pose on /tf (``odom -> base_link``; the laser at the base)."""
+    records = [("/tf_static", 0, tf_message(transform(base, frame, 0, 0.0, 0.0, 0.0)))]
+    step = float(log.angles[1] - log.angles[0])
+    for pose, ranges, seconds in zip(log.poses, log.ranges, log.stamps, strict=True):
+        stamp = int(round(seconds * 1e9))
+        records.append(("/tf", stamp, tf_message(transform(odom, base, stamp, *pose))))
+        scan = laser_scan(ranges, log.angles[0], step, log.max_range, stamp, frame, 0.0)
+        records.append(("/scan", stamp, scan))
+    return records

@@ -10,7 +10,8 @@ from scipy import ndimage
 
 import rangemi
 from rangemi import ros
-from rangemi.explore.mapping import MapBuilder
+from rangemi.defaults import BAG
+from rangemi.explore.mapping import InverseSensorModel, MapBuilder
 from rangemi.io.bags import BagReader, grid_from_message
 from tests import bagfiles as bf  # skips this module without rosbags
 
@@ -200,11 +201,16 @@ def test_replay_log_odds_and_odometry(tmp_path):
     path = bf.write_bag(tmp_path / "odom", "sqlite3", records)
     out = ros.replay(path, tmp_path / "out", odom="/odom", every=6, resolution=0.1, beams=BEAMS)
     (grid,) = [m.grid for m in ros.read_maps(out.path)]
-    values = np.unique(np.rint(100 * grid.occupancy[grid.known]))
-    # log-odds from p = 1/2: a cell seen once free is at 35 %, hit once at 70 %; never 100 %
-    assert {35, 70} <= set(values) and values.max() < 100
+    values = set(np.rint(100 * grid.occupancy[grid.known]).astype(int))
+    # log-odds from the unknown prior (3 m mean free path, 0.1 m cells): a cell seen once
+    # free or hit once is at these percentages; walls hit by every scan pass 50 %
+    logit = math.log(math.expm1(0.1 / 3.0))
+    model = InverseSensorModel(BAG["p_free"], BAG["p_occupied"], BAG["clamp"])
+    once = [logit + model.l_free, logit + model.l_occupied]
+    assert {round(100 / (1 + math.exp(-v))) for v in once} <= values
+    assert max(values) > 50 and max(values) < 100
     x, y, _ = poses[0]
-    assert grid.occupancy[tuple(grid.world_to_cell([[x, y]])[0])] < 0.5  # where it stood
+    assert grid.occupancy[tuple(grid.world_to_cell([[x, y]])[0])] < 0.05  # where it stood
 
 
 def test_replay_refuses_bad_settings_before_reading(tmp_path):
@@ -227,3 +233,27 @@ def test_existing_output_is_refused_before_any_work(tmp_path):
     source = bf.write_bag(tmp_path / "in", "mcap", bf.map_records(1))
     ros.bag_mi(source, tmp_path / "out", beams=BEAMS, force=True)
     assert len(ros.read_maps(tmp_path / "out", "/mi")) == 1
+
+
+def test_replaying_the_killian_slice_as_a_bag_gives_its_map(tmp_path):
+    from rangemi.experiments.killian import log_map
+    from rangemi.io.g2o import read_laser_log
+    from tests.io.test_g2o import SLICE
+
+    log = read_laser_log(SLICE).slice(0, 120)
+    path = bf.write_bag(tmp_path / "killian", "ros1", bf.laser_log_records(log))
+    out = ros.replay(path, tmp_path / "out", every=119, resolution=0.2, max_range=30.0, beams=BEAMS)
+    *_, last = ros.read_maps(out.path)
+    assert last.frame == "odom" and last.stamp == int(round(log.stamps[119] * 1e9))
+    direct = log_map(log, resolution=0.2, max_range=30.0)
+    # the same lattice (both origins are whole cells); the replay's map has a cell more
+    # on every side
+    dx, dy = np.rint((direct.origin - last.grid.origin) / 0.2).astype(int)
+    rows, cols = direct.shape
+    replayed = last.grid
+    part = (slice(dy, dy + rows), slice(dx, dx + cols))
+    assert (dx, dy) == (1, 1) and replayed.known[part].sum() == replayed.known.sum()
+    known = replayed.known[part]
+    assert (known == direct.known).mean() > 0.999  # float32 ranges: a few cells differ
+    walls = direct.known & (direct.occupancy > 0.5)
+    assert (replayed.occupancy[part][walls] > 0.5).mean() > 0.99

@@ -86,9 +86,12 @@ BAG = {
     "resolution": 0.05,
     "mapper": "log-odds",
     "p_free": 0.35,
-    "p_occupied": 0.7,
+    "p_occupied": 0.9,
     "clamp": 6.0,
-    "initial_log_odds": 0.0,  # a real sensor's first reading starts from p = 1/2
+    # a cell first seen starts from the log-odds of its unknown prior (None), or from
+    # this log-odds (0.0: the classic p = 1/2, which makes a cell seen free once 35 %
+    # occupied: opaque to the MI's beams, rate -ln(0.65)/h per metre)
+    "initial_log_odds": None,
     "max_cells": 50_000_000,
 }
 

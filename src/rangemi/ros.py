@@ -645,8 +645,10 @@ def replay(
         beam end.
     mapper : {"log-odds", "exact"}
         ``"log-odds"`` (real sensors): the log-odds update of
-        :class:`~rangemi.explore.mapping.InverseSensorModel` from p = 1/2;
-        ``"exact"``: crossed cells free, hit cells occupied (simulations).
+        :class:`~rangemi.explore.mapping.InverseSensorModel`, each cell
+        starting from the occupancy of the unknown prior (``1 - exp(-h/ℓ)``
+        for cells of side h and a mean free path ℓ); ``"exact"``: crossed
+        cells free, hit cells occupied (simulations).
     beams, fov, orientations
         The MI's sensor, as in :func:`rangemi.mutual_information`.
     max_range : float, optional

@@ -6,6 +6,7 @@ from click.testing import CliRunner
 
 from rangemi.cli import main
 from rangemi.cli.bench import command
+from tests.cli.test_commands import assert_one_line_error, run
 
 
 def test_bench_speed_writes_results_and_refuses_to_overwrite(tmp_path, capsys):
@@ -49,3 +50,24 @@ def test_bench_accuracy_tiny(tmp_path):
     assert "Monte Carlo vs algorithm1" in result.output
     assert (tmp_path / "volume_element.png").stat().st_size > 0
     assert (tmp_path / "accuracy_quadrature.csv").read_text().count("\n") == 7
+
+
+def test_bench_killian_on_the_slice(capsys, tmp_path):
+    from tests.io.test_g2o import SLICE
+
+    args = ("bench", "killian", SLICE, "-o", tmp_path, "--scans", 50, "--every", 20)
+    small = ("--resolution", 0.25, "--beams", 36, "--orientations", 4, "--window", 30)
+    status, out, err = run(capsys, *args, *small, "--draw", "21")
+    assert status == 0, err
+    assert "MI surfaces of 14400 cells" in out and "median percentile" in out
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "killian.json",
+        "killian_map.png",
+        "killian_step21.png",
+    ]
+    status, _, err = run(capsys, *args, *small, "--draw", "21")
+    assert_one_line_error(status, err, contains="--force")
+    status, _, err = run(capsys, *args, *small, "--draw", "20", "--force")
+    assert_one_line_error(status, err, 2, "follow scans 1, 21, 41")
+    status, _, err = run(capsys, *args, *small, "--draw", "61", "--force")
+    assert_one_line_error(status, err, 2, "no MI surface after scan(s) [61]")

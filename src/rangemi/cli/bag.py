@@ -92,8 +92,8 @@ def _replay_only(**given) -> None:
     "--mapper",
     type=click.Choice(["log-odds", "exact"]),
     default=None,
-    help="With --scan: 'log-odds' (real sensors, from p = 1/2) or 'exact' (simulated "
-    f"ranges) [default: {BAG['mapper']}].",
+    help="With --scan: 'log-odds' (real sensors; from the unknown prior's occupancy) or "
+    f"'exact' (simulated ranges) [default: {BAG['mapper']}].",
 )
 @click.option(
     "--frame",

@@ -1,4 +1,5 @@
-"""``rangemi bench speed|accuracy|noise``: the experiments of the thesis (chapter 5).
+"""``rangemi bench speed|accuracy|noise|killian``: the thesis's experiments (chapter 5)
+and a real robot's log.
 
 A click group called ``command`` (listed as ``"bench"`` in
 :data:`rangemi.cli.COMMANDS`). Only click is imported at the top, so
@@ -11,7 +12,7 @@ from pathlib import Path
 
 import click
 
-from ..defaults import DEFAULT_BEAMS
+from ..defaults import DEFAULT_BEAMS, KILLIAN
 from .options import force_option, map_argument, values_option
 
 __all__ = ["command"]
@@ -70,7 +71,7 @@ def _say(done, total, label: str) -> None:
 
 @click.group("bench")
 def command():
-    """Measure rangemi against the baselines (thesis chapter 5)."""
+    """Measure rangemi against the baselines (thesis chapter 5), and on a real log."""
 
 
 @command.command("speed")
@@ -339,4 +340,146 @@ def noise(map_path, out_dir, values, sigmas, beams, dpi, force):
             f"σ = {row['sigma_m']:g} m: {row['seconds']:.2f} s, correlation with σ = 0 "
             f"{row['correlation_with_sigma0']:.4f}, frontier share {row['frontier_share']:.3f}"
         )
+    click.echo("wrote " + ", ".join(str(p) for p in paths))
+
+
+def _scans(text):
+    """``--draw``: comma-separated scan numbers, or none."""
+    if text.strip().lower() in ("", "none"):
+        return ()
+    try:
+        return tuple(int(v) for v in text.split(","))
+    except ValueError:
+        raise click.BadParameter(
+            f"give comma-separated scan numbers, got {text!r}", param_hint="--draw"
+        ) from None
+
+
+_METRES = click.FloatRange(min=0.0, min_open=True)
+
+#: (flag, type, KILLIAN key, help) of ``bench killian``'s settings.
+_KILLIAN_OPTIONS = (
+    ("--every", click.IntRange(min=1), "every", "Scans between two MI surfaces (and from a pose "
+     "to the 'next' one)."),
+    ("--resolution", _METRES, "resolution", "Cell side of the map, metres."),
+    ("--max-range", _METRES, "max_range", "Readings are trusted below this (metres); beyond, "
+     "no return."),
+    ("--mi-range", _METRES, "mi_range", "Range (metres) of the MI's sensor."),
+    ("--window", _METRES, "window", "Side (metres) of the square of map around the robot the "
+     "MI is computed on."),
+    ("--beams", click.IntRange(min=1), "beams", "Beams of the MI's scan over the full circle "
+     "(a 180° field of view sees half)."),
+    ("--orientations", click.IntRange(min=1), "orientations", "Yaws evaluated per cell."),
+)  # fmt: skip
+
+
+def _killian_options(f):
+    for flag, kind, key, text in reversed(_KILLIAN_OPTIONS):
+        f = click.option(flag, type=kind, default=KILLIAN[key], show_default=True, help=text)(f)
+    return f
+
+
+@command.command("killian")
+@click.argument("log_path", metavar="[LOG]", required=False, type=click.Path(path_type=Path))
+@_output_option("bench-killian", "killian_map.png, killian_step<N>.png and killian.json")
+@_killian_options
+@click.option(
+    "--scans",
+    type=click.IntRange(min=2),
+    default=None,
+    help="Replay only the first N scans [default: all].",
+)
+@click.option(
+    "--draw",
+    default="251,276,301,326",
+    show_default=True,
+    help="Scan numbers of the steps to draw (1, 1 + every, 1 + 2 every, ...), or 'none'.",
+)
+@click.option(
+    "--threads",
+    type=click.IntRange(min=1),
+    default=1,
+    show_default=True,
+    help="numba threads (1: the CPU times measure the work on a busy machine).",
+)
+@force_option
+def killian(
+    log_path,
+    out_dir,
+    every,
+    resolution,
+    max_range,
+    mi_range,
+    window,
+    beams,
+    orientations,
+    scans,
+    draw,
+    threads,
+    force,
+):
+    """Map the MIT Killian Court log (or LOG) and score the robot's moves on the MI."""
+    import math
+
+    draw = _scans(draw)
+    bad = [s for s in draw if s < 1 or (s - 1) % every]
+    if bad:
+        raise click.BadParameter(
+            f"the MI surfaces follow scans 1, {1 + every}, {1 + 2 * every}, ...; "
+            f"{', '.join(map(str, bad))} is not one of them",
+            param_hint="--draw",
+        )
+    names = ["killian_map.png", *(f"killian_step{s}.png" for s in draw), "killian.json"]
+    _check_outputs(out_dir, names, force)
+    import numba
+
+    from ..experiments.killian import find_killian, killian_run, write_killian
+    from ..io.g2o import read_laser_log
+    from .progress import progress_bar
+
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    path = find_killian(log_path)
+    log = read_laser_log(path)
+    if scans is not None:
+        log = log.slice(0, scans)
+    sensor = {"beams": beams, "fov": math.pi, "orientations": orientations, "mi_range": mi_range}
+    settings = {
+        "log": path.name,
+        "scans": len(log),
+        "every": every,
+        "resolution": resolution,
+        "max_range": max_range,
+        "window": window,
+        "threads": threads,
+        **sensor,
+    }
+    late = sorted(s for s in draw if s - 1 + every >= len(log))
+    if late:
+        raise click.BadParameter(
+            f"no MI surface after scan(s) {late}: the log has {len(log)} scans and a "
+            f"surface needs the pose {every} scans later",
+            param_hint="--draw",
+        )
+    keep = {(s - 1) // every for s in draw}
+    with progress_bar(f"replaying {len(log)} scans", unit="scan") as progress:
+        steps, grid = killian_run(
+            log,
+            every=every,
+            resolution=resolution,
+            max_range=max_range,
+            window=window,
+            keep=keep,
+            progress=progress,
+            **sensor,
+        )
+    paths = write_killian(steps, grid, log, out_dir, settings=settings, force=True)
+    known = grid.known.mean()
+    cpu = sorted(s.cpu_seconds for s in steps)[len(steps) // 2]
+    pct = [s.percentile for s in steps if s.percentile == s.percentile]
+    click.echo(
+        f"map {grid.shape[0]} x {grid.shape[1]} cells of {resolution:g} m, {100 * known:.1f}% "
+        f"known; {len(steps)} MI surfaces of {steps[0].cells} cells, median {cpu:.2f} s CPU "
+        f"each; the robot's next pose: median percentile "
+        f"{100 * sorted(pct)[len(pct) // 2]:.0f} of the reachable cells' MI"
+    )
     click.echo("wrote " + ", ".join(str(p) for p in paths))

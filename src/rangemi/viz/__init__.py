@@ -7,7 +7,8 @@ modules here only draw what the API computed.
 
 * :mod:`~rangemi.viz.maps` — maps and MI surfaces (re-exported here);
 * :mod:`~rangemi.viz.bench` — the speed and volume-element experiments;
-* :mod:`~rangemi.viz.explore` — exploration runs and planner comparisons.
+* :mod:`~rangemi.viz.explore` — exploration runs and planner comparisons;
+* :mod:`~rangemi.viz.logs` — a real robot's log replayed (the Killian Court figures).
 """
 
 from .maps import (
