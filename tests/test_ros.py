@@ -75,30 +75,40 @@ def test_bag_mi_writes_the_api_result(tmp_path, storage):
 def test_field_of_view_and_best_yaw(tmp_path):
     yaw = -0.5
     source = bf.write_bag(tmp_path / "in", "mcap", bf.map_records(3, origin=(0.0, 0.0, yaw)))
-    out = ros.bag_mi(
-        source, tmp_path / "out", every=2, beams=BEAMS, fov=math.pi / 2, orientations=8
-    )
+    sensor = {"beams": BEAMS, "fov": math.pi / 2, "orientations": 8}
+    out = ros.bag_mi(source, tmp_path / "out", every=2, **sensor)
     maps = ros.read_maps(source, every=2)
     assert [m.stamp for m in maps] == [1_000_000_000, 3_000_000_000]
     got = _output(out.path)
-    assert len(got["/mi_raw"]) == 2
+    assert out.counts == {"/mi": 2, "/mi_raw": 2, "/mi_yaw": 2, "/next_best_view": 2}
     grid = maps[1].grid
     views = rangemi.mutual_information(grid, BEAMS, fov=math.pi / 2, orientations=8)
-    _, raw = got["/mi_raw"][1]
-    assert [d.label for d in raw.layout.dim] == ["yaw", "height", "width"]
-    # float32: 7 digits, and values below its smallest normal (1e-38) flush to 0
-    np.testing.assert_allclose(
-        np.asarray(raw.data).reshape(views.shape), views, rtol=2e-7, atol=1e-37
-    )
     best, yaws = rangemi.best_view(views, rangemi.orientation_yaws(BEAMS, 8))
+    # /mi_raw: the best yaw's MI; /mi_yaw: that yaw in the map's frame (the origin's yaw added)
+    _, raw = got["/mi_raw"][1]
+    assert [d.label for d in raw.layout.dim] == ["height", "width"]
+    # float32: 7 digits, and values below its smallest normal (1e-38) flush to 0
+    values = np.asarray(raw.data).reshape(best.shape)
+    np.testing.assert_allclose(values, best, rtol=2e-7, atol=1e-37)
+    _, heading = got["/mi_yaw"][1]
+    heading = np.asarray(heading.data).reshape(best.shape)
+    assert np.cos(heading - (yaw + yaws)) == pytest.approx(1.0, abs=1e-6)
+    assert (np.abs(heading) <= math.pi + 1e-6).all()
     nbv = ros.next_best_view(grid, views, rangemi.orientation_yaws(BEAMS, 8))
     assert nbv.information == best[nbv.cell]
     _, pose = got["/next_best_view"][1]
     q = pose.pose.orientation
-    heading = 2 * math.atan2(q.z, q.w)
-    assert math.cos(heading - (yaw + yaws[nbv.cell])) == pytest.approx(1.0)
+    assert math.cos(2 * math.atan2(q.z, q.w) - (yaw + yaws[nbv.cell])) == pytest.approx(1.0)
     _, mi = got["/mi"][1]
     assert np.asarray(mi.data).max() == 100
+    # every yaw on request: [yaw, y, x], no /mi_yaw
+    out = ros.bag_mi(source, tmp_path / "all", every=2, all_yaws=True, **sensor)
+    assert "/mi_yaw" not in out.counts
+    _, raw = _output(out.path)["/mi_raw"][1]
+    assert [d.label for d in raw.layout.dim] == ["yaw", "height", "width"]
+    np.testing.assert_allclose(
+        np.asarray(raw.data).reshape(views.shape), views, rtol=2e-7, atol=1e-37
+    )
 
 
 def test_next_best_view_stands_in_known_free_space():

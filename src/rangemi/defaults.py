@@ -75,6 +75,7 @@ BAG = {
     "scan_topic": "/scan",
     "mi_topic": "/mi",
     "raw_topic": "/mi_raw",
+    "yaw_topic": "/mi_yaw",
     "view_topic": "/next_best_view",
     # every Nth map message (or, replaying scans, a map after every Nth scan)
     "every": 1,

@@ -19,19 +19,19 @@ which rviz2, Foxglove Studio and ``ros2 bag play`` open.
   :func:`write_mi`: at each map's record time, with its header stamp and
   frame,
 
-  ============================  ==========================================
-  ``/mi``                       ``nav_msgs/OccupancyGrid``: the MI (best yaw
-                                with ``orientations``) scaled to 0..100 by
-                                the message's maximum; the map's geometry
-  ``/mi_raw``                   ``std_msgs/Float32MultiArray``: the MI in
-                                nats·m, row-major ``[y, x]`` (``[yaw, y, x]``
-                                with ``orientations``), dims labelled
-                                ``height``, ``width`` (and ``yaw`` first)
-  ``/next_best_view``           ``geometry_msgs/PoseStamped``: the centre of
-                                the known free cell of largest MI, facing its
-                                best yaw (identity orientation for a
-                                full-circle sensor)
-  ============================  ==========================================
+  ====================  ==================================================
+  ``/mi``               ``nav_msgs/OccupancyGrid``: the MI (of the best yaw
+                        with ``orientations``) scaled to 0..100 by the
+                        message's maximum, on the map's geometry
+  ``/mi_raw``           ``std_msgs/Float32MultiArray``: that MI in nats·m,
+                        row-major ``[y, x]``, dims labelled ``height``,
+                        ``width`` (``all_yaws``: every yaw, ``[yaw, y, x]``)
+  ``/mi_yaw``           with ``orientations``: the best yaw of every cell
+                        (radians in the map's frame), like ``/mi_raw``
+  ``/next_best_view``   ``geometry_msgs/PoseStamped``: the centre of the
+                        known free cell of largest MI, facing its best yaw
+                        (identity orientation for a full-circle sensor)
+  ====================  ==================================================
 
 * :func:`replay` — builds a map from LaserScans with rangemi's mapper
   (:class:`~rangemi.explore.mapping.MapBuilder`) and writes ``/map`` and
@@ -58,6 +58,7 @@ from .grid import OccupancyGrid
 from .io.bags import (
     LASER_SCAN,
     OCCUPANCY_GRID,
+    ODOMETRY,
     TF,
     BagReader,
     BagWriter,
@@ -68,6 +69,7 @@ from .io.bags import (
     occupancy_percent,
     transforms_of,
 )
+from .io.transforms import frame_name
 from .mi.plan import SurfacePlan
 from .mi.views import best_view, orientation_yaws
 from .progress import as_progress
@@ -261,27 +263,31 @@ def read_scans(
         data = [laser_scan(m, t) for t, m in bag.messages(topic, LASER_SCAN, "--scan")]
     frame = _sensor_frame(tree, data[0].frame, odom, odom_child)
     fixed = tree.root(frame) if fixed_frame is None else fixed_frame
-    scans, dropped = [], 0
-    for d in data:
-        pose = tree.pose(_sensor_frame(tree, d.frame, odom, odom_child), d.stamp, fixed)
-        if pose is None:
-            dropped += 1
-            continue
-        scan = Scan.from_ranges(pose, d.angles, d.ranges, _sensor_range(d, max_range), d.range_min)
-        scans.append(StampedScan(scan, d.stamp, d.time))
-    if not scans:
+    scans = [_placed(d, tree, fixed, odom, odom_child, max_range) for d in data]
+    kept = [s for s in scans if s is not None]
+    if not kept:
         raise ValueError(
             f"none of the {len(data)} scans of {topic} has a pose: the transforms to "
             f"{fixed!r} do not cover their stamps"
         )
-    return ScanLog(scans, fixed, dropped)
+    return ScanLog(kept, fixed, len(scans) - len(kept))
+
+
+def _placed(data, tree, fixed, odom, odom_child, max_range) -> StampedScan | None:
+    """One scan at the pose of its frame in ``fixed`` at its stamp (None: no pose)."""
+    pose = tree.pose(_sensor_frame(tree, data.frame, odom, odom_child), data.stamp, fixed)
+    if pose is None:
+        return None
+    reach = _sensor_range(data, max_range)
+    scan = Scan.from_ranges(pose, data.angles, data.ranges, reach, data.range_min)
+    return StampedScan(scan, data.stamp, data.time)
 
 
 def _odometry_child(bag, odom):
     if odom is None:
         return None
-    for _, message in bag.messages(odom, "nav_msgs/msg/Odometry", "--odom"):
-        return message.child_frame_id.lstrip("/")
+    for _, message in bag.messages(odom, ODOMETRY, "--odom"):
+        return frame_name(message.child_frame_id)
     return None
 
 
@@ -440,15 +446,18 @@ class BagOutput:
         Messages per topic.
     seconds : list of float
         Time of each MI surface, seconds.
+    dropped : int
+        Scans left out for want of a pose (replay).
     """
 
     path: Path
     mcap: Path
     counts: dict
     seconds: list = field(default_factory=list)
+    dropped: int = 0
 
 
-def _write_one(writer: BagWriter, result: MiResult, with_map: bool) -> None:
+def _write_one(writer: BagWriter, result: MiResult, with_map: bool, all_yaws: bool) -> None:
     m = result.map
     if with_map:
         writer.write_grid(
@@ -456,14 +465,24 @@ def _write_one(writer: BagWriter, result: MiResult, with_map: bool) -> None:
         )
     percent = mi_percent(result.best)
     writer.write_grid(BAG["mi_topic"], m.time, m.stamp, m.frame, m.grid, percent, m.z)
-    labels = ("height", "width") if result.yaws is None else ("yaw", "height", "width")
-    writer.write_array(BAG["raw_topic"], m.time, result.information, labels)
+    if result.yaws is None:
+        writer.write_array(BAG["raw_topic"], m.time, result.information, ("height", "width"))
+    elif all_yaws:
+        labels = ("yaw", "height", "width")
+        writer.write_array(BAG["raw_topic"], m.time, result.information, labels)
+    else:
+        best, yaw = best_view(result.information, result.yaws)
+        writer.write_array(BAG["raw_topic"], m.time, best, ("height", "width"))
+        yaw = np.remainder(yaw + m.grid.yaw + math.pi, 2 * math.pi) - math.pi
+        writer.write_array(BAG["yaw_topic"], m.time, yaw, ("height", "width"))
     v = result.view
     yaw = 0.0 if result.yaws is None else v.yaw
     writer.write_pose(BAG["view_topic"], m.time, m.stamp, m.frame, v.x, v.y, yaw, m.z)
 
 
-def write_mi(path, results, *, force: bool = False, maps: bool = False) -> BagOutput:
+def write_mi(
+    path, results, *, force: bool = False, maps: bool = False, all_yaws: bool = False
+) -> BagOutput:
     """Write MI results as a rosbag2 in MCAP storage (topics: see the module doc).
 
     Parameters
@@ -477,6 +496,10 @@ def write_mi(path, results, *, force: bool = False, maps: bool = False) -> BagOu
     maps : bool
         Also write each result's map on ``/map`` (occupancy in percent, -1
         unknown).
+    all_yaws : bool
+        With orientations, ``/mi_raw`` holds the MI of every yaw
+        (``[yaw, y, x]``, K times the size) instead of the best yaw's MI and
+        ``/mi_yaw``.
 
     Raises
     ------
@@ -484,13 +507,13 @@ def write_mi(path, results, *, force: bool = False, maps: bool = False) -> BagOu
         A bag is there and ``force`` is False (checked before anything else).
     """
     path = check_bag_output(path, force)
-    return _write(path, results, maps, [])
+    return _write(path, results, maps, all_yaws, [])
 
 
-def _write(path: Path, results, maps: bool, seconds: list) -> BagOutput:
+def _write(path: Path, results, maps: bool, all_yaws: bool, seconds: list) -> BagOutput:
     with BagWriter(path) as writer:
         for result in results:
-            _write_one(writer, result, maps)
+            _write_one(writer, result, maps, all_yaws)
     return BagOutput(path, writer.mcap, dict(writer.counts), seconds)
 
 
@@ -514,6 +537,7 @@ def bag_mi(
     fov=None,
     orientations=None,
     unknown=DEFAULT_MEAN_FREE_PATH,
+    all_yaws: bool = False,
     force: bool = False,
     progress=None,
 ) -> BagOutput:
@@ -533,6 +557,8 @@ def bag_mi(
         As in :func:`rangemi.mutual_information` (``fov`` in radians).
     unknown : float or "half"
         Prior of unknown cells.
+    all_yaws : bool
+        See :func:`write_mi`.
     force : bool
         Replace an existing output bag.
     progress : callable, optional
@@ -563,7 +589,7 @@ def bag_mi(
                 if progress is not None:
                     progress(i + 1, total, "maps")
 
-        return _write(output, results(), False, seconds)
+        return _write(output, results(), False, all_yaws, seconds)
 
 
 # ---------------------------------------------------------------------- replay
@@ -620,6 +646,7 @@ def replay(
     orientations=None,
     unknown=DEFAULT_MEAN_FREE_PATH,
     fixed_frame: str | None = None,
+    all_yaws: bool = False,
     force: bool = False,
     progress=None,
 ) -> BagOutput:
@@ -658,6 +685,8 @@ def replay(
         Prior of unknown cells.
     fixed_frame : str, optional
         The map's frame (default: the root of the scans' tf tree).
+    all_yaws : bool
+        See :func:`write_mi`.
     force : bool
         Replace an existing output bag.
     progress : callable, optional
@@ -685,4 +714,5 @@ def replay(
             if progress is not None:
                 progress(i + 1, len(log.scans), "scans")
 
-    return _write(output, results(), True, seconds)
+    out = _write(output, results(), True, all_yaws, seconds)
+    return BagOutput(out.path, out.mcap, out.counts, seconds, log.dropped)

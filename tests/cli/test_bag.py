@@ -37,16 +37,21 @@ def test_field_of_view_every_and_force(capsys, tmp_path):
     status, _, _ = run(capsys, *args, "--every", 2)
     assert status == 0
     with BagReader(out) as bag:
+        assert bag.topics["/mi_yaw"] == (FLOAT_ARRAY, 2)
         ((_, raw), _) = list(bag.messages("/mi_raw", FLOAT_ARRAY))
-    assert [(d.label, d.size) for d in raw.layout.dim] == [
-        ("yaw", 6),
-        ("height", 24),
-        ("width", 36),
-    ]
+    assert [(d.label, d.size) for d in raw.layout.dim] == [("height", 24), ("width", 36)]
     status, _, err = run(capsys, *args)
     assert_one_line_error(status, err, contains="--force")
-    status, stdout, _ = run(capsys, *args, "--force", "--no-progress")
+    status, stdout, _ = run(capsys, *args, "--force", "--no-progress", "--all-yaws")
     assert status == 0 and "3 MI surfaces" in stdout
+    with BagReader(out) as bag:
+        assert "/mi_yaw" not in bag.topics
+        (_, raw), *_ = bag.messages("/mi_raw", FLOAT_ARRAY)
+        assert [(d.label, d.size) for d in raw.layout.dim] == [
+            ("yaw", 6),
+            ("height", 24),
+            ("width", 36),
+        ]
 
 
 def test_replay_on_the_command_line(capsys, tmp_path):
@@ -71,6 +76,7 @@ def test_replay_on_the_command_line(capsys, tmp_path):
         (("--topic", "/map", "--scan", "/scan"), 2, "not both"),
         (("--odom", "/odom"), 2, "--odom goes with --scan"),
         (("--orientations", "4"), 2, "--orientations needs --fov"),
+        (("--all-yaws",), 2, "--all-yaws goes with --fov"),
         (("--max-range", "-1"), 1, "--max-range must be > 0"),
     ],
 )

@@ -175,3 +175,41 @@ def test_a_failed_write_leaves_nothing(tmp_path):
         writer.write_pose("/p", 1, 1, "map", 0.0, 0.0, 0.0)
         raise RuntimeError("stop")
     assert not (tmp_path / "half").exists()
+
+
+def test_foxglove_reads_the_mcap(tmp_path):
+    """The MCAP file through Foxglove's own reader (mcap + mcap-ros2-support), not rosbags."""
+    pytest.importorskip("mcap_ros2", reason="needs mcap-ros2-support (in the test extra)")
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    grid = OccupancyGrid.from_ros(bf.room_values(), 36, 24, 0.1, [1.0, 2.0, 0.3])
+    array = np.linspace(0, 1, 24 * 36, dtype=np.float32).reshape(24, 36)
+    with BagWriter(tmp_path / "out") as writer:
+        writer.write_grid("/mi", 7, 6, "map", grid, occupancy_percent(grid))
+        writer.write_array("/mi_raw", 7, array, ("height", "width"))
+        writer.write_pose("/next_best_view", 7, 6, "map", 1.5, 2.5, 0.7)
+    with writer.mcap.open("rb") as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        schemas = {
+            c.topic: (summary.schemas[c.schema_id].name, c.message_encoding)
+            for c in summary.channels.values()
+        }
+        got = {ch.topic: (m.log_time, msg) for _, ch, m, msg in reader.iter_decoded_messages()}
+    assert schemas == {
+        "/mi": ("nav_msgs/msg/OccupancyGrid", "cdr"),
+        "/mi_raw": ("std_msgs/msg/Float32MultiArray", "cdr"),
+        "/next_best_view": ("geometry_msgs/msg/PoseStamped", "cdr"),
+    }
+    time, mi = got["/mi"]
+    assert time == 7 and mi.header.frame_id == "map" and mi.header.stamp.nanosec == 6
+    assert (mi.info.width, mi.info.height) == (36, 24)
+    assert 2 * math.atan2(mi.info.origin.orientation.z, mi.info.origin.orientation.w) == (
+        pytest.approx(0.3)
+    )
+    assert np.array_equal(np.array(mi.data, dtype=np.int8).reshape(24, 36), bf.room_values())
+    _, raw = got["/mi_raw"]
+    assert np.array_equal(np.array(raw.data, dtype=np.float32).reshape(24, 36), array)
+    _, view = got["/next_best_view"]
+    assert (view.pose.position.x, view.pose.position.y) == (1.5, 2.5)

@@ -7,7 +7,8 @@ Two modes:
   rangemi's mapper (poses from /tf or the odometry), writing ``/map`` and its
   MI after every Nth scan.
 
-Both write ``/mi``, ``/mi_raw`` and ``/next_best_view`` (see :mod:`rangemi.ros`).
+Both write ``/mi``, ``/mi_raw``, ``/next_best_view`` and, with ``--fov``,
+``/mi_yaw`` (see :mod:`rangemi.ros`).
 Needs ``pip install "rangemi[ros]"``.
 """
 
@@ -81,6 +82,12 @@ def _replay_only(**given) -> None:
     default=None,
     help=f"With --fov: yaws evaluated per cell [default: {BAG['orientations']}].",
 )
+@click.option(
+    "--all-yaws",
+    is_flag=True,
+    help="With --fov: /mi_raw holds the MI of every yaw ([yaw, y, x], K times the size) "
+    "instead of the best yaw's MI and /mi_yaw.",
+)
 @unknown_option
 @click.option(
     "--resolution",
@@ -113,6 +120,7 @@ def command(
     max_range,
     fov,
     orientations,
+    all_yaws,
     unknown,
     resolution,
     mapper,
@@ -132,6 +140,8 @@ def command(
         raise click.UsageError(
             "--orientations needs --fov: a full-circle sensor sees alike at every yaw"
         )
+    if all_yaws and fov is None:
+        raise click.UsageError("--all-yaws goes with --fov (a sensor with yaws)")
     if scan is not None and topic is not None:
         raise click.UsageError("give --topic (maps) or --scan (LaserScans to map), not both")
     options = {
@@ -141,6 +151,7 @@ def command(
         "fov": None if fov is None else math.radians(fov),
         "orientations": orientations,
         "unknown": DEFAULT_MEAN_FREE_PATH if unknown is None else unknown,
+        "all_yaws": all_yaws,
         "force": force,
     }
     from .. import ros
@@ -160,4 +171,9 @@ def command(
         out = run(input_path, output, progress=bar, **options)
     maps = out.counts.get(BAG["mi_topic"], 0)
     topics = ", ".join(f"{t} ({n})" for t, n in out.counts.items())
-    click.echo(f"wrote {out.path} ({maps} MI surfaces; {topics}; MCAP file {out.mcap})")
+    if out.dropped:
+        click.echo(f"left out {out.dropped} scan(s) outside the transforms' time span", err=True)
+    timing = ""
+    if out.seconds:
+        timing = f", {sorted(out.seconds)[len(out.seconds) // 2]:.3g} s each (median)"
+    click.echo(f"wrote {out.path} ({maps} MI surfaces{timing}; {topics}; MCAP file {out.mcap})")

@@ -23,9 +23,9 @@ The conversions between messages and arrays need numpy only.
   ``range_min`` / ``range_max``.
 * :func:`transforms_of` collects ``tf2_msgs/TFMessage`` and
   ``nav_msgs/Odometry`` poses into a :class:`~rangemi.io.transforms.TransformTree`.
-* :class:`BagWriter` writes a rosbag2 in MCAP storage (what rviz2, Foxglove
-  and ``ros2 bag play`` open): occupancy grids, ``std_msgs/Float32MultiArray``
-  with their layout, ``geometry_msgs/PoseStamped``.
+* :class:`BagWriter` writes a rosbag2 in MCAP storage with zstd-compressed
+  chunks (what rviz2, Foxglove and ``ros2 bag play`` open): occupancy grids,
+  ``std_msgs/Float32MultiArray`` with their layout, ``geometry_msgs/PoseStamped``.
 
 Stamps are integer nanoseconds. Message types carry ROS 2 names
 (``nav_msgs/msg/OccupancyGrid``); ROS 1 bags are read with the same names.
@@ -445,7 +445,8 @@ def check_bag_output(path, force: bool) -> Path:
 
 
 class BagWriter:
-    """A rosbag2 in MCAP storage, written message by message (a context manager).
+    """A rosbag2 in MCAP storage (zstd chunks), written message by message (a context
+    manager).
 
     Parameters
     ----------
@@ -456,11 +457,13 @@ class BagWriter:
 
     def __init__(self, path):
         require_rosbags()
-        from rosbags.rosbag2 import StoragePlugin, Writer
+        from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 
         self.path = Path(path)
         self._store = _typestore()
         self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+        # MCAP's own zstd chunk compression: rviz2, Foxglove and ros2 bag read it as is
+        self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
         self._connections = {}
         self.counts: dict[str, int] = {}
 
