@@ -128,7 +128,8 @@ def command(
     force,
     progress,
 ):
-    """Compute the MI of the maps in a ROS bag (ROS 1 .bag, rosbag2 sqlite3 or MCAP)."""
+    """MI of the maps in a ROS bag (ROS 1 .bag, rosbag2 sqlite3 or MCAP), or of the map
+    built from its LaserScans (--scan); writes a rosbag2 in MCAP storage (docs/ros.md)."""
     import math
 
     from .._validation import check_max_range
