@@ -40,6 +40,7 @@ COMMANDS = {
     "bench": "bench",
     "explore": "explore",
     "compare": "compare",
+    "bag": "bag",
 }
 
 

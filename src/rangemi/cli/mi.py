@@ -11,6 +11,7 @@ from .options import (
     force_option,
     load_grid,
     map_argument,
+    max_range_option,
     parse_fov,
     parse_numbers,
     reading_options,
@@ -51,13 +52,9 @@ PICTURE_SUFFIXES = (".png", ".pdf", ".svg")
     help="Symmetric range noise, lengths in metres: gaussian:SIGMA[:TRUNCATE] or "
     "uniform:HALF_WIDTH (Algorithm 2). Default: the barely distorted sensor (Algorithm 1).",
 )
-@click.option(
-    "--max-range",
-    type=float,
-    default=None,
-    metavar="METRES",
-    help="The sensor's maximum range in metres; a beam that meets nothing within it "
-    "reports no return [default: unlimited]. There is no minimum range.",
+@max_range_option(
+    "The sensor's maximum range in metres; a beam that meets nothing within it "
+    "reports no return [default: unlimited]. There is no minimum range."
 )
 @click.option(
     "--fov",
