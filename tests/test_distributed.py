@@ -11,6 +11,7 @@ import pytest
 
 import rangemi
 
+_ENVIRON_BEFORE = os.environ.get("NUMBA_NUM_THREADS")
 pytest.importorskip("distributed", reason='dask is the optional extra "rangemi[dask]"')
 
 from rangemi import distributed as rd
@@ -22,6 +23,20 @@ def client():
     client = rd.local_cluster(2)
     yield client
     client.shutdown()
+
+
+def _numba_threads():
+    import numba
+
+    return numba.config.NUMBA_NUM_THREADS, os.environ.get("NUMBA_NUM_THREADS")
+
+
+def test_workers_run_one_numba_thread_and_the_client_keeps_its_environment(client):
+    # dask's pre-spawn environment would also land in this process's os.environ,
+    # and numba here would then refuse to compile (threads already launched).
+    assert os.environ.get("NUMBA_NUM_THREADS") == _ENVIRON_BEFORE
+    for threads, variable in client.run(_numba_threads).values():
+        assert (threads, variable) == (1, "1")
 
 
 def _grid(seed=0, shape=(34, 41)):

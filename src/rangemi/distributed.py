@@ -17,11 +17,12 @@ retries them), so nothing is lost.
 
 numba in dask, done right (:func:`connect` and :func:`local_cluster` do it):
 
-* one numba thread per dask thread — ``NUMBA_NUM_THREADS`` must be in a
-  worker's environment before numba is imported there, so it is set through
-  the nanny's pre-spawn environment (``distributed.nanny.pre-spawn-environ``;
-  an ``env=`` applied after the worker imported numba is ignored, dask/distributed
-  #9075);
+* one numba thread per dask thread — ``NUMBA_NUM_THREADS=1`` in every worker's
+  environment, passed as the nanny's ``env`` (set in the worker process before
+  its first task imports numba; numba reads it again before it launches its
+  threads). Not through ``distributed.nanny.pre-spawn-environ``: the nanny
+  writes that into the *client's* ``os.environ`` too, and numba in the client
+  then refuses to compile anything once its own threads run;
 * a shared ``NUMBA_CACHE_DIR``, so that workers load the compiled kernels
   instead of each compiling them.
 
@@ -84,18 +85,16 @@ def local_cluster(workers: int, *, cache_dir=None, memory_limit="auto"):
     ``client.shutdown()`` stops the cluster with the client.
     """
     distributed = _distributed()
-    import dask
 
     workers = check_int(workers, "workers", minimum=1)
-    env = _worker_environment(cache_dir)
-    with dask.config.set({"distributed.nanny.pre-spawn-environ": env}):
-        cluster = distributed.LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            memory_limit=memory_limit,
-            dashboard_address=None,
-        )
+    cluster = distributed.LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        memory_limit=memory_limit,
+        dashboard_address=None,
+        env=_worker_environment(cache_dir),
+    )
     return distributed.Client(cluster)
 
 
