@@ -11,11 +11,12 @@ import pytest
 
 import rangemi
 
-_ENVIRON_BEFORE = os.environ.get("NUMBA_NUM_THREADS")
 pytest.importorskip("distributed", reason='dask is the optional extra "rangemi[dask]"')
 
 from rangemi import distributed as rd
 from rangemi.explore import ExplorationConfig, generate_world, run_grid
+
+_ENVIRON_BEFORE = os.environ.get("NUMBA_NUM_THREADS")
 
 
 @pytest.fixture(scope="module")
