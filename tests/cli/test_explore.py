@@ -286,7 +286,8 @@ def test_ctrl_c_stops_a_long_explore_within_seconds(tmp_path):
     out = tmp_path / "run"
     src = Path(__file__).parents[2] / "src"
     env = {**os.environ, "PYTHONPATH": str(src)}
-    args = ["-m", "rangemi", "explore", "rooms:200x200:0.1", "--progress", "-o", str(out)]
+    # a world large enough that no loaded machine finishes it before the signal lands
+    args = ["-m", "rangemi", "explore", "rooms:400x400:0.1", "--progress", "-o", str(out)]
     proc = subprocess.Popen(
         [sys.executable, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env
     )

@@ -78,12 +78,18 @@ def test_ctrl_c_stops_a_long_surface_within_a_second():
     p = subprocess.Popen(
         [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
-    assert p.stdout.readline().strip() == "start"
-    time.sleep(0.5)
-    p.send_signal(signal.SIGINT)
-    t0 = time.perf_counter()
-    _, err = p.communicate(timeout=60)
-    assert time.perf_counter() - t0 < 5.0  # about a second; slack for a loaded CI machine
+    try:
+        assert p.stdout.readline().strip() == "start"
+        time.sleep(0.5)
+        p.send_signal(signal.SIGINT)
+        t0 = time.perf_counter()
+        _, err = p.communicate(timeout=60)
+        elapsed = time.perf_counter() - t0
+    finally:  # never leave the process (and its pipes) behind
+        if p.poll() is None:
+            p.kill()
+            p.communicate()
+    assert elapsed < 5.0  # about a second; slack for a loaded CI machine
     assert p.returncode != 0 and "KeyboardInterrupt" in err
 
 
