@@ -234,22 +234,32 @@ def test_kernel_tables_interpolate_the_density(noise):
     """Cubic rows within KERNEL_FIT_ATOL of the peak; the quintic rows, what
     steep pieces (density varying within a step) need, far closer: such
     pieces meet the kernel nearly pointwise, where the cubic's ~4e-6 of the
-    peak would show."""
+    peak would show. Rows 10-19 interpolate ``f_N ln f_N`` (the 2-D term of
+    readings below 0) as well, where it is smooth (not for triangular noise,
+    whose ``f ln f`` behaves like ``s ln s`` at its edges)."""
     t = noise_tables(noise)
     K, dr = t.K, t.step
     assert K * dr == pytest.approx(noise.half_width, rel=1e-14)
+
+    def plogp(x):
+        f = noise.pdf(x)
+        return np.where(f > 0, f * np.log(np.where(f > 0, f, 1.0)), 0.0)
+
     peak = noise.pdf(np.array([0.0]))[0]
     nu = np.linspace(-1, 1, 201)
-    assert t.kern.shape == (10, 2 * K)
-    for rows, atol in ((slice(0, 4), KERNEL_FIT_ATOL), (slice(4, 10), KERNEL_QUINTIC_FIT_ATOL)):
-        coef = t.kern[rows]
-        powers = nu[None, :] ** np.arange(coef.shape[0])[:, None]
-        for col, d in enumerate(range(-K + 1, K + 1)):
-            x = (0.5 - d) * dr + 0.5 * dr * nu
-            inside = np.abs(x) < noise.half_width
-            fit = coef[:, col] @ powers
-            np.testing.assert_allclose(fit[inside], noise.pdf(x[inside]), rtol=0, atol=atol * peak)
-    np.testing.assert_allclose(t.wallv, noise.pdf((np.arange(-K + 1, K + 1) - 0.5) * dr))
+    assert t.kern.shape == (20, 2 * K)
+    blocks = [(0, noise.pdf, peak), (10, plogp, peak * (1 + abs(math.log(peak))))]
+    for first, fun, size in blocks[: 1 if isinstance(noise, Triangular) else 2]:
+        for rows, atol in ((slice(0, 4), KERNEL_FIT_ATOL), (slice(4, 10), KERNEL_QUINTIC_FIT_ATOL)):
+            coef = t.kern[first + rows.start : first + rows.stop]
+            powers = nu[None, :] ** np.arange(coef.shape[0])[:, None]
+            for col, d in enumerate(range(-K + 1, K + 1)):
+                x = (0.5 - d) * dr + 0.5 * dr * nu
+                inside = np.abs(x) < noise.half_width
+                fit = coef[:, col] @ powers
+                np.testing.assert_allclose(fit[inside], fun(x[inside]), rtol=0, atol=atol * size)
+    wall = (np.arange(-K + 1, K + 1) - 0.5) * dr
+    np.testing.assert_allclose(t.wallv, np.concatenate((noise.pdf(wall), plogp(wall))))
 
 
 def test_step_is_rounded_down_to_a_whole_fraction_of_the_half_width():
@@ -603,6 +613,72 @@ def test_beam_mutual_information_takes_the_noise(noise):
 
 def test_empty_beam():
     assert distorted_beam_mutual_information([], [], noise=GaussianNoise(0.1)).shape == (0,)
+
+
+# the beam that went negative on classroom_incomplete (issue 16): a grey cell,
+# free cells, the map edge 0.18 m away, noise wider than the whole beam
+_BEHIND_RATES = [2.6, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+_BEHIND_WIDTHS = [0.0185, 0.007, 0.030, 0.021, 0.016, 0.035, 0.002, 0.037, 0.012]
+
+
+@pytest.mark.parametrize(
+    ("noise", "rtol"),
+    [
+        (UniformNoise(0.5), DISTORTED_EXACT_RTOL),
+        (UniformNoise(0.5, exact=False), DISTORTED_UNIFORM_RTOL),
+        (GaussianNoise(0.1), DISTORTED_RTOL),
+        (GaussianNoise(0.05, truncate=4.0), DISTORTED_RTOL),
+    ],
+    ids=repr,
+)
+def test_readings_behind_the_sensor_count_by_their_distance(noise, rtol):
+    """Issue 16: noise wider than the range makes readings z < 0 likely; such a
+    reading is a point |z| behind the sensor, so its volume element in 2-D is |z|,
+    not z (which made this beam's MI -0.0054 with UniformNoise(0.5), and the MI
+    of 17 cells of a classroom crop negative). With a weight >= 0 the MI is
+    E[w(Z) KL(f_{R|Z} || f_R)] >= 0; the reference integrates |z| directly."""
+    rates = np.array(_BEHIND_RATES)
+    widths = np.array(_BEHIND_WIDTHS)
+    ref = brute_force_line(rates, widths, noise.pdf, noise.half_width, 2)
+    got = distorted_beam_mutual_information(
+        np.exp(-rates),
+        widths,
+        noise=noise,
+        dimension=2,
+        step=noise.half_width / 128
+        if isinstance(noise, UniformNoise) and not noise.exact
+        else None,
+    )
+    assert ref[0] > 0.0
+    assert got.min() >= 0.0
+    np.testing.assert_allclose(got, ref, rtol=0, atol=rtol * np.abs(ref).max())
+
+
+def test_noisy_map_is_never_negative():
+    """A small map where readings behind the sensor are likely (0.03 m cells, a
+    grey block, uniform noise of half-width 0.5 m): the MI was negative in 24 of
+    144 cells (-0.017) before the volume element was |z|."""
+    from rangemi import OccupancyGrid, mutual_information
+
+    occ = np.zeros((12, 12))
+    occ[3:9, 4:8] = 0.075
+    grid = OccupancyGrid.from_occupancy(occ, resolution=0.03)
+    mi = mutual_information(grid, 32, noise=UniformNoise(0.5))
+    assert mi.min() > 0.0  # every cell sees the grey block
+
+
+@pytest.mark.parametrize("shape", [(20, 20), (5, 6, 7)])
+def test_rounding_of_a_zero_mi_is_zero(shape):
+    """An all-free map: every beam ends at the map edge with nothing uncertain on
+    the way, so its MI is 0, and h(Z) - h(Z|M) is a difference of equal terms.
+    Algorithm 1 sums non-negative terms (no rounding below 0); Algorithm 2's
+    rounding (it was -1e-15 in 80 % of the cells) is returned as 0 (docs/noise.md)."""
+    from rangemi import OccupancyGrid, mutual_information
+
+    grid = OccupancyGrid.from_occupancy(np.zeros(shape), resolution=0.05)
+    for noise in (GaussianNoise(0.05), UniformNoise(0.05)):
+        mi = mutual_information(grid, 16, noise=noise)
+        assert np.all(mi == 0.0), noise
 
 
 # ---------------------------------------------------------------- whole maps

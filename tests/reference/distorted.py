@@ -10,11 +10,18 @@ cell,
 * ``f_Z(r) = ∫ f_R(ρ) f_N(r − ρ) dρ`` is integrated directly for every
   ``r``: Gauss–Legendre on each cell ∩ ``[r − Δ, r + Δ]`` (split at ``ρ = r``
   where the noise may have a kink), plus the wall's mass times ``f_N``;
-* ``h(Z) = −∫ f_Z ln f_Z r^(n−1) dr`` by Gauss–Legendre between all the
+* ``h(Z) = −∫ f_Z ln f_Z |r|^(n−1) dr`` by Gauss–Legendre between all the
   points where ``f_Z`` can be non-smooth (cell edges ± Δ, the wall ± Δ,
-  the cell edges), ``h(Z|M) = ∫ f_R(ρ) h(N + ρ) dρ`` with
-  ``h(N + ρ) = −∫ f_N(u) ln f_N(u) (ρ + u)^(n−1) du`` expanded in powers of
-  ρ, the noise integrals again by Gauss–Legendre.
+  the cell edges, and ``r = 0``), ``h(Z|M) = ∫ f_R(ρ) h(N + ρ) dρ`` with
+  ``h(N + ρ) = −∫ f_N(u) ln f_N(u) |ρ + u|^(n−1) du``: in powers of ρ, the
+  noise integrals again by Gauss–Legendre, plus (2-D) the part of
+  ``|ρ + u| − (ρ + u)`` below ``u = −ρ`` for ranges ``ρ < Δ``, integrated
+  over ρ.
+
+The volume element is ``|r|^(n−1)``: a reading ``r < 0`` (noise larger than
+the range) is a point at distance ``|r|`` behind the sensor, and with a
+weight ``>= 0`` the weighted MI is ``∫ w(z) f_Z(z) KL(f_{R|z} ‖ f_R) dz >= 0``.
+With ``r^(n−1)`` (signed, only different in 2-D) it can be negative.
 
 Plain numpy: ``rates`` per metre (``inf`` = occupied), ``widths`` metres,
 ``pdf`` a vectorised density bounded by ``half_width``.
@@ -107,6 +114,40 @@ def _noise_info_moments(pdf, delta, top, nodes=200):
     return J
 
 
+def _near_given(pieces, wall, wall_mass, pdf, delta, nodes=64):
+    """``E[c(R); R < Δ]`` with ``c(ρ) = 2∫_{−Δ}^{−ρ} f_N(u) ln f_N(u) (ρ + u) du``:
+    what ``|ρ + u|`` adds to ``h(N + ρ)`` over ``ρ + u`` (2-D), by Gauss–Legendre."""
+    x, wq = _gl(nodes)
+
+    def corr(rho):
+        rho = np.atleast_1d(rho)
+        a = -delta
+        b = -rho
+        half = 0.5 * (b - a)
+        u = 0.5 * (a + b)[:, None] + half[:, None] * x[None, :]
+        f = pdf(u)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            phi = np.where(f > 0, f * np.log(np.where(f > 0, f, 1.0)), 0.0)
+        return 2.0 * half * ((phi * (rho[:, None] + u)) @ wq)
+
+    total = 0.0
+    for s, w, lam, log_t in pieces:
+        if lam == 0.0 or s >= delta:
+            continue
+        top = min(w, delta - s)
+        cuts = [0.0, top]
+        if lam * top >= 20:
+            cuts = [0.0, *[c / lam for c in (1, 5, 20) if c / lam < top], top]
+        for a, b in itertools.pairwise(cuts):
+            half = 0.5 * (b - a)
+            rho = s + 0.5 * (a + b) + half * x
+            f = np.exp(log_t - lam * (rho - s)) * lam
+            total += half * np.dot(f * corr(rho), wq)
+    if wall < delta:
+        total += wall_mass * corr(wall)[0]
+    return total
+
+
 def brute_force_mi(rates, widths, pdf, half_width, dimension, nodes=32, conv_nodes=32, parts=False):
     """``h(Z) − h(Z|M)`` (per unit dθ) of a beam starting at the first cell.
 
@@ -115,9 +156,9 @@ def brute_force_mi(rates, widths, pdf, half_width, dimension, nodes=32, conv_nod
     delta = float(half_width)
     pieces, wall, wall_mass = _pieces(rates, widths)
     n1 = dimension - 1
-    # breakpoints of f_Z
+    # breakpoints of f_Z (and r = 0, where |r| has its kink)
     edges = [p[0] for p in pieces] + [wall]
-    pts = set()
+    pts = {0.0}
     for e in edges:
         pts.update((e - delta, e, e + delta))
     pts = np.array(sorted(p for p in pts if -delta <= p <= wall + delta))
@@ -135,11 +176,13 @@ def brute_force_mi(rates, widths, pdf, half_width, dimension, nodes=32, conv_nod
             f = density_z(r, pieces, wall, wall_mass, pdf, delta, conv_nodes)
             with np.errstate(divide="ignore", invalid="ignore"):
                 phi = np.where(f > 0, f * np.log(np.where(f > 0, f, 1.0)), 0.0)
-            h_z -= half * np.dot(phi * r**n1, wq)
+            h_z -= half * np.dot(phi * np.abs(r) ** n1, wq)
     m = _range_moments(pieces, wall, wall_mass, n1)
     J = _noise_info_moments(pdf, delta, n1)
-    # h(N + ρ) = Σ_k C(n1, k) ρ^(n1-k) J_k
+    # h(N + ρ) = Σ_k C(n1, k) ρ^(n1-k) J_k (with (ρ + u)^(n1) for |ρ + u|^(n1)) ...
     h_given = sum(math.comb(n1, k) * m[n1 - k] * J[k] for k in range(n1 + 1))
+    if n1 == 1:  # ... and |ρ + u| − (ρ + u) for ρ < Δ
+        h_given += _near_given(pieces, wall, wall_mass, pdf, delta)
     if parts:
         return h_z, h_given
     return h_z - h_given

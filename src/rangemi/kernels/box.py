@@ -58,7 +58,7 @@ import numpy as np
 from .._numba import borrowing_jit, jit
 from .params import STEP, STEPS
 
-__all__ = ["box_capacity", "box_piece", "box_push", "box_start"]
+__all__ = ["box_capacity", "box_near", "box_piece", "box_push", "box_start", "box_start_empty"]
 
 
 # Gauss–Kronrod 15/7 on [-1, 1] (QUADPACK's dqk15): nodes 0..7 (the last is 0),
@@ -128,6 +128,15 @@ def box_start(work):
     """The stack of a beam aimed into a wall: one wall entry. Returns the count."""
     work[_WID, 0] = 0.0
     work[_RATE, 0] = math.inf
+    return 1
+
+
+@jit(inline="always")
+def box_start_empty(work):
+    """The stack of a beam with nothing beyond (a no-return end, :mod:`.distorted_range`):
+    one free cell without end (``F_R = 0`` beyond). Returns the count."""
+    work[_WID, 0] = 1e300
+    work[_RATE, 0] = 0.0
     return 1
 
 
@@ -388,3 +397,114 @@ def box_piece(work, count, params, lam, w, dimension):
             e1 += v1
             e2 += v2
     return p, x, s0, s1, s2, e0, e1, e2
+
+
+@jit(inline="always")
+def _near_gk15(za, zb, mapped, oj, Fj, Sj, rj, delta):
+    """Kronrod sum of ``q(t) = (Δ − t) F (−ln F)`` over ``[za, zb]`` (stack cell
+    ``j``: ``F = Fj + Sj (1 − e^{-rj (t − oj)})``), ``|Kronrod − Gauss|`` and the
+    Kronrod sum of ``|q|``; ``mapped`` clusters the nodes at ``za`` (where ``F``
+    vanishes, ``q ~ t ln t``) as :func:`_gk15` does."""
+    span = zb - za
+    s = 0.0
+    g = 0.0
+    for i in range(15):
+        qi = i if i < 8 else i - 8
+        t = 0.5 + 0.5 * (_XK[qi] if i < 8 else -_XK[qi])
+        if mapped:
+            u = 1.0 - t
+            z = za + span * t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
+            jac = span * 30.0 * t * t * u * u
+        else:
+            z = za + span * t
+            jac = span
+        e = math.exp(-rj * (z - oj))
+        tail = Sj * e  # 1 - F
+        f = Fj + Sj * -math.expm1(-rj * (z - oj))
+        v = 0.0
+        if f > 0.0:
+            info = -math.log1p(-tail) if tail < 0.5 else -math.log(f)
+            v = (delta - z) * f * info * jac
+        s += _WK[qi] * v
+        g += (_WK[qi] - _WG[qi]) * v
+    return 0.5 * s, 0.5 * abs(g), 0.5 * abs(s)
+
+
+@borrowing_jit
+def box_near(work, count, params):
+    """The 2-D term of readings ``z < 0`` for uniform noise (``c = 1/2Δ``).
+
+    ``2∫_{-Δ}^0 |z| [G − φ(f_Z)] dz`` (:func:`rangemi.kernels.distorted._near_grid`)
+    is, for box noise (``f_Z(z) = c F_R(z + Δ)`` and ``G(z) = c ln c F_R(z + Δ)``
+    below 0), ``2c ∫_0^Δ (Δ − t) F_R(t) (−ln F_R(t)) dt`` with ``F_R`` the range
+    CDF of the beam from the start: the stack in ``work`` (``count`` entries;
+    index 0 the cell the beam starts in). Adaptive Gauss–Kronrod 15/7 on each
+    stack cell within ``Δ`` (parts seeded as in :func:`box_piece`; free cells
+    in closed form).
+    """
+    dr = params[STEP]
+    delta = params[STEPS] * dr
+    c = 0.5 / delta
+    cap = work.shape[1]
+    floor = _FLOOR * delta
+    total = 0.0
+    oj = 0.0
+    Fj = 0.0
+    Sj = 1.0
+    for j in range(count):
+        if oj >= delta:
+            break
+        ju = np.uint64(j)
+        rj = work[_RATE, ju]
+        if rj == math.inf:
+            break  # F = 1 beyond a wall
+        wj = work[_WID, ju]
+        za = oj
+        zb = oj + wj
+        if zb > delta:
+            zb = delta
+        if rj == 0.0:
+            if Fj > 0.0 and Fj < 1.0:
+                total += Fj * -math.log(Fj) * 0.5 * ((delta - za) ** 2 - (delta - zb) ** 2)
+        elif zb > za:
+            left = Fj == 0.0
+            span = zb - za
+            top = 0
+            t_hi = 1.0
+            if rj * span > _SEED:
+                t_hi = _SEED / (rj * span)
+            t_lo = 0.0
+            while True:
+                if t_hi > 1.0 or 3 * top + 6 > cap:
+                    t_hi = 1.0
+                work[_TODO, np.uint64(3 * top)] = t_lo
+                work[_TODO, np.uint64(3 * top + 1)] = t_hi
+                work[_TODO, np.uint64(3 * top + 2)] = 1.0 if (left and t_lo == 0.0) else 0.0
+                top += 1
+                if t_hi >= 1.0:
+                    break
+                t_lo, t_hi = t_hi, t_hi + 2.0 * (t_hi - t_lo)
+            while top > 0:
+                top -= 1
+                ta = work[_TODO, np.uint64(3 * top)]
+                tb = work[_TODO, np.uint64(3 * top + 1)]
+                mapped = work[_TODO, np.uint64(3 * top + 2)] != 0.0
+                a = za + span * ta
+                b = za + span * tb
+                v, err, ab = _near_gk15(a, b, mapped, oj, Fj, Sj, rj, delta)
+                if err > _RTOL * ab + floor * (b - a) and 3 * top + 6 <= cap and tb - ta > 1e-14:
+                    m = 0.5 * (ta + tb)
+                    flag = work[_TODO, np.uint64(3 * top + 2)]
+                    work[_TODO, np.uint64(3 * top)] = m
+                    work[_TODO, np.uint64(3 * top + 1)] = tb
+                    work[_TODO, np.uint64(3 * top + 2)] = 0.0
+                    work[_TODO, np.uint64(3 * top + 3)] = ta
+                    work[_TODO, np.uint64(3 * top + 4)] = m
+                    work[_TODO, np.uint64(3 * top + 5)] = flag
+                    top += 2
+                    continue
+                total += v
+        Fj += Sj * -math.expm1(-rj * wj)
+        Sj *= math.exp(-rj * wj)
+        oj += wj
+    return 2.0 * c * total

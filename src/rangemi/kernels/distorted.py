@@ -79,7 +79,7 @@ import math
 import numpy as np
 
 from .._numba import borrowing_jit, jit
-from .box import box_piece, box_push, box_start
+from .box import box_near, box_piece, box_push, box_start, box_start_empty
 from .fastlog import fast_ln
 from .params import (
     ENTROPY,
@@ -94,6 +94,7 @@ from .params import (
 from .raycast import trace2d
 
 __all__ = [
+    "MOMENTS",
     "ORDERS",
     "STATE",
     "SUB_BINS",
@@ -102,7 +103,10 @@ __all__ = [
     "distorted_crossings",
     "distorted_line",
     "distorted_line_backward",
+    "distorted_mi",
+    "distorted_position",
     "distorted_start",
+    "distorted_start_empty",
     "distorted_step",
     "distorted_trace_line_2d",
     "work_columns",
@@ -123,14 +127,22 @@ STEEP = 0.5
 #: ``e^{-λw} <= 0.6``), the node grid is moved to suit its entry.
 REGRID_X = 0.5
 #: Rows of the ``work`` scratch array (see :func:`work_columns`).
-WORK_ROWS = 4
+WORK_ROWS = 7
 #: Length of the ``state`` array.
-STATE = 10
+STATE = 11
+#: Relative size (to the terms ``h(Z)``, ``h(Z|M)`` whose difference it is) within
+#: which an MI is rounding of 0 and is returned as 0 (docs/noise.md).
+ROUNDING = 1e-12
 
-# state slots
-_A0, _A1, _A2, _M0, _M1, _M2, _U, _OFF, _HI, _OPEN = range(STATE)
-# work rows
-_F, _LF, _E, _KC = range(WORK_ROWS)
+# state slots (_NEAR: distance from the beam's start to its nearest partly free cell)
+_A0, _A1, _A2, _M0, _M1, _M2, _U, _OFF, _HI, _OPEN, _NEAR = range(STATE)
+#: ``st[:MOMENTS]`` are the moments ``(A_0, A_1, A_2, M_0, M_1, M_2)`` of the beam.
+MOMENTS = 6
+# work rows: f_Z and its log, scratch, G = f_R ⋆ (f_N ln f_N) and its scratch
+_F, _LF, _E, _KC, _G, _KG, _EG = range(WORK_ROWS)
+#: G is kept from this many nodes below a beam's entry up (room for the
+#: stencil of :func:`_resample`); the 2-D term needs it on ``z <= dr``.
+G_BELOW = 8
 
 # series of G_r(x)/x = Σ_k (-x)^k / (k! (k + r + 1)), used below x = 0.1
 _SERIES_X = 0.1
@@ -157,13 +169,15 @@ def _write_wall(st, work, wallv, K):
     The wall sits half a step above node 0 (``U = dr/2``), so the jumps of
     ``f_Z`` at the wall ``± Δ`` fall midway between nodes, where the node
     sum is exact to first order; ``wallv`` holds ``f_N`` at nodes
-    ``-K+1 .. K``.
+    ``-K+1 .. K`` (then ``f_N ln f_N`` there: ``G`` of the wall).
     """
+    n2 = np.uint64(2 * K)
     for j in range(2 * K):
         ju = np.uint64(j)
         v = wallv[ju]
         work[_F, ju] = v
         work[_LF, ju] = fast_ln(v)
+        work[_G, ju] = wallv[n2 + ju]
     st[_OFF] = -K + 1  # node index stored at F[0]
     st[_HI] = K  # highest node written
 
@@ -183,11 +197,40 @@ def distorted_start(st, work, wallv, params):
     st[_M1] = 0.0
     st[_M2] = params[VARIANCE]
     st[_OPEN] = 0.0
+    st[_NEAR] = math.inf  # a wall alone: no 2-D term (see _near_grid)
     st[_OFF] = -K + 1
     st[_HI] = K
     st[_U] = 0.5 * params[STEP]  # the wall, half a step above node 0
     if params[MODE] == EXACT_BOX:
         st[_OFF] = box_start(work)  # the stack of cells behind, see .box
+
+
+@jit(inline="always")
+def distorted_start_empty(st, work, params, u):
+    """Reset ``st`` to a beam with nothing beyond (a no-return end, :mod:`.distorted_range`).
+
+    ``A = M = 0`` and an empty buffer (``f_Z = G = 0``, filled on demand), its
+    node grid placed so that the end sits at ``u`` (distance before the far
+    wall, in the frame of a line's unlimited pass: :func:`distorted_position`).
+    """
+    for k in range(MOMENTS):
+        st[k] = 0.0
+    st[_U] = u
+    st[_NEAR] = math.inf
+    st[_OPEN] = 1.0  # the buffer is valid ...
+    if params[MODE] == EXACT_BOX:
+        st[_OFF] = box_start_empty(work)
+    else:  # ... and empty (zero-filled from below the first piece's window on)
+        off = math.floor(u * params[INV_STEP]) - params[STEPS] - 2.0
+        st[_OFF] = off
+        st[_HI] = off - 1.0
+
+
+@jit(inline="always")
+def distorted_position(st):
+    """Where the beam of ``st`` starts: distance before the far wall in the frame of
+    its node grid (see :func:`distorted_start_empty`)."""
+    return st[_U]
 
 
 @jit(inline="always")
@@ -266,33 +309,43 @@ def _bin_moments(x, L_over_h, delta_hat, quintic):
 
 
 @jit(inline="always")
-def _combine(out, row, start, kern, n2, a0, a1, a2, a3, a4, a5, quintic, accumulate):
-    """``out[row, start + d] (+)= Σ_q a_q kern[q, d]`` for the 2K taps of one bin.
+def _combine(out, row, start, kern, krow, d0, n2, a0, a1, a2, a3, a4, a5, quintic, accumulate):
+    """``out[row, start + d] (+)= Σ_q a_q kern[krow + q, d]`` for taps ``d0 <= d < 2K``
+    of one bin.
 
-    Rows 0-3 of ``kern`` are the cubic interpolants, rows 4-9 the quintic
-    ones (used with all six moments when ``quintic``).
+    Rows ``krow + 0..3`` of ``kern`` are the cubic interpolants, ``krow + 4..9``
+    the quintic ones (used with all six moments when ``quintic``); ``krow`` is
+    0 for ``f_N`` and :data:`Q` for ``f_N ln f_N``.
     """
     s = np.uint64(start)
     r = np.uint64(row)
+    k = np.uint64(krow)
+    one = np.uint64(1)
     if quintic:
-        for d in range(n2):
+        k4 = k + np.uint64(4)
+        for d in range(d0, n2):
             du = np.uint64(d)
             v = (
-                a0 * kern[4, du]
-                + a1 * kern[5, du]
-                + a2 * kern[6, du]
-                + a3 * kern[7, du]
-                + a4 * kern[8, du]
-                + a5 * kern[9, du]
+                a0 * kern[k4, du]
+                + a1 * kern[k4 + one, du]
+                + a2 * kern[k4 + np.uint64(2), du]
+                + a3 * kern[k4 + np.uint64(3), du]
+                + a4 * kern[k4 + np.uint64(4), du]
+                + a5 * kern[k4 + np.uint64(5), du]
             )
             if accumulate:
                 out[r, s + du] += v
             else:
                 out[r, s + du] = v
     else:
-        for d in range(n2):
+        for d in range(d0, n2):
             du = np.uint64(d)
-            v = a0 * kern[0, du] + a1 * kern[1, du] + a2 * kern[2, du] + a3 * kern[3, du]
+            v = (
+                a0 * kern[k, du]
+                + a1 * kern[k + one, du]
+                + a2 * kern[k + np.uint64(2), du]
+                + a3 * kern[k + np.uint64(3), du]
+            )
             if accumulate:
                 out[r, s + du] += v
             else:
@@ -328,13 +381,14 @@ def _ramp_offset(a):
 
 
 @borrowing_jit
-def _resample(work, phi, m_from, m_to, off, hi):
-    """Re-sample the buffered ``f_Z`` on nodes shifted by ``phi`` steps.
+def _resample(work, row, with_log, phi, m_from, m_to, lo, off, hi):
+    """Re-sample the buffered ``f_Z`` (``row`` :data:`_F`, with its log) or ``G``
+    (row :data:`_G`) on nodes shifted by ``phi`` steps.
 
     Node ``m`` of the new grid sits where the old grid had ``m + phi``; the
     value comes from 6-point (quintic) Lagrange interpolation of the old
-    nodes (zero above ``hi``, clamped below ``off``), for
-    ``m_from <= m <= m_to``.
+    nodes (zero above ``hi``, clamped below ``lo >= off``, the lowest valid
+    node), for ``m_from <= m <= m_to``.
 
     Why: a steep cell (``λ dr >= STEEP``) is nearly a point mass, and the
     truncation jumps of ``f_N`` then make ``f_Z`` ramp steeply at its entry
@@ -359,20 +413,21 @@ def _resample(work, phi, m_from, m_to, off, hi):
     c3 = tm2 * tm1 * t * tp2 * tp3 / 12.0
     c4 = -tm2 * tm1 * t * tp1 * tp3 / 24.0
     c5 = tm2 * tm1 * t * tp1 * tp2 / 120.0
-    lo = m_from + base - 2
-    n_old = m_to + base + 3 - lo + 1
+    n_old = m_to + 5 - m_from + 1
     # copy the old values the stencils need into the KC row
+    ru = np.uint64(row)
+    first = m_from + base - 2
     for q in range(n_old):
-        i = lo + q
+        i = first + q
         if i > hi:
             v = 0.0
-        elif i < off:
-            v = work[_F, 0]
+        elif i < lo:
+            v = work[ru, np.uint64(lo - off)]
         else:
-            v = work[_F, np.uint64(i - off)]
+            v = work[ru, np.uint64(i - off)]
         work[_KC, np.uint64(q)] = v
     for m in range(m_from, m_to + 1):
-        q = np.uint64(m + base - 2 - lo)
+        q = np.uint64(m - m_from)
         v = (
             c0 * work[_KC, q]
             + c1 * work[_KC, q + np.uint64(1)]
@@ -381,19 +436,28 @@ def _resample(work, phi, m_from, m_to, off, hi):
             + c4 * work[_KC, q + np.uint64(4)]
             + c5 * work[_KC, q + np.uint64(5)]
         )
-        v = v if v > 0.0 else 0.0
         mu = np.uint64(m - off)
-        work[_F, mu] = v
-        work[_LF, mu] = fast_ln(v)
+        if with_log:
+            v = v if v > 0.0 else 0.0
+            work[ru, mu] = v
+            work[_LF, mu] = fast_ln(v)
+        else:
+            work[ru, mu] = v
 
 
 @jit(inline="always")
 def _piece(st, work, kern, wallv, params, lam, w, dimension):
-    """Advance the state over one piece (rate ``lam`` finite > 0, width ``w``)."""
+    """Advance the state over one piece (rate ``lam`` finite > 0, width ``w``).
+
+    In 2-D it also carries ``G = f_R ⋆ (f_N ln f_N)`` on the nodes from
+    :data:`G_BELOW` below the entry up (the beam's readings ``z < 0``), for
+    :func:`_near_grid`.
+    """
     dr = params[STEP]
     K = int(params[STEPS])
     n2 = 2 * K
     cap = work.shape[1]
+    g2 = dimension == 2
     if st[_OPEN] == 0.0:
         _write_wall(st, work, wallv, K)
         st[_OPEN] = 1.0
@@ -402,6 +466,8 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
     u_lo = st[_U]  # far boundary of the piece (distance before the wall)
     u_hi = u_lo + w  # where the beam enters the piece
     x = lam * w
+    # lowest node where G is valid (it was kept from G_BELOW below the old entry)
+    g_lo_old = int(math.floor(u_lo * inv_dr)) - G_BELOW
     # a piece whose density varies within a step meets the kernel nearly
     # pointwise, where the cubic interpolant's error does not average out
     q5 = lam * dr >= QUINTIC
@@ -421,6 +487,11 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
     mlo = j_lo - K + 1
     mhi = j_hi + K
     nn = mhi - mlo + 1
+    # G is needed from G_BELOW below the new entry up
+    mg = int(math.floor(u_hi * inv_dr)) - G_BELOW
+    if mg < mlo:
+        mg = mlo
+    tg = mg - mlo  # first E-row index of G
     # ---- ring buffer: make room for nodes mlo..mhi
     off = int(st[_OFF])
     hi = int(st[_HI])
@@ -432,6 +503,7 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
             tu = np.uint64(t)
             work[_F, tu] = work[_F, src + tu]
             work[_LF, tu] = work[_LF, src + tu]
+            work[_G, tu] = work[_G, src + tu]
         off = mlo
         st[_OFF] = off
     hi_old = hi
@@ -441,13 +513,21 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
             tu = np.uint64(t)
             work[_F, z0u + tu] = 0.0
             work[_LF, z0u + tu] = 0.0
+            work[_G, z0u + tu] = 0.0
         hi = mhi
         st[_HI] = hi
     if phi != 0.0:
-        _resample(work, phi, mlo, min(hi_old + 1, mhi), off, hi_old)
+        _resample(work, _F, True, phi, mlo, min(hi_old + 1, mhi), off, off, hi_old)
+        if g2:
+            lo = max(g_lo_old, off)
+            _resample(work, _G, False, phi, mg, min(hi_old + 1, mhi), lo, off, hi_old)
     # ---- E: the piece's own density convolved with the noise, at nodes mlo..mhi
+    # (and in 2-D its convolution with f_N ln f_N at nodes mg..mhi, row _EG)
     for t in range(nn):
         work[_E, np.uint64(t)] = 0.0
+    if g2:
+        for t in range(tg, nn):
+            work[_EG, np.uint64(t)] = 0.0
     # bins from the entry (top, u_hi) downwards; scale = e^{-λ (u_hi - β)}
     scale = 1.0
     j = j_hi
@@ -457,18 +537,31 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
     if L > 0.0:
         c = (j + 0.5) * dr
         m0, m1, m2, m3, m4, m5, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h, q5)
-        _combine(work, _E, j - K + 1 - mlo, kern, n2, m0, m1, m2, m3, m4, m5, q5, True)
+        s0 = j - K + 1 - mlo
+        _combine(work, _E, s0, kern, 0, 0, n2, m0, m1, m2, m3, m4, m5, q5, True)
+        if g2 and tg - s0 < n2:
+            d0 = max(0, tg - s0)
+            _combine(work, _EG, s0, kern, Q, d0, n2, m0, m1, m2, m3, m4, m5, q5, True)
         scale = pb
     j -= 1
     nfull = j - j_lo  # full bins j_hi-1 .. j_lo+1
     if nfull > 0:
         m0, m1, m2, m3, m4, m5, rho = _bin_moments(lam * dr, 2.0, 1.0, q5)
-        _combine(work, _KC, 0, kern, n2, m0, m1, m2, m3, m4, m5, q5, False)
+        _combine(work, _KC, 0, kern, 0, 0, n2, m0, m1, m2, m3, m4, m5, q5, False)
+        # G taps of the full bins start at d0 = tg - s (largest for the lowest bin)
+        dg = max(0, tg - (j - K + 1 - mlo))
+        if g2 and dg < n2:
+            _combine(work, _KG, 0, kern, Q, dg, n2, m0, m1, m2, m3, m4, m5, q5, False)
         for _ in range(nfull):
-            s = np.uint64(j - K + 1 - mlo)
+            sb = j - K + 1 - mlo
+            s = np.uint64(sb)
             for d in range(n2):
                 du = np.uint64(d)
                 work[_E, s + du] += scale * work[_KC, du]
+            if g2 and tg - sb < n2:
+                for d in range(max(0, tg - sb), n2):
+                    du = np.uint64(d)
+                    work[_EG, s + du] += scale * work[_KG, du]
             scale *= rho
             j -= 1
     if j >= j_lo:  # bottom bin: [u_lo, (j_lo + 1) dr]
@@ -483,7 +576,11 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
             m3 *= scale
             m4 *= scale
             m5 *= scale
-            _combine(work, _E, j - K + 1 - mlo, kern, n2, m0, m1, m2, m3, m4, m5, q5, True)
+            s0 = j - K + 1 - mlo
+            _combine(work, _E, s0, kern, 0, 0, n2, m0, m1, m2, m3, m4, m5, q5, True)
+            if g2 and tg - s0 < n2:
+                d0 = max(0, tg - s0)
+                _combine(work, _EG, s0, kern, Q, d0, n2, m0, m1, m2, m3, m4, m5, q5, True)
             scale *= pb
     p = scale  # e^{-λw}, the product of the bins' factors
     # ---- f_Z of a = E + p f_Z of b, its log, and the window integrand Δφ
@@ -500,6 +597,10 @@ def _piece(st, work, kern, wallv, params, lam, w, dimension):
         work[_E, tu] = p * fb * (work[_LF, o + tu] - x) - v * lv
         work[_F, o + tu] = v
         work[_LF, o + tu] = lv
+    if g2:  # G of a = its own part + p G of b
+        for t in range(tg, nn):
+            tu = np.uint64(t)
+            work[_G, o + tu] = work[_EG, tu] + p * work[_G, o + tu]
     # node sums of Δφ z^k (s) and E z^k (e), with node t at z = z0 - t dr
     s0 = 0.0
     s1 = 0.0
@@ -579,6 +680,58 @@ def _free(st, w, dimension):
     st[_U] = st[_U] + w
 
 
+@jit(inline="always")
+def _near_grid(st, work, params):
+    """The 2-D term of readings ``z < 0``: ``2∫_{-Δ}^0 |z| [G(z) − φ(f_Z(z))] dz``.
+
+    The volume element of a reading ``z`` is ``|z|`` (a reading ``z < 0`` is a
+    point ``|z|`` behind the sensor); the recursion's moments carry ``z``, and
+    ``|z| − z = 2|z|`` below 0 adds ``−2∫_{z<0} |z| φ(f_Z)`` to ``h(Z)`` and
+    ``−2∫_{z<0} |z| G`` to ``h(Z|M)``, with ``G = f_R ⋆ (f_N ln f_N)``
+    (``G − φ(f_Z) = f_Z KL(f_{R|z} ‖ f_R) >= 0``). Node sum over the nodes
+    ``z < 0`` plus the Euler–Maclaurin term of the kink of ``|z|`` at ``z = 0``
+    (``θ`` steps above the first node below it): ``dr² D(0) B_2(θ)``, ``B_2`` the
+    Bernoulli polynomial, ``D(0)`` interpolated between the nodes beside 0.
+    """
+    dr = params[STEP]
+    K = int(params[STEPS])
+    off = int(st[_OFF])
+    hi = int(st[_HI])
+    x = st[_U] * params[INV_STEP]
+    fl = int(math.floor(x))
+    m0 = fl + 1  # first node with z < 0
+    if fl > hi:
+        return 0.0
+    top = fl + K + 1
+    if top > hi:
+        top = hi
+    s = 0.0
+    for m in range(m0, top + 1):
+        mu = np.uint64(m - off)
+        s += (m - x) * (work[_G, mu] - work[_F, mu] * work[_LF, mu])
+    d_below = 0.0
+    if m0 <= hi:
+        mu = np.uint64(m0 - off)
+        d_below = work[_G, mu] - work[_F, mu] * work[_LF, mu]
+    d_above = d_below
+    if fl >= off:
+        mu = np.uint64(fl - off)
+        d_above = work[_G, mu] - work[_F, mu] * work[_LF, mu]  # z in [0, dr)
+    th = m0 - x  # z of node m0 is -th dr, th in (0, 1]
+    d_zero = th * d_above + (1.0 - th) * d_below
+    return dr * dr * (2.0 * s + d_zero * (th * th - th + 1.0 / 6.0))
+
+
+@jit(inline="always")
+def _rounded(mi, size):
+    """``mi``, or 0 where it is of rounding size against ``size`` (the terms whose
+    difference it is): the MI of a beam is ``>= 0``, and a difference of two
+    computed entropies that are equal to rounding is 0 (docs/noise.md)."""
+    if abs(mi) <= ROUNDING * size:
+        return 0.0
+    return mi
+
+
 @borrowing_jit
 def _wide_cell(st, work, kern, wallv, params, lam, w, dimension):
     """A cell wider than :data:`SUB_BINS` steps: equal pieces of the same rate."""
@@ -618,6 +771,7 @@ def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
     if lam == 0.0:
         if w > 0.0:
             _free(st, w, dimension)
+            st[_NEAR] += w
     elif lam == math.inf:
         distorted_start(st, work, wallv, params)
         return 0.0
@@ -629,15 +783,41 @@ def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
             _wide_cell(st, work, kern, wallv, params, lam, w, dimension)
         else:
             _piece(st, work, kern, wallv, params, lam, w, dimension)
+        st[_NEAR] = 0.0
     if exact and w > 0.0:  # the cell joins the stack of cells behind the next one
         st[_OFF] = box_push(work, int(st[_OFF]), lam, w, 2.0 * params[STEPS] * params[STEP])
-    # Lemma 3.4 with E[R^k] = E[Z^k] (- E[N²] for k = 2) from the node sums
+    return distorted_mi(st, work, params, dimension)
+
+
+@jit(inline="always")
+def distorted_mi(st, work, params, dimension):
+    """The MI (per unit dθ) of the beam whose state ``st`` / ``work`` hold.
+
+    Lemma 3.4 with ``E[R^k] = E[Z^k]`` (``− E[N²]`` for ``k = 2``) from the node
+    sums; in 2-D plus the term of the readings ``z < 0`` (:func:`_near_grid`,
+    :func:`rangemi.kernels.box.box_near`) while a partly free cell lies within
+    ``Δ`` (and two steps) of the start. A result of rounding size
+    (:data:`ROUNDING` of the terms it is the difference of) is 0.
+    """
     EI = params[ENTROPY]
     if dimension == 1:
-        return st[_A0] - EI * st[_M0]
+        mi = st[_A0] - EI * st[_M0]
+        return _rounded(mi, abs(st[_A0]) + abs(EI * st[_M0]))
     if dimension == 2:
-        return st[_A1] - EI * st[_M1]
-    return st[_A2] - EI * (st[_M2] - params[VARIANCE] * st[_M0]) - params[VARIANCE_INFO] * st[_M0]
+        mi = st[_A1] - EI * st[_M1]
+        size = abs(st[_A1]) + abs(EI * st[_M1])
+        if st[_NEAR] < (params[STEPS] + 2.0) * params[STEP]:
+            c = 0.0
+            if params[MODE] == EXACT_BOX:
+                c = box_near(work, int(st[_OFF]), params)
+            elif st[_OPEN] != 0.0:
+                c = _near_grid(st, work, params)
+            mi += c
+            size += abs(c)
+        return _rounded(mi, size)
+    mi = st[_A2] - EI * (st[_M2] - params[VARIANCE] * st[_M0]) - params[VARIANCE_INFO] * st[_M0]
+    size = abs(st[_A2]) + abs(EI * st[_M2]) + abs(params[VARIANCE_INFO] * st[_M0])
+    return _rounded(mi, size)
 
 
 @borrowing_jit

@@ -462,12 +462,15 @@ class NoiseTables:
         tables were built in).
     K : int
         ``Δ / dr``, a whole number so that ``±Δ`` fall on grid nodes.
-    kern : numpy.ndarray, shape (10, 2K)
+    kern : numpy.ndarray, shape (20, 2K)
         Chebyshev interpolants of ``f_N`` on each bin of the grid, in powers
-        of the scaled offset: cubic (rows 0-3) and quintic (rows 4-9).
-    wallv : numpy.ndarray, shape (2K,)
+        of the scaled offset: cubic (rows 0-3) and quintic (rows 4-9); then
+        the same for ``f_N ln f_N`` (rows 10-19: the 2-D term of readings
+        below 0, docs/noise.md).
+    wallv : numpy.ndarray, shape (4K,)
         ``f_N((m - 1/2) dr)`` for ``m = -K+1..K``: a wall's ``f_Z`` at the
-        nodes (walls sit half a step off the node grid).
+        nodes (walls sit half a step off the node grid); then ``f_N ln f_N``
+        at the same points.
     params : numpy.ndarray, shape (7,)
         The step, ``K``, the noise constants and the quadrature mode, slot by
         slot as :mod:`rangemi.kernels.params` names them.
@@ -532,12 +535,14 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
     # basis, one block of rows per order (cubic, quintic)
     D = np.arange(-K + 1, K + 1)  # m - j
     fits = []
+    phi_fits = []  # the same for f_N ln f_N (f_N per unit), the 2-D term of readings < 0
     for order in ORDERS:
         nodes = np.cos((2.0 * np.arange(order) + 1.0) * math.pi / (2.0 * order))
         vander = np.vander(nodes, order, increasing=True)
         args = (0.5 - D)[:, None] * dr + h * nodes[None, :]
         vals = np.asarray(noise.pdf(args), dtype=np.float64)
         fits.append(np.linalg.solve(vander, vals.T))  # (order, 2K)
+        phi_fits.append(np.linalg.solve(vander, _plogp(vals * unit).T))
     coef = np.vstack(fits)
     # f_N at the nodes seen from a wall half a step above node 0
     wallv = np.asarray(noise.pdf((np.arange(-K + 1, K + 1) - 0.5) * dr), dtype=np.float64)
@@ -546,6 +551,8 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
     var = noise.variance / unit**2
     du = dr / unit
     fw = wallv * unit
+    kern = np.vstack((coef * unit, np.vstack(phi_fits)))
+    fw = np.concatenate((fw, _plogp(fw)))
     params = np.empty(PARAMS)
     params[STEP] = du
     params[STEPS] = float(K)
@@ -557,9 +564,13 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
     cols = work_columns(K)
     if exact:
         cols = max(cols, box_capacity(delta / unit))
-    return NoiseTables(
-        du, K, np.ascontiguousarray(coef * unit), np.ascontiguousarray(fw), params, cols
-    )
+    return NoiseTables(du, K, np.ascontiguousarray(kern), np.ascontiguousarray(fw), params, cols)
+
+
+def _plogp(f):
+    """``f ln f`` (0 where ``f = 0``)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(f > 0.0, f * np.log(np.where(f > 0.0, f, 1.0)), 0.0)
 
 
 _NOISE_KINDS = {"gaussian": GaussianNoise, "uniform": UniformNoise}
