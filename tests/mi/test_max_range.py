@@ -180,6 +180,34 @@ def test_bad_max_range_is_refused_by_name(bad):
             call()
 
 
-def test_noise_with_range_says_it_is_not_available():
-    with pytest.raises(ValueError, match="max_range"):
-        mutual_information(_room(), 8, noise=rangemi.GaussianNoise(0.1), max_range=1.0)
+@pytest.mark.parametrize("noise", [rangemi.GaussianNoise(0.1), rangemi.UniformNoise(0.15)])
+def test_noise_with_range_through_the_public_api(noise):
+    """Algorithm 2 with max_range: 4 axis beams of the public API are the per-beam sums
+    along rows and columns; a range beyond the map is the unlimited surface."""
+    rng = np.random.default_rng(3)
+    grid = OccupancyGrid.from_occupancy(rng.choice([0.0, 0.0, 0.3, 1.0, np.nan], (6, 7)), 0.1)
+    v = np.exp(-grid.rate)
+    h = grid.resolution
+    got = mutual_information(grid, 4, noise=noise, max_range=0.35)
+    ref = np.zeros(grid.shape)
+    for y, x in np.ndindex(grid.shape):
+        for cells in (v[y, x:], v[y, x::-1], v[y:, x], v[y::-1, x]):
+            ref[y, x] += rangemi.beam_mutual_information(
+                cells, np.full(cells.size, h), noise=noise, dtheta=np.pi / 2, max_range=0.35
+            )[0]
+    np.testing.assert_allclose(got, ref, rtol=1e-7, atol=1e-7 * ref.max())
+    far = mutual_information(grid, 12, noise=noise, max_range=10.0)
+    unlimited = mutual_information(grid, 12, noise=noise)
+    np.testing.assert_allclose(far, unlimited, rtol=1e-9, atol=1e-12 * unlimited.max())
+    line = OccupancyGrid.from_occupancy(np.array([0.0, 0.4, np.nan, 1.0, 0.0]), 0.1)
+    got = mutual_information(line, noise=noise, max_range=0.25)
+    want = [
+        sum(
+            rangemi.beam_mutual_information(
+                c, np.full(c.size, 0.1), noise=noise, dimension=1, max_range=0.25
+            )[0]
+            for c in (np.exp(-line.rate)[i:], np.exp(-line.rate)[i::-1])
+        )
+        for i in range(5)
+    ]
+    np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12)

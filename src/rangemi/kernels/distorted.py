@@ -94,8 +94,10 @@ from .params import (
 from .raycast import trace2d
 
 __all__ = [
+    "DPHI_ROW",
     "MOMENTS",
     "ORDERS",
+    "OWN_ROW",
     "STATE",
     "SUB_BINS",
     "WORK_ROWS",
@@ -104,11 +106,14 @@ __all__ = [
     "distorted_line",
     "distorted_line_backward",
     "distorted_mi",
+    "distorted_own",
     "distorted_position",
     "distorted_start",
     "distorted_start_empty",
     "distorted_step",
     "distorted_trace_line_2d",
+    "piece_window",
+    "regular_piece",
     "work_columns",
 ]
 
@@ -224,6 +229,100 @@ def distorted_start_empty(st, work, params, u):
         off = math.floor(u * params[INV_STEP]) - params[STEPS] - 2.0
         st[_OFF] = off
         st[_HI] = off - 1.0
+
+
+#: After :func:`distorted_step` over a regular piece (:func:`regular_piece`),
+#: ``work[OWN_ROW, :nn]`` holds the piece's own density convolved with the noise
+#: (``E``) and ``work[DPHI_ROW, :nn]`` its window integrand ``φ(p f_b) − φ(f_a)``,
+#: on the nodes ``piece_window(...)`` of the piece (:mod:`.distorted_range`).
+OWN_ROW = _KC
+DPHI_ROW = _E
+
+
+@jit(inline="always")
+def regular_piece(lam, w, params):
+    """Whether a cell is stepped as one piece on the fixed node grid (partly free,
+    not wider than :data:`SUB_BINS` steps, not steep enough to move the grid)."""
+    if not (lam > 0.0 and lam < math.inf and w > 0.0) or params[MODE] == EXACT_BOX:
+        return False
+    dr = params[STEP]
+    if w > SUB_BINS * dr:
+        return False
+    return not (lam * dr >= STEEP and lam * w >= REGRID_X)
+
+
+@jit(inline="always")
+def piece_window(u_lo, u_hi, params):
+    """``(mlo, mhi)``: the nodes of the window of a regular piece on ``[u_lo, u_hi]``."""
+    inv_dr = params[INV_STEP]
+    K = int(params[STEPS])
+    j_lo = int(math.floor(u_lo * inv_dr))
+    j_hi = int(math.ceil(u_hi * inv_dr)) - 1
+    if j_hi < j_lo:
+        j_hi = j_lo
+    return j_lo - K + 1, j_hi + K
+
+
+@borrowing_jit
+def distorted_own(work, kern, params, lam, u_lo, u_hi):
+    """The own density of a piece (rate ``lam``, from ``u_lo`` to its entry ``u_hi``)
+    convolved with the noise, as :func:`distorted_step` computes it, into
+    ``work[OWN_ROW, :nn]`` on the nodes of :func:`piece_window` (scratch: row
+    ``DPHI_ROW``). For the part of a cell within range (:mod:`.distorted_range`)."""
+    dr = params[STEP]
+    K = int(params[STEPS])
+    n2 = 2 * K
+    inv_h = 2.0 * params[INV_STEP]
+    q5 = lam * dr >= QUINTIC
+    mlo, mhi = piece_window(u_lo, u_hi, params)
+    j_lo = mlo + K - 1
+    j_hi = mhi - K
+    for t in range(mhi - mlo + 1):
+        work[_KC, np.uint64(t)] = 0.0
+    scale = 1.0
+    j = j_hi
+    beta = u_hi
+    L = beta - max(u_lo, j * dr)
+    if L > 0.0:
+        c = (j + 0.5) * dr
+        m0, m1, m2, m3, m4, m5, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h, q5)
+        _combine(work, _KC, j - K + 1 - mlo, kern, 0, 0, n2, m0, m1, m2, m3, m4, m5, q5, True)
+        scale = pb
+    j -= 1
+    nfull = j - j_lo
+    if nfull > 0:
+        m0, m1, m2, m3, m4, m5, rho = _bin_moments(lam * dr, 2.0, 1.0, q5)
+        _combine(work, _E, 0, kern, 0, 0, n2, m0, m1, m2, m3, m4, m5, q5, False)
+        for _ in range(nfull):
+            s = np.uint64(j - K + 1 - mlo)
+            for d in range(n2):
+                du = np.uint64(d)
+                work[_KC, s + du] += scale * work[_E, du]
+            scale *= rho
+            j -= 1
+    if j >= j_lo:
+        beta = (j + 1) * dr
+        L = beta - u_lo
+        if L > 0.0:
+            c = (j + 0.5) * dr
+            m0, m1, m2, m3, m4, m5, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h, q5)
+            _combine(
+                work,
+                _KC,
+                j - K + 1 - mlo,
+                kern,
+                0,
+                0,
+                n2,
+                m0 * scale,
+                m1 * scale,
+                m2 * scale,
+                m3 * scale,
+                m4 * scale,
+                m5 * scale,
+                q5,
+                True,
+            )
 
 
 @jit(inline="always")

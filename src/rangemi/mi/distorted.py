@@ -3,7 +3,8 @@
 The whole-map sweeps of Algorithm 2 run through the engine
 (:mod:`rangemi.mi.engine`) like Algorithm 1's; this module holds the
 per-beam API and the two-beam sweep of a 1-D map, both on the line kernel
-:func:`rangemi.kernels.distorted.distorted_line`. The noise models and
+:func:`rangemi.kernels.distorted_range.distorted_line_range` (which is
+:func:`rangemi.kernels.distorted.distorted_line` for an unlimited range). The noise models and
 their kernel tables are in :mod:`rangemi.mi.noise`.
 """
 
@@ -11,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validation import check_beam_cells, check_positive
-from ..kernels.distorted import STATE, WORK_ROWS, distorted_line
+from .._validation import check_beam_cells, check_max_range, check_positive
+from ..kernels.distorted_range import distorted_line_range, range_scratch
 from .engine import check_dimension
 from .noise import UniformNoise, check_noise, check_work, noise_tables, table_steps
 
@@ -20,7 +21,7 @@ __all__ = ["distorted_beam_mutual_information", "distorted_line_map"]
 
 
 def distorted_beam_mutual_information(
-    vacancy, widths, *, noise, dimension=2, dtheta=1.0, step=None
+    vacancy, widths, *, noise, dimension=2, dtheta=1.0, step=None, max_range=None
 ) -> np.ndarray:
     """Algorithm 2 along one beam that the caller traced itself.
 
@@ -44,6 +45,13 @@ def distorted_beam_mutual_information(
     step : float, optional
         Integration step in metres (default ``noise.default_step``); see
         :func:`noise_tables` (not used by exact uniform noise).
+    max_range : float, optional
+        The sensor's maximum range in metres (``None``: unlimited). A beam that
+        travels that far without a return reports a **no-return symbol**
+        (probability ``P(R >= max_range)``, weight ``max_range^(n-1)``) instead
+        of a noisy range (:mod:`rangemi.kernels.distorted_range`); beams that
+        meet an occupied cell or the wall beyond the last cell first are
+        unaffected.
 
     Returns
     -------
@@ -62,6 +70,7 @@ def distorted_beam_mutual_information(
     dimension = check_dimension(dimension)
     v, w = check_beam_cells(vacancy, widths)
     dtheta = check_positive(dtheta, "dtheta")
+    max_range = check_max_range(max_range)
     noise = check_noise(noise)
     step = noise.default_step if step is None else check_positive(step, "step")
     # work in units of the step, so results scale exactly with the world
@@ -80,9 +89,9 @@ def distorted_beam_mutual_information(
             ends = np.cumsum(width)
             within = np.searchsorted(ends, ends + 2.0 * K, side="right") - np.arange(v.size)
             cols = max(cols, int(within.max()) + 8)
-        st = np.zeros(STATE)
-        work = np.zeros((WORK_ROWS, cols))
-        distorted_line(
+        reach = np.inf if max_range is None else max_range / unit
+        st, work = range_scratch(cols, v.size, tables.params, reach)
+        distorted_line_range(
             rate,
             width,
             v.size,
@@ -93,28 +102,31 @@ def distorted_beam_mutual_information(
             tables.params,
             st,
             work,
+            reach,
             out,
         )
     return out
 
 
-def distorted_line_map(grid, tables):
+def distorted_line_map(grid, tables, reach=np.inf):
     """Algorithm 2 on a 1-D map: the two beams (+x, -x) of every cell.
 
     ``tables`` are the noise's kernel tables in cell units
-    (:meth:`rangemi.mi.engine.ScanSetup.tables`).
+    (:meth:`rangemi.mi.engine.ScanSetup.tables`); ``reach`` the sensor's
+    maximum range in cells (``max_range / resolution``; ``inf``: unlimited).
     """
+    reach = float(reach)
+    if not reach > 0.0:  # NaN too
+        raise ValueError(f"reach must be > 0 cells (inf: unlimited), got {reach!r}")
     h = grid.resolution
     cols = tables.cols
     rate = np.ascontiguousarray(grid.rate.ravel() * h)
     n = grid.shape[0]
-    st = np.zeros(STATE)
-    work = np.zeros((WORK_ROWS, cols))
+    st, work = range_scratch(cols, n, tables.params, reach)
     ones = np.ones(n)
     fwd = np.empty(n)
     back = np.empty(n)
-    distorted_line(rate, ones, n, 1, 1.0, tables.kern, tables.wallv, tables.params, st, work, fwd)
-    distorted_line(
-        rate[::-1].copy(), ones, n, 1, 1.0, tables.kern, tables.wallv, tables.params, st, work, back
-    )
+    k, wv, pr = tables.kern, tables.wallv, tables.params
+    distorted_line_range(rate, ones, n, 1, 1.0, k, wv, pr, st, work, reach, fwd)
+    distorted_line_range(rate[::-1].copy(), ones, n, 1, 1.0, k, wv, pr, st, work, reach, back)
     return (fwd + back[::-1]).reshape(grid.shape)

@@ -241,6 +241,8 @@ class Sweeper:
             per_cell = COST_PLAIN if self.reach == math.inf else COST_RANGED
         else:
             per_cell = COST_EXACT_BOX if self.noise.exact else COST_NOISY
+            if self.reach != math.inf:
+                per_cell *= RANGED_NOISY_FACTOR
         return per_cell * self.cells * self.count
 
     def run(self, dirs, weights):
@@ -294,6 +296,7 @@ class Sweeper:
             t.params,
             t.cols,
             3 if self.volume else 1,
+            self.reach,
         )
 
     def _run_2d(self, dirs, weights):
@@ -344,6 +347,7 @@ class Sweeper:
             t.params,
             t.cols,
             dimension,
+            self.reach,
         )
 
     def layouts(self, dirs):
@@ -393,6 +397,8 @@ BATCH_SECONDS = 0.25
 #: Estimated cost per cell and direction (seconds, one core, generous): Algorithm 1,
 #: Algorithm 1 with a range, Algorithm 2 on the node grid, exact uniform noise.
 COST_PLAIN, COST_RANGED, COST_NOISY, COST_EXACT_BOX = 6e-9, 15e-9, 3e-7, 4e-6
+#: Algorithm 2 with a short range re-runs the cells near each beam's cut (up to ~4x).
+RANGED_NOISY_FACTOR = 4.0
 
 
 def paired_order(dirs):

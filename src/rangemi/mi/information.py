@@ -19,12 +19,6 @@ from ..progress import as_progress
 from .distorted import distorted_beam_mutual_information, distorted_line_map
 from .engine import ScanSetup, cell_terms, check_dimension, surface
 
-#: Algorithm 2 with a range is not available yet (the error says what to do).
-_NOISY_RANGE = (
-    "max_range with noise= (Algorithm 2) is not implemented yet; drop one of them "
-    "(Algorithm 1 with max_range, or Algorithm 2 unlimited)"
-)
-
 __all__ = [
     "DEFAULT_BEAMS",
     "DEFAULT_NOISE_RATE",
@@ -86,10 +80,14 @@ def beam_mutual_information(
     """
     max_range = check_max_range(max_range)
     if noise is not None:
-        if max_range is not None:
-            raise ValueError(_NOISY_RANGE)
         return distorted_beam_mutual_information(
-            vacancy, widths, noise=noise, dimension=dimension, dtheta=dtheta, step=step
+            vacancy,
+            widths,
+            noise=noise,
+            dimension=dimension,
+            dtheta=dtheta,
+            step=step,
+            max_range=max_range,
         )
     dimension = check_dimension(dimension)
     v, w = check_beam_cells(vacancy, widths)
@@ -202,8 +200,6 @@ def mutual_information(
         volume_element=volume_element,
         max_range=max_range,
     )
-    if setup.noise is not None and setup.max_range is not None:
-        raise ValueError(_NOISY_RANGE)
     if grid.ndim == 1:
         return _line_map(grid, setup)
     return surface(grid, setup, as_progress(progress))
@@ -213,7 +209,7 @@ def _line_map(grid, setup):
     """A 1-D map's MI: the two beams (+x, -x) of every cell."""
     h = grid.resolution
     if setup.noise is not None:
-        return distorted_line_map(grid, setup.tables(h))
+        return distorted_line_map(grid, setup.tables(h), setup.reach(h))
     lam, logr = cell_terms(grid.rate.ravel() * h, setup.noise_rate * h)
     n = grid.shape[0]
     reach = setup.reach(h)
