@@ -1,13 +1,16 @@
-"""The planners x worlds table of issue 7: distance to 90 % and 95 % coverage.
+"""The planners x worlds table of issues 7 and 15: distance to 90 % and 95 % coverage.
 
 Runs every planner from the same ``--seeds`` starts in each world of
 ``../shared/maps/worlds`` (coarsened to about ``--cell`` metres so that the
-table finishes on a small machine), appends one JSON line per run to
-``OUT/runs.jsonl`` (a rerun skips what is there, so it can be resumed), and
-writes ``OUT/table.md`` / ``OUT/table.csv`` from all lines.
+table finishes on a small machine) and in generated worlds (``--generated``
+kinds x ``--gen-seeds``, ``--gen-shape`` cells of ``--cell`` metres), appends
+one JSON line per run to ``OUT/runs.jsonl`` (a rerun skips what is there, so
+it can be resumed), and writes ``OUT/table.md`` / ``OUT/table.csv`` from all
+lines.
 
 Run: ``python benchmarks/explore_table.py --out /tmp/table [--planners
-nbv,gbl,frontier,random,conditional] [--seeds 3] [--max-range 30] [--cell 0.2]``.
+rate,frontier,gbl] [--seeds 5] [--max-range 8] [--fov 360] [--cell 0.2]
+[--generated rooms,caves,offices --gen-seeds 1,2]``.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from rangemi.explore.compare import summarise, write_table
+from rangemi.explore.generate import generate_world
 from rangemi.explore.run import ExplorationConfig, explore
 from rangemi.explore.world import load_world
 
@@ -35,12 +39,16 @@ WORLDS = (
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, required=True)
-    ap.add_argument("--planners", default="nbv,gbl,conditional,frontier,random")
-    ap.add_argument("--seeds", type=int, default=3)
-    ap.add_argument("--max-range", type=float, default=30.0)
+    ap.add_argument("--planners", default="rate,nbv,gbl,conditional,frontier,random")
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--max-range", type=float, default=8.0)
+    ap.add_argument("--fov", type=float, default=360.0, help="field of view, degrees")
     ap.add_argument("--cell", type=float, default=0.2, help="target cell size (m)")
     ap.add_argument("--beams", type=int, default=100)
     ap.add_argument("--worlds", default="", help="comma-separated stems (default: all)")
+    ap.add_argument("--generated", default="", help="generated kinds, e.g. rooms,caves,offices")
+    ap.add_argument("--gen-seeds", default="1,2", help="seeds of the generated worlds")
+    ap.add_argument("--gen-shape", default="160x160", help="cells of the generated worlds")
     ap.add_argument("--eta", type=float, default=0.5, help="η of gbl and conditional")
     ap.add_argument("--tag", default="", help="appended to planner names in the table")
     args = ap.parse_args()
@@ -56,11 +64,20 @@ def main():
     paths = sorted(WORLDS.glob("*.yaml"))
     if args.worlds:
         paths = [p for p in paths if p.stem in args.worlds.split(",")]
-    base = ExplorationConfig(beams=args.beams, max_range=args.max_range, eta=args.eta)
-    for path in paths:
-        fine = load_world(path)
-        factor = max(1, round(args.cell / fine.resolution))
-        world = fine.coarsened(factor)
+    base = ExplorationConfig(
+        beams=args.beams, max_range=args.max_range, eta=args.eta, fov=math.radians(args.fov)
+    )
+
+    def worlds():
+        for path in paths:
+            fine = load_world(path)
+            yield fine.coarsened(max(1, round(args.cell / fine.resolution)))
+        shape = tuple(int(v) for v in args.gen_shape.split("x"))
+        for kind in filter(None, args.generated.split(",")):
+            for g in (int(v) for v in args.gen_seeds.split(",")):
+                yield generate_world(kind, shape, args.cell, seed=g, name=f"{kind}-{g}")
+
+    for world in worlds():
         for seed in range(args.seeds):
             for planner in planners:
                 label = planner + args.tag
@@ -77,6 +94,7 @@ def main():
                     "resolution": world.resolution,
                     "shape": list(world.shape),
                     "max_range": args.max_range,
+                    "fov": args.fov,
                     "summary": s,
                 }
                 with lines.open("a") as f:

@@ -52,7 +52,7 @@ DEMO_BEAMS = 200
 #: Defaults of an exploration run (:class:`rangemi.explore.ExplorationConfig`
 #: and ``rangemi explore`` / ``rangemi compare``). Angles in radians.
 EXPLORE = {
-    "planner": "gbl",
+    "planner": "rate",
     "eta": 0.5,
     "beams": 100,
     "fov": 2.0 * math.pi,

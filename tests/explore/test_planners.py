@@ -11,10 +11,12 @@ from rangemi.explore.paths import geodesic
 from rangemi.explore.planners import (
     ConditionalPlanner,
     GonzalezBanosLatombe,
+    InformationRate,
     NearestFrontier,
     NextBestView,
     PlanningContext,
     RandomGoal,
+    ViewInformation,
     frontier_cells,
     make_planner,
 )
@@ -96,6 +98,141 @@ def test_nothing_informative_gives_none():
     assert GonzalezBanosLatombe().choose(ctx) is None
     ctx = _context(info, min_information=6.0)
     assert GonzalezBanosLatombe().choose(ctx) is None
+
+
+def _brute_rate(ctx, cost):
+    best, arg = -np.inf, None
+    _, ny, nx = ctx.information.shape
+    for y in range(ny):
+        for x in range(nx):
+            d = ctx.distances.distance[y, x]
+            if not np.isfinite(d) or ctx.excluded[y, x]:
+                continue
+            kk = int(np.argmax(ctx.information[:, y, x]))
+            i = ctx.information[kk, y, x]
+            if i <= 0 or i < ctx.min_information:
+                continue
+            if i / (d + cost) > best:
+                best, arg = i / (d + cost), (kk, y, x)
+    return arg
+
+
+@pytest.mark.parametrize("cost", [0.1, 1.0, 10.0])
+def test_rate_is_the_argmax_of_information_per_metre(cost):
+    rng = np.random.default_rng(11)
+    info = rng.random((1, 9, 11)) * 10
+    passable = rng.random((9, 11)) > 0.2
+    passable[0, 0] = True
+    excluded = rng.random((9, 11)) < 0.1
+    ctx = _context(info, passable, excluded=excluded, min_information=3.0)
+    goal = InformationRate(cost).choose(ctx)
+    k, y, x = _brute_rate(ctx, cost)
+    assert goal.cell == (y, x)
+    assert goal.information == info[k, y, x]
+    assert goal.score == pytest.approx(info[k, y, x] / (ctx.distances.distance[y, x] + cost))
+
+
+def test_rate_trades_information_against_distance():
+    # 4 nats at 1 m, 10 nats at 6 m: with c = 1 m the rates are 2.0 and 10/7 = 1.43
+    info = np.zeros((1, 1, 10))
+    info[0, 0, 1] = 4.0
+    info[0, 0, 6] = 10.0
+    assert InformationRate(1.0).choose(_context(info)).cell == (0, 1)
+    # a large fixed cost per goal makes it go for the larger view: 4/21 < 10/26
+    assert InformationRate(20.0).choose(_context(info)).cell == (0, 6)
+    # the next best view ignores the distance
+    assert NextBestView().choose(_context(info)).cell == (0, 6)
+    assert InformationRate().choose(_context(np.zeros((1, 3, 3)))) is None
+
+
+def test_rate_looks_around_before_it_moves():
+    # 4 orientations; the robot's cell (0, 0) still has an informative view
+    info = np.zeros((4, 1, 8))
+    info[2, 0, 0] = 1.0  # a turn to yaw π: little, but free
+    info[0, 0, 1] = 50.0  # one metre away: much more
+    goal = InformationRate().choose(_context(info))
+    assert goal.cell == (0, 0) and goal.yaw == pytest.approx(math.pi)
+    # below the informative threshold the turn is not worth a decision
+    assert InformationRate().choose(_context(info, min_information=2.0)).cell == (0, 1)
+    # without look_first (or with a full-circle sensor) the rate decides
+    assert InformationRate(look_first=False).choose(_context(info)).cell == (0, 1)
+    assert InformationRate().choose(_context(info[:1] + info[2:3])).cell == (0, 1)
+    # a dropped own cell is not looked from again
+    excluded = np.zeros((1, 8), bool)
+    excluded[0, 0] = True
+    assert InformationRate().choose(_context(info, excluded=excluded)).cell == (0, 1)
+    with pytest.raises(ValueError, match="cost"):
+        InformationRate(0.0)
+
+
+def _half_known_rooms():
+    from rangemi.explore.generate import generate_world
+
+    world = generate_world("rooms", (40, 40), 0.25, seed=1)
+    right = np.zeros(world.shape, bool)
+    right[:, 20:] = True
+    return world, world.to_grid().with_unknown(right)
+
+
+def test_view_information_is_the_range_limited_mi_of_its_beams():
+    import rangemi
+    from rangemi.geometry.directions import circle_directions
+    from rangemi.kernels.raycast import trace2d
+
+    world, grid = _half_known_rooms()
+    cell, h = (10, 18), grid.resolution
+    x, y = grid.cell_to_world([cell])[0]
+    idx, w = np.empty(200, np.int64), np.empty(200)
+    want = 0.0
+    for dx, dy in circle_directions(64):  # each beam traced from the cell's centre
+        n = trace2d(40, 40, x / h, y / h, dx, dy, np.inf, idx, w)
+        vacancy = np.exp(-grid.rate.ravel()[idx[:n]])
+        want += rangemi.beam_mutual_information(
+            vacancy, w[:n] * h, dtheta=2 * math.pi / 64, max_range=2.0
+        )[0]
+    got = ViewInformation(64, 2.0)(grid, cell)
+    assert got == pytest.approx(want, rel=1e-12)
+    unlimited = ViewInformation(64)(grid, cell)
+    assert unlimited > 2 * got  # most of the unknown half lies beyond 2 m
+    # a 90° camera: facing the unknown half it sees some of it, facing away nothing
+    cam = ViewInformation(64, 2.0, math.pi / 2)
+    assert 0.2 * got < cam(grid, cell, 0.0) < got
+    assert cam(grid, cell, math.pi) < 1e-9 * got
+    assert ViewInformation(64, 2.0)(world.to_grid(), cell) < 1e-9 * got  # all known
+
+
+def test_rate_replans_once_the_goal_view_was_seen():
+    world, grid = _half_known_rooms()
+    info = np.zeros((1, 40, 40))
+    info[0, 10, 18] = 100.0
+    passable = ~world.occupied
+    ctx = PlanningContext(
+        grid=grid,
+        distances=geodesic(passable, (10, 5), 0.25),
+        information=info,
+        yaws=np.array([0.0]),
+        pose=(1.375, 2.625, 0.0),
+        rng=np.random.default_rng(0),
+        excluded=np.zeros((40, 40), bool),
+    )
+    assert InformationRate().choose(ctx).stop is None  # no view: no replanning
+    goal = InformationRate(view=ViewInformation(64, 2.0), replan=0.5).choose(ctx)
+    assert goal.cell == (10, 18)
+    assert not goal.stop(grid)  # nothing new seen
+    truth = world.to_grid()
+
+    def seen(columns):  # the first columns of the unknown half became known
+        mask = np.zeros((40, 40), bool)
+        mask[:, 20 : 20 + columns] = True
+        return grid.with_rate(np.where(mask, truth.rate, grid.rate), grid.known | mask)
+
+    # the goal's view keeps 83 % / 67 % / 50 % / 31 % of its MI (2 m range)
+    assert [goal.stop(seen(k)) for k in (1, 2, 4)] == [False, False, True]
+    assert goal.stop(truth)  # everything known: go elsewhere
+    eager = InformationRate(view=ViewInformation(64, 2.0), replan=0.9).choose(ctx)
+    assert eager.stop(seen(1))
+    with pytest.raises(ValueError, match="replan"):
+        InformationRate(replan=1.0)
 
 
 def _fake_conditional(info, reach):

@@ -13,7 +13,7 @@ from rangemi.explore.generate import generate_world
 from rangemi.explore.run import LOG_COLUMNS, ExplorationConfig, explore, information_sources
 from rangemi.explore.world import World
 
-PLANNERS = ["nbv", "gbl", "conditional", "frontier", "random"]
+PLANNERS = ["rate", "nbv", "gbl", "conditional", "frontier", "random"]
 
 
 def _segment_is_free(world, a, b):
@@ -72,7 +72,7 @@ def test_unreachable_space_is_not_chased():
     occ[0] = occ[-1] = occ[:, 0] = occ[:, -1] = True
     occ[:, 18] = True  # no door
     world = World(occ, 0.25, (0.0, 0.0))
-    for planner in ("frontier", "gbl", "random"):
+    for planner in ("frontier", "gbl", "random", "rate"):
         cfg = ExplorationConfig(
             planner=planner, coverage_target=1.0, beams=60, seed=0, start=(1.5, 2.5)
         )
@@ -111,7 +111,7 @@ def test_runs_are_reproducible():
         assert np.array_equal(a.log[c], b.log[c])
 
 
-@pytest.mark.parametrize("planner", ["frontier", "gbl", "conditional"])
+@pytest.mark.parametrize("planner", ["frontier", "gbl", "conditional", "rate"])
 def test_limited_fov_chooses_a_yaw_too(planner):
     world = generate_world("rooms", (30, 30), 0.25, seed=0)
     cfg = ExplorationConfig(
@@ -194,7 +194,7 @@ def test_built_in_bounds_compute_what_the_planner_ranks_by(bound):
         np.where(world.occupied, 1.0, 0.0), world.resolution, origin=world.origin
     )
     lower, upper, q = conditional_for(grid)(np.array([[1.2, 1.2, 0.0]]))
-    both = rangemi.conditional_mutual_information(grid, [(1.2, 1.2)], 24)
+    both = rangemi.conditional_mutual_information(grid, [(1.2, 1.2)], 24, max_range=cfg.max_range)
     np.testing.assert_array_equal(q, both.q)
     for got, want, needed in (
         (lower, both.lower, bound != "upper"),
@@ -204,3 +204,66 @@ def test_built_in_bounds_compute_what_the_planner_ranks_by(bound):
             np.testing.assert_allclose(got[0], want, rtol=1e-12, atol=0)
         else:
             assert got is None
+
+
+@pytest.mark.parametrize("fov", [2 * math.pi, math.radians(90)])
+def test_every_mi_of_the_loop_has_the_sensor_range(fov):
+    """Surfaces, views and conditional bounds are those of the MI with max_range."""
+    world = generate_world("rooms", (24, 32), 0.25, seed=1)
+    right = np.zeros(world.shape, bool)
+    right[:, 16:] = True
+    grid = world.to_grid().with_unknown(right)  # the left half known
+    cfg = ExplorationConfig(beams=24, fov=fov, orientations=4, max_range=1.0)
+    information, yaws, conditional_for = information_sources(cfg)
+    beams = 24 if fov > 6 else 96
+    view = {} if fov > 6 else {"fov": fov, "orientations": 4}
+    got = information(grid)
+    want = np.asarray(rangemi.mutual_information(grid, beams, max_range=1.0, **view))
+    np.testing.assert_allclose(got, want.reshape(got.shape), rtol=1e-12, atol=0)
+    far = np.asarray(rangemi.mutual_information(grid, beams, **view)).reshape(got.shape)
+    assert (got <= far + 1e-12 * far.max()).all() and (got < 0.9 * far).any()
+    given = np.array([[2.1, 2.1, float(yaws[-1])]])
+    _, upper, _ = conditional_for(grid)(given)
+    ref = rangemi.conditional_mutual_information(
+        grid,
+        given[:, :2],
+        beams,
+        max_range=1.0,
+        given_yaws=None if fov > 6 else given[:, 2],
+        **view,
+    )
+    np.testing.assert_allclose(upper, np.asarray(ref.upper).reshape(got.shape), rtol=1e-12, atol=0)
+
+
+def test_a_goal_stop_rule_ends_the_trip_and_the_loop_replans(monkeypatch):
+    """The loop asks goal.stop after every scan on the way (not at the goal) and plans
+    again at once; a stopped trip does not drop its goal."""
+    from rangemi.explore import run as run_module
+    from rangemi.explore.planners import Goal, NearestFrontier
+
+    class StopAfterTwoScans(NearestFrontier):
+        def choose(self, ctx):
+            goal = super().choose(ctx)
+            if goal is None:
+                return None
+            calls = []
+
+            def stop(grid):
+                calls.append(grid)
+                return len(calls) >= 2
+
+            return Goal(goal.cell, goal.yaw, stop=stop)
+
+    monkeypatch.setattr(run_module, "planner_from_config", lambda cfg, res: StopAfterTwoScans())
+    world = generate_world("rooms", (40, 40), 0.25, seed=3)
+    cfg = ExplorationConfig(planner="frontier", beams=60, max_range=6.0, seed=2)
+    result = explore(world, cfg)
+    _check_safe(result)
+    assert result.summary["coverage"] >= 0.95
+    stopped = [g for g in result.goals if g["stopped"]]
+    assert stopped and all(not g["reached"] for g in stopped)
+    # a stopped trip is two scans long: the next decision is taken where the second was
+    steps = result.log["decision"]
+    for g in stopped:
+        assert np.count_nonzero(steps == g["decision"]) == 2
+        assert g["path_length"] > 2 * cfg.scan_spacing

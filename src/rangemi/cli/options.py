@@ -150,8 +150,8 @@ _SENSOR_OPTIONS = (
         "--max-range",
         _POSITIVE,
         EXPLORE["max_range"],
-        "Maximum range in metres. The MI has no range limit: in open worlds a range that "
-        "covers the world keeps the MI planners from chasing space the sensor cannot reach.",
+        "Maximum range in metres, of the sensor and of every MI the planners use (a beam "
+        "that reaches it reports no return).",
     ),
     (
         "--noise",

@@ -21,6 +21,9 @@ the yaw.
   the ones already chosen (bounds from ``ctx.conditional``), until the best
   falls below ``e^-η`` times the first one's MI; then go to the nearest key
   state.
+* :class:`InformationRate` (the default of ``rangemi explore``): information
+  per metre travelled, ``argmax I / (d + c)``; with a limited field of view
+  the views from the robot's own cell (a turn, no distance) come first.
 * :class:`NearestFrontier`: Yamauchi (1997): the nearest place next to a
   frontier (a known free cell with an unknown 4-neighbour).
 * :class:`RandomGoal`: a uniformly random informative candidate (seeded).
@@ -36,9 +39,11 @@ from typing import NamedTuple, Protocol
 import numpy as np
 from scipy import ndimage
 
-from .._validation import whole_steps
+from .._validation import check_int, check_max_range, whole_steps
+from ..defaults import DEFAULT_NOISE_RATE
+from ..geometry.directions import circle_directions
 from ..grid import OccupancyGrid
-from .kernels.planners import best_over_orientations
+from .kernels.planners import best_over_orientations, pose_beams
 from .paths import DistanceField, free_space
 
 __all__ = [
@@ -46,12 +51,14 @@ __all__ = [
     "ConditionalPlanner",
     "Goal",
     "GonzalezBanosLatombe",
+    "InformationRate",
     "KeyState",
     "NearestFrontier",
     "NextBestView",
     "Planner",
     "PlanningContext",
     "RandomGoal",
+    "ViewInformation",
     "make_planner",
     "planner_from_config",
 ]
@@ -150,7 +157,9 @@ class Goal:
 
     ``key_states`` (conditional planner) lists the chosen key states as
     :class:`KeyState` rows ``(iy, ix, k)``; ``information`` is the MI of the
-    goal state.
+    goal state. ``stop``, if given, is ``stop(grid) -> bool``: the loop asks
+    it after every scan on the way and, once it says True, stops there and
+    plans again (the goal's purpose was met before reaching it).
     """
 
     cell: tuple[int, int]
@@ -158,6 +167,7 @@ class Goal:
     information: float = float("nan")
     score: float = float("nan")
     key_states: tuple = field(default=())
+    stop: Callable[[OccupancyGrid], bool] | None = field(default=None, compare=False, repr=False)
 
 
 def _best_view(info: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -307,6 +317,121 @@ class ConditionalPlanner:
         )
 
 
+class ViewInformation:
+    """The range-limited MI of one scan from one pose, by tracing its beams.
+
+    A planner's check of a few states between decisions (far cheaper than a
+    surface): the beams are ``beams`` directions over the circle
+    (:func:`rangemi.geometry.directions.circle_directions`), a limited field
+    of view keeps the ``round(fov beams / 2π)`` of them nearest the yaw, and
+    each beam runs from the pose to ``max_range`` (metres; ``None``:
+    unlimited), where it meets the no-return wall of
+    ``rangemi.mutual_information(..., max_range=...)``. The value is in
+    nats·m, like the surfaces (a beam starts at the pose rather than where
+    its line enters the cell, so the two differ by a fraction of a cell).
+    """
+
+    def __init__(self, beams: int = 100, max_range: float | None = None, fov: float = 2 * math.pi):
+        self.beams = check_int(beams, "beams", minimum=1)
+        self.max_range = check_max_range(max_range)
+        self.dirs = np.ascontiguousarray(circle_directions(self.beams), dtype=np.float64)
+        self.width = min(self.beams, max(1, round(fov * self.beams / (2 * math.pi))))
+
+    def __call__(self, grid: OccupancyGrid, cell, yaw: float = 0.0) -> float:
+        """MI (nats·m) of a scan from the centre of ``cell = (iy, ix)`` at ``yaw``."""
+        h = grid.resolution
+        ny, nx = grid.shape
+        x, y = grid.cell_to_world([cell])[0]
+        x0, y0 = (x - grid.origin[0]) / h, (y - grid.origin[1]) / h
+        r = math.inf if self.max_range is None else self.max_range / h
+        out = np.empty(self.beams)
+        rate = np.ascontiguousarray(grid.rate, dtype=np.float64).ravel()
+        pose_beams(rate, h, ny, nx, x0, y0, self.dirs, r, DEFAULT_NOISE_RATE * h, out)
+        if self.width < self.beams:
+            centre = round(yaw * self.beams / (2 * math.pi))
+            out = out[(centre - (self.width - 1) // 2 + np.arange(self.width)) % self.beams]
+        return float(out.sum() * (2 * math.pi / self.beams) * h)
+
+
+class InformationRate:
+    """Information per metre travelled: ``argmax I(x) / (d(x) + c)``.
+
+    ``I`` is the MI of the cell's best view (computed with the sensor's
+    range), ``d`` the geodesic distance to it and ``c`` a fixed cost per goal
+    in metres, which keeps the robot from hopping to the nearest cell that
+    sees anything at all. With a limited field of view turning costs no
+    distance: while a view from the robot's own cell is informative, the
+    planner takes the best of them before it moves (``look_first``). With a
+    ``view`` (:class:`ViewInformation`), the goal carries a stop rule: the
+    robot replans on the way once the goal's own view has lost ``replan`` of
+    the information it had when chosen (the scans on the way saw it), so it
+    does not finish a trip whose purpose is gone.
+
+    Parameters
+    ----------
+    cost : float
+        ``c``, metres, ``> 0``.
+    look_first : bool
+        With a limited field of view, take the robot's own informative views
+        (turns in place) before travelling.
+    view : ViewInformation, optional
+        The MI of one state on a new map; ``None``: no replanning on the way.
+    replan : float
+        In ``(0, 1)``: replan once the goal's MI fell below this share of its
+        MI at the decision.
+    """
+
+    name = "rate"
+    needs_information = True
+
+    def __init__(
+        self,
+        cost: float = 1.0,
+        look_first: bool = True,
+        view: ViewInformation | None = None,
+        replan: float = 0.5,
+    ):
+        if not (math.isfinite(cost) and cost > 0):
+            raise ValueError(f"cost must be a finite length > 0 in metres, got {cost!r}")
+        if not 0.0 < replan < 1.0:
+            raise ValueError(f"replan must lie in (0, 1), got {replan!r}")
+        self.cost = float(cost)
+        self.look_first = bool(look_first)
+        self.view = view
+        self.replan = float(replan)
+
+    def choose(self, ctx: PlanningContext) -> Goal | None:
+        valid = ctx.informative()
+        best, kbest = ctx.best_view()
+        src = ctx.distances.source
+        turn = self.look_first and len(ctx.yaws) > 1 and bool(valid[src])
+        if turn:  # a view from where the robot stands: information at no distance
+            cell = (int(src[0]), int(src[1]))
+        else:
+            d = np.where(ctx.candidates, ctx.distances.distance, 0.0)  # others are not valid
+            with np.errstate(divide="ignore"):
+                score = np.log(np.maximum(best, 0.0)) - np.log(d + self.cost)
+            cell = _argmax_cell(score, valid)
+            if cell is None:
+                return None
+        iy, ix = cell
+        yaw = float(ctx.yaws[int(kbest[iy, ix])])
+        info = float(best[iy, ix])
+        rate = info / (float(ctx.distances.distance[iy, ix]) + self.cost)
+        stop = None
+        if self.view is not None and not turn:
+            stop = self._stop_rule(ctx.grid, cell, yaw)
+        return Goal(cell, yaw, info, rate, stop=stop)
+
+    def _stop_rule(self, grid, cell, yaw):
+        floor = self.replan * self.view(grid, cell, yaw)
+
+        def stop(new_grid) -> bool:
+            return self.view(new_grid, cell, yaw) < floor
+
+        return stop
+
+
 def frontier_cells(grid: OccupancyGrid, threshold: float = 0.5) -> np.ndarray:
     """Known free cells with at least one unknown 4-neighbour (the frontier)."""
     free = free_space(grid, threshold)
@@ -396,7 +521,14 @@ class Planner(Protocol):
 #: The planners by name, in the order the thesis's comparison lists them.
 PLANNERS = {
     cls.name: cls
-    for cls in (NextBestView, GonzalezBanosLatombe, ConditionalPlanner, NearestFrontier, RandomGoal)
+    for cls in (
+        InformationRate,
+        NextBestView,
+        GonzalezBanosLatombe,
+        ConditionalPlanner,
+        NearestFrontier,
+        RandomGoal,
+    )
 }
 
 
@@ -419,7 +551,11 @@ def planner_from_config(config, resolution: float) -> Planner:
     """The planner an :class:`~rangemi.explore.ExplorationConfig` names, with its
     options, for a map of cells of side ``resolution`` metres."""
     options = {}
-    if config.planner == "conditional":
+    if config.planner == "rate":
+        # the goal's view, for replanning on the way: the loop's MI beams and range
+        beams = whole_steps(config.beams * 2.0 * math.pi, config.fov)
+        options = {"view": ViewInformation(beams, config.max_range, config.fov)}
+    elif config.planner == "conditional":
         options = {"bound": config.conditional_bound, "max_key_states": config.max_key_states}
     elif config.planner == "frontier":
         size = config.frontier_min_size

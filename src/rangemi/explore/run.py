@@ -16,7 +16,10 @@ Rules the loop keeps:
   it checks every position against the ground truth and raises if it ever
   stood in an occupied cell (that would be a bug);
 * a path that the map later blocks (noisy sensing) is abandoned and the
-  goal replanned; a goal that is unreachable, or whose trip revealed nothing,
+  goal replanned, and so is a trip whose goal's ``stop`` rule says, after a
+  scan on the way, that it is no longer worth finishing (the planner's
+  choice, :class:`~rangemi.explore.planners.Goal`); a goal that is
+  unreachable, or whose trip revealed nothing,
   is dropped (its cell and neighbours are never chosen again), so no goal is
   retried forever;
 * it stops when the coverage target or the distance budget is reached, when
@@ -74,7 +77,8 @@ class ExplorationConfig:
     Parameters
     ----------
     planner : str
-        ``nbv``, ``gbl``, ``conditional``, ``frontier`` or ``random``.
+        ``rate`` (the default), ``nbv``, ``gbl``, ``conditional``, ``frontier`` or
+        ``random`` (:data:`rangemi.explore.planners.PLANNERS`).
     eta : float
         η of ``gbl`` (per metre) and ``conditional`` (the threshold ``e^-η``).
     beams, fov, max_range, noise
@@ -245,15 +249,16 @@ def information_sources(cfg: ExplorationConfig):
     ``cfg.orientations`` yaws (:func:`rangemi.orientation_yaws`: ``2π k / K``
     quantised to the MI's beam directions), each a sensor centred on its yaw.
     The conditional bounds take the given scans' yaws for a limited field of
-    view.
+    view. Every MI (surfaces, views, conditional bounds) has the sensor's
+    range: a beam that reaches ``cfg.max_range`` reports no return there.
     """
     sensor = cfg.sensor
     k = 1 if sensor.full_circle else int(cfg.orientations)
     beams = _mi_beams(cfg, k)
-    extra = {}
+    extra = {"max_range": sensor.max_range}
     yaws = np.array([0.0])
     if not sensor.full_circle:
-        extra = {"fov": sensor.fov, "orientations": k}
+        extra.update(fov=sensor.fov, orientations=k)
         yaws = np.asarray(orientation_yaws(beams, k), dtype=np.float64)
 
     plans = {}  # one SurfacePlan per map shape: the run's maps share their work arrays
@@ -416,10 +421,11 @@ def explore(
             "path_length": float(dist.distance[gy, gx]),
             "planning_time": planning_time,
             "reached": False,
+            "stopped": False,
         }
         goals.append(record)
         first = True
-        blocked = False
+        blocked = stopped = False
         travelled = 0.0  # arc length along this path
         for pos, heading, arc in zip(positions, headings, arcs, strict=True):
             ci = world.cell_of(pos)
@@ -437,8 +443,11 @@ def explore(
             if state["distance"] >= cfg.distance_budget:
                 reason = "distance budget spent"
                 break
+            if goal.stop is not None and arc < arcs[-1] and goal.stop(grid):
+                stopped = record["stopped"] = True  # the planner's reason for it is gone
+                break
         trajectory.append(polyline_prefix(points, travelled)[1:])
-        if reason is None and not blocked:
+        if reason is None and not blocked and not stopped:
             record["reached"] = True
             if not sensor.full_circle or first:
                 # turn to the goal's yaw (no distance) and look
@@ -446,7 +455,7 @@ def explore(
                 cov = sense(planning_time if first else 0.0, decision)
                 if cov >= cfg.coverage_target:
                     reason = "coverage target reached"
-        if reason is None and int(np.count_nonzero(grid.known)) == known_before:
+        if reason is None and not stopped and int(np.count_nonzero(grid.known)) == known_before:
             # the trip revealed nothing: never choose this place again
             excluded |= _disc(world.shape, gy, gx, max(1.0, cfg.robot_radius / h + 1.0))
         if blocked and not record["reached"]:
