@@ -12,23 +12,37 @@ from pathlib import Path
 
 import click
 
-from ..defaults import DEFAULT_MEAN_FREE_PATH, EXPLORE
+from ..defaults import DEFAULT_MEAN_FREE_PATH, EXPLORE, MAX_BEAMS
 
 __all__ = [
+    "BEAMS",
     "PlannerChoice",
     "UnknownPrior",
     "check_output",
+    "check_run_folder",
     "exploration_config",
     "force_option",
+    "fov_option",
     "load_grid",
     "load_world",
     "map_argument",
+    "max_range_option",
+    "parse_fov",
+    "parse_numbers",
     "parse_start",
+    "reading_options",
     "run_folder_options",
+    "scheduler_option",
     "sensor_options",
     "unknown_option",
     "values_option",
 ]
+
+
+#: The type of every ``--beams`` (and ``--orientations``): a whole number from 1 to
+#: :data:`~rangemi.defaults.MAX_BEAMS`, so that an absurd count is a one-line usage
+#: error before anything is allocated.
+BEAMS = click.IntRange(min=1, max=MAX_BEAMS)
 
 
 class UnknownPrior(click.ParamType):
@@ -78,12 +92,31 @@ def unknown_option(func):
     )(func)
 
 
+def max_range_option(text: str):
+    """``--max-range METRES`` (None: unlimited), ``text`` saying what it does."""
+    return click.option("--max-range", type=float, default=None, metavar="METRES", help=text)
+
+
+def fov_option(func):
+    """``--fov`` in degrees, (0, 360] (None: the full circle)."""
+    return click.option(
+        "--fov",
+        type=click.FloatRange(min=0.0, max=360.0, min_open=True),
+        default=None,
+        help="Field of view of the sensor in degrees (2-D maps) [default: 360].",
+    )(func)
+
+
 def force_option(func):
     return click.option("--force", is_flag=True, help="Overwrite existing output files.")(func)
 
 
 def check_output(path: Path, force: bool, suffixes=None) -> Path:
-    """Refuse an output that exists (unless ``force``), an odd suffix or a missing folder."""
+    """Refuse an output that exists (unless ``force``), an odd suffix (compared
+    case-insensitively: ``out.NPY`` is an array), a missing or unwritable folder.
+
+    The path returned is the file the command writes and reports, exactly.
+    """
     from .._files import check_folder, refuse_overwrite
 
     path = Path(path)
@@ -96,12 +129,98 @@ def check_output(path: Path, force: bool, suffixes=None) -> Path:
     return check_folder(path)
 
 
-def load_grid(map_path, values: str, unknown):
-    """Load a map with the CLI's prior handling (None = the library default)."""
+def parse_numbers(text: str, option: str, count: int | None = None) -> list[float]:
+    """``A,B,...`` as floats (``count`` of them if given), else a one-line error."""
+    try:
+        numbers = [float(v) for v in text.split(",")]
+    except ValueError:
+        numbers = []
+    if not numbers or (count is not None and len(numbers) != count):
+        many = f"{count} numbers" if count else "numbers"
+        raise click.BadParameter(
+            f"expected {many} separated by commas, got {text!r}", param_hint=f"'{option}'"
+        )
+    return numbers
+
+
+def parse_fov(text: str, ndim: int):
+    """A field of view in degrees as the API's radians: ``DEG`` (2-D) or ``HxV`` (3-D)."""
+    parts = text.lower().split("x")
+    try:
+        degrees = [float(v) for v in parts]
+    except ValueError:
+        degrees = []
+    if ndim == 3 and len(degrees) != 2:
+        raise click.BadParameter(
+            f"a 3-D map's sensor has a frustum: give HxV in degrees (e.g. 87x58), got {text!r}",
+            param_hint="'--fov'",
+        )
+    if ndim != 3 and len(degrees) != 1:
+        raise click.BadParameter(
+            f"a {ndim}-D map's field of view is one angle in degrees (e.g. 90), got {text!r}",
+            param_hint="'--fov'",
+        )
+    limits = (360.0, 180.0)
+    for value, limit in zip(degrees, limits, strict=False):
+        if not 0.0 < value <= limit:
+            raise click.BadParameter(
+                f"{text!r}: angles must lie in (0, 360] degrees (vertical: (0, 180])",
+                param_hint="'--fov'",
+            )
+    radians = [math.radians(v) for v in degrees]
+    return radians[0] if ndim != 3 else tuple(radians)
+
+
+def reading_options(func):
+    """``--depth`` (OctoMap), ``--resolution`` and ``--sensor-origin`` (point clouds)."""
+    func = click.option(
+        "--sensor-origin",
+        default=None,
+        metavar="X,Y,Z",
+        help="Point clouds: where the sensor was, metres (PLY needs it; PCD: its VIEWPOINT).",
+    )(func)
+    func = click.option(
+        "--resolution",
+        type=click.FloatRange(min=0.0, min_open=True),
+        default=None,
+        metavar="METRES",
+        help="Point clouds (.ply, .pcd): the voxel side of the map built from the scan.",
+    )(func)
+    return click.option(
+        "--depth",
+        type=click.IntRange(1, 16),
+        default=None,
+        help="OctoMap files (.bt, .ot): the tree level to read, 16 = leaves; each level "
+        "less doubles the voxel side [default: 16].",
+    )(func)
+
+
+def check_run_folder(out_dir, names, force: bool) -> Path:
+    """The output folder of a command that writes several files: every file it
+    will write (``names``, relative to the folder) is refused if it exists
+    (unless ``force``), and the folder must be creatable and writable. Runs
+    before any computing; creates nothing."""
+    from .._files import check_writable, refuse_overwrite
+
+    out = Path(out_dir)
+    refuse_overwrite([out / name for name in names], force)
+    return check_writable(out)
+
+
+def load_grid(map_path, values: str, unknown, depth=None, resolution=None, sensor_origin=None):
+    """Load a map with the CLI's prior handling (None = the library default) and the
+    options of :func:`reading_options` (those not given are not passed on)."""
     from ..io import load_map
 
+    if sensor_origin is not None:
+        sensor_origin = parse_numbers(sensor_origin, "--sensor-origin", 3)
     return load_map(
-        map_path, unknown=DEFAULT_MEAN_FREE_PATH if unknown is None else unknown, values=values
+        map_path,
+        unknown=DEFAULT_MEAN_FREE_PATH if unknown is None else unknown,
+        values=values,
+        depth=depth,
+        resolution=resolution,
+        sensor_origin=sensor_origin,
     )
 
 
@@ -139,7 +258,7 @@ _SENSOR_OPTIONS = (
         EXPLORE["eta"],
         "Distance penalty of gbl (per metre) / threshold e^-eta of conditional.",
     ),
-    ("--beams", click.IntRange(1), EXPLORE["beams"], "Beams of the sensor over its field of view."),
+    ("--beams", BEAMS, EXPLORE["beams"], "Beams of the sensor over its field of view."),
     (
         "--fov",
         click.FloatRange(0, 360, min_open=True),
@@ -172,7 +291,7 @@ _SENSOR_OPTIONS = (
     ("--budget", _POSITIVE, None, "Distance budget in metres (default: none)."),
     (
         "--orientations",
-        click.IntRange(1),
+        BEAMS,
         EXPLORE["orientations"],
         "Yaws evaluated per cell for a limited fov.",
     ),
@@ -214,6 +333,17 @@ def run_folder_options(what: str):
     return decorate
 
 
+def scheduler_option(func):
+    """``--scheduler local:N | tcp://HOST:PORT``: run on a dask cluster (rangemi[dask])."""
+    return click.option(
+        "--scheduler",
+        default=None,
+        metavar="local:N|tcp://HOST:PORT",
+        help="Run on a dask cluster: N local worker processes, or a scheduler's address "
+        '(pip install "rangemi[dask]"; docs/distributed.md).',
+    )(func)
+
+
 def load_world(spec: str, coarsen: int):
     """A world from a map file (YAML or image) or a generated-world spec."""
     from ..explore.generate import world_from_spec
@@ -234,6 +364,8 @@ def parse_start(text):
         x, y = (float(v) for v in text.split(","))
     except ValueError as exc:
         raise click.BadParameter(f"expected X,Y in metres, got {text!r}") from exc
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise click.BadParameter(f"expected X,Y in metres (finite numbers), got {text!r}")
     return (x, y)
 
 

@@ -19,9 +19,7 @@ import math
 import numpy as np
 
 from .._validation import check_int
-
-#: Most beam directions of a scan: beyond, the directions alone take gigabytes.
-MAX_BEAMS = 10**7
+from ..defaults import MAX_BEAMS
 
 
 def check_beam_count(beams) -> int:
