@@ -1,15 +1,18 @@
 """One exploration planning decision on a 400 x 400 map, timed by its parts.
 
 A decision is: traversable cells (inflation), geodesic distances (Dijkstra),
-the MI of a scan at every cell and orientation, and the choice (GBL). The
+the MI of a scan at every cell and orientation (with the sensor's range), and
+the choice (``--planner``, default ``rate``, the default of ``rangemi explore``;
+for ``rate`` also the per-scan check of its stop rule, one range-limited view). The
 map is a generated 400 x 400 office (0.05 m cells) after a short random walk
 of scans, so it mixes free, occupied and unknown space as a real decision
 does. Target (issue 7): the whole decision within 1 s on 2 cores with 36
 orientations.
 
 Run: ``python benchmarks/bench_planning.py [--fov 90] [--orientations 36]
-[--mi-beams 144] [--repeat 5]``. Prints the best time of each part (after one
-warm-up call that compiles or loads the numba kernels).
+[--mi-beams 144] [--max-range 8] [--planner rate] [--repeat 5]``. Prints the
+best time of each part (after one warm-up call that compiles or loads the numba
+kernels).
 """
 
 from __future__ import annotations
@@ -26,7 +29,13 @@ import rangemi
 from rangemi.explore.generate import generate_world
 from rangemi.explore.mapping import integrate_scan
 from rangemi.explore.paths import geodesic, traversable
-from rangemi.explore.planners import GonzalezBanosLatombe, PlanningContext
+from rangemi.explore.planners import (
+    GonzalezBanosLatombe,
+    InformationRate,
+    NearestFrontier,
+    PlanningContext,
+    ViewInformation,
+)
 from rangemi.explore.sensor import RangeSensor
 from rangemi.explore.world import traversable_mask
 
@@ -61,6 +70,8 @@ def main():
     ap.add_argument("--fov", type=float, default=90.0, help="field of view, degrees")
     ap.add_argument("--orientations", type=int, default=36)
     ap.add_argument("--mi-beams", type=int, default=144, help="MI directions over the circle")
+    ap.add_argument("--max-range", type=float, default=8.0, help="sensor range, m (0: none)")
+    ap.add_argument("--planner", default="rate", choices=["rate", "gbl", "frontier"])
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
 
@@ -69,16 +80,20 @@ def main():
     has_fov = "fov" in inspect.signature(rangemi.mutual_information).parameters
     if has_fov:
         extra = {"fov": math.radians(args.fov), "orientations": k}
+        if args.fov >= 360:
+            extra, k = {}, 1
     else:
         print(
             "note: mutual_information has no fov/orientations yet; timing one full-circle "
             "surface (K = 1)"
         )
         extra, k = {}, 1
+    max_range = args.max_range or None
+    extra["max_range"] = max_range
     h = grid.resolution
     print(
         f"map {grid.shape[0]} x {grid.shape[1]} cells, known {grid.known.mean():.0%}, "
-        f"{args.mi_beams} MI beams, K = {k}, fov {args.fov:g} deg, "
+        f"{args.mi_beams} MI beams, K = {k}, fov {args.fov:g} deg, range {max_range} m, "
         f"numba threads {numba.get_num_threads()}"
     )
 
@@ -91,7 +106,12 @@ def main():
         ),
         args.repeat,
     )
-    planner = GonzalezBanosLatombe(0.5)
+    view = ViewInformation(args.mi_beams, max_range, math.radians(args.fov))
+    planner = {
+        "rate": InformationRate(view=view),
+        "gbl": GonzalezBanosLatombe(0.5),
+        "frontier": NearestFrontier(),
+    }[args.planner]
 
     def choose():
         ctx = PlanningContext(
@@ -110,6 +130,7 @@ def main():
     t_choose, goal = best_of(choose, args.repeat)
     everywhere = np.ones(grid.shape, dtype=bool)
     t_worst, _ = best_of(lambda: geodesic(everywhere, (200, 200), h), args.repeat)
+    t_view, _ = best_of(lambda: view(grid, cell, 0.0), args.repeat)
     total = t_trav + t_dist + t_mi + t_choose
     cells = grid.size
     print(f"traversable (inflation)  {1e3 * t_trav:8.1f} ms")
@@ -120,7 +141,8 @@ def main():
         f"MI surface(s)            {1e3 * t_mi:8.1f} ms  "
         f"({1e9 * t_mi / (cells * args.mi_beams):.1f} ns per cell-beam)"
     )
-    print(f"choice (gbl)             {1e3 * t_choose:8.1f} ms")
+    print(f"choice ({args.planner:8s})        {1e3 * t_choose:8.1f} ms")
+    print(f"one view (stop rule, per scan on the way) {1e3 * t_view:.2f} ms")
     print(f"(geodesic distances over an all-free 400 x 400 map: {1e3 * t_worst:.1f} ms)")
     print(f"one decision             {1e3 * total:8.1f} ms  (target <= 1000 ms)")
     print(f"goal: cell {goal.cell}, yaw {goal.yaw:.2f} rad, MI {goal.information:.1f} nats·m")
