@@ -37,6 +37,16 @@ EIGHT_BIT_ATOL = 0.5 / 255 + 1e-12
 MC_RATIO_MARGIN = 0.05
 #: Share of cells whose Monte Carlo ratio must lie within the bounds.
 MC_RATIO_INSIDE = 0.95
+#: The upper conditional bound where it is tight (independent paths) against the
+#: Monte Carlo ratio: 400 samples of a probability near 1/2 (standard error 0.025,
+#: this is 3.2 of them) plus the spread of a scan's coverage over a cell (~0.02).
+MC_TIGHT_ATOL = 0.08
+
+#: A scan's coverage of a cell from 3600 beams against the reach-weighted area
+#: sampled on 8 x 8 points per cell: the sampling's granularity at shadow
+#: edges (1/64 of a cell per point row, measured 0.017) and the beams' spacing
+#: (measured 0.004). A wrong swept area or reach is off by 0.5 or more.
+COVERAGE_SAMPLING_ATOL = 0.03
 
 # --- baselines (rangemi.baselines) -------------------------------------------------
 #: Closed forms against sums of the same terms in another order (float64, <= 100 cells).
