@@ -343,10 +343,15 @@ def noise(map_path, out_dir, values, sigmas, beams, dpi, force):
     paths = [save_figure(figure, out_dir / "noise_sigma.png", dpi=dpi)]
     settings = {"map": Path(map_path).name, "beams": beams, "values": values}
     paths.append(write_noise(rows, out_dir, settings=settings))
+
+    def shown(v, digits):
+        return "-" if v is None else f"{v:.{digits}f}"
+
     for row in rows:
         click.echo(
             f"σ = {row['sigma_m']:g} m: {row['seconds']:.2f} s, correlation with σ = 0 "
-            f"{row['correlation_with_sigma0']:.4f}, frontier share {row['frontier_share']:.3f}"
+            f"{shown(row['correlation_with_sigma0'], 4)}, "
+            f"frontier share {shown(row['frontier_share'], 3)}"
         )
     click.echo("wrote " + ", ".join(str(p) for p in paths))
 

@@ -78,13 +78,21 @@ def summarise(grid, surfaces):
                 "seconds": round(seconds, 2),
                 "mean_free": float(v.mean()),
                 "max_free": float(v.max()),
-                "frontier_share": float(surface[band].sum() / surface[free].sum()),
-                "contrast_p95_over_p50": float(np.percentile(v, 95) / np.percentile(v, 50)),
-                "correlation_with_sigma0": float(np.corrcoef(v, ref)[0, 1]),
+                "frontier_share": _ratio(surface[band].sum(), surface[free].sum()),
+                "contrast_p95_over_p50": _ratio(np.percentile(v, 95), np.percentile(v, 50)),
+                "correlation_with_sigma0": (
+                    float(np.corrcoef(v, ref)[0, 1]) if v.std() > 0 and ref.std() > 0 else None
+                ),
                 "best_view_cell_yx": [int(best[0]), int(best[1])],
             }
         )
     return rows
+
+
+def _ratio(num, den):
+    """``num / den``, or ``None`` (JSON null) where ``den`` is 0: a surface that is
+    0 on most free cells (a tiny map, a few beams) has no median contrast."""
+    return float(num / den) if den > 0 else None
 
 
 def write_noise(rows, out_dir, *, settings: dict) -> Path:

@@ -975,7 +975,7 @@ def _noise(ctx: Context) -> Outcome:
                 _fmt(row["correlation_with_sigma0"], 4),
                 _fmt(d["spearman"], 4),
                 f"{d['best_view_shift_m']:.2f} m",
-                f"{row['frontier_share']:.3f}",
+                _fmt(row["frontier_share"]),
                 f"{1e9 * seconds / cell_beams:.0f} ns",
                 f"{seconds / base_seconds:.1f}x",
             ]
@@ -1016,7 +1016,7 @@ def _noise(ctx: Context) -> Outcome:
             "The distortionless algorithm is more practical and the one used in the rest of "
             "the thesis",
             "§3.2",
-            f"the surfaces keep their shape: Pearson {widest['correlation_with_sigma0']:.3f} "
+            f"the surfaces keep their shape: Pearson {_fmt(widest['correlation_with_sigma0'])} "
             f"with σ = 0 at σ = {widest['sigma_m']:g} m; the best view moves "
             f"{values[widest_key]['best_view_shift_m']:.1f} m",
         ),
@@ -1029,7 +1029,7 @@ def _noise(ctx: Context) -> Outcome:
     return _outcome(
         "Pearson with σ = 0: "
         + ", ".join(
-            f"{r['correlation_with_sigma0']:.3f} (σ = {r['sigma_m']:g} m)" for r in rows[1:]
+            f"{_fmt(r['correlation_with_sigma0'])} (σ = {r['sigma_m']:g} m)" for r in rows[1:]
         ),
         values=values,
         timed=timed,
