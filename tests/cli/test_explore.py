@@ -13,6 +13,7 @@ from rangemi.explore.generate import world_from_spec
 from rangemi.explore.output import read_log_csv
 from rangemi.explore.run import LOG_COLUMNS
 from tests.cli.helpers import assert_one_line_error
+from tests.subprocesses import sigint_default
 
 
 def _run(args):
@@ -289,7 +290,11 @@ def test_ctrl_c_stops_a_long_explore_within_seconds(tmp_path):
     # a world large enough that no loaded machine finishes it before the signal lands
     args = ["-m", "rangemi", "explore", "rooms:400x400:0.1", "--progress", "-o", str(out)]
     proc = subprocess.Popen(
-        [sys.executable, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env
+        [sys.executable, *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=env,
+        preexec_fn=sigint_default,
     )
     try:
         seen = b""
@@ -304,9 +309,10 @@ def test_ctrl_c_stops_a_long_explore_within_seconds(tmp_path):
         sent = time.monotonic()
         stdout, stderr = proc.communicate(timeout=60)
         elapsed = time.monotonic() - sent
-    finally:
+    finally:  # never leave the process (and its pipes) behind
         if proc.poll() is None:
             proc.kill()
+            proc.communicate()
     assert proc.returncode == 130, stderr.decode(errors="replace")[-2000:]
     assert stderr.decode().rstrip().endswith("Error: interrupted")
     assert "aborted" not in stderr.decode() and "Traceback" not in stderr.decode()

@@ -14,6 +14,7 @@ import rangemi
 from rangemi.baselines import fsmi
 from rangemi.mi.engine import BATCHES, batch_stops
 from rangemi.mi.noise import parse_noise
+from tests.subprocesses import sigint_default
 
 
 def _grid():
@@ -76,7 +77,11 @@ def test_ctrl_c_stops_a_long_surface_within_a_second():
         "print('finished', flush=True)\n"
     )
     p = subprocess.Popen(
-        [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        [sys.executable, "-c", code],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=sigint_default,
     )
     try:
         assert p.stdout.readline().strip() == "start"
