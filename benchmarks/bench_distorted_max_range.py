@@ -1,7 +1,7 @@
 """Algorithm 2 with a maximum range: cost against the unlimited Algorithm 2 (issue 15).
 
-Run:  PYTHONPATH=src python benchmarks/bench_max_range.py [--maps ../shared/maps]
-      [--rounds 5] [--ranges 40,160,600] [--lines 24] [--beams 8] [--quick]
+Run:  PYTHONPATH=src python benchmarks/bench_distorted_max_range.py [--maps ../shared/maps]
+      [--rounds 5] [--ranges 40,160,600] [--lines 24] [--beams 8] [--noises ...] [--no-map]
       (or set RANGEMI_SHARED_MAPS)
 
 For ``building_31_incomplete`` (693 x 648, 5 cm) and ``classroom_incomplete_small``
@@ -13,8 +13,7 @@ and 1 cell at 6σ; uniform Δ = 1 cell, exact), one numba thread, prints
   against :func:`distorted_line` (ns per cell, ratio);
 * **map**: the whole-map 2-D sweep (:func:`sweep2d_distorted`, ``--beams``
   directions) with ``reach`` against without (ratio) — what
-  ``mutual_information(noise=..., max_range=...)`` will cost once the engine
-  passes ``reach``;
+  ``mutual_information(noise=..., max_range=...)`` costs;
 
 and the share of start cells whose beam reaches the cut (the rest take an
 exact shortcut: a wall or the map edge first, or only free cells in range).

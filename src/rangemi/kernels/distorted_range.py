@@ -178,7 +178,7 @@ def _slot(cell, ring, cols, nw):
     return s // per_row, (s % per_row) * 2 * nw
 
 
-@jit(inline="always")
+@borrowing_jit
 def _rerun(rate, width, kern, wallv, params, s1, w1, u_c, j, wp, l0, dimension):
     """The truncated world from an empty end at the cut (node frame position
     ``u_c``) over the cut cell's part ``wp`` in range and cells ``j-1 .. l0``:
@@ -190,7 +190,7 @@ def _rerun(rate, width, kern, wallv, params, s1, w1, u_c, j, wp, l0, dimension):
     return v
 
 
-@jit(inline="always")
+@borrowing_jit
 def _window_cut(rate, width, kern, params, cell, w1, store, ring, u_c, j, wp, l0):
     """``T − S_{l0}`` (moments) from the kept windows of the zone ``l0 .. j``.
 
