@@ -1148,6 +1148,12 @@ def _exploration(ctx: Context) -> Outcome:
             "§2",
             f"frontier is best in {wins.get('frontier', 0)} of {len(best_rows)} worlds",
         ),
+        _claim(
+            "Next-best-path heuristics weigh information against distance (ch. 4); rangemi's "
+            "default weighs information per metre (rate, not a thesis heuristic)",
+            "§4.1",
+            f"rate is best in {wins.get('rate', 0)} of {len(best_rows)} worlds",
+        ),
     ]
     return _outcome(
         "best to 95 %: " + ", ".join(f"{k} {v}x" for k, v in sorted(wins.items())),
@@ -1328,7 +1334,7 @@ EXPERIMENTS: dict[str, Experiment] = {
                 },
                 "quick": {
                     "generated": _GENERATED_QUICK,
-                    "planners": ("nbv", "gbl", "conditional", "frontier", "random"),
+                    "planners": ("rate", "nbv", "gbl", "conditional", "frontier", "random"),
                     "seeds": 1,
                     "beams": 60,
                     "max_range": 8.0,
@@ -1343,10 +1349,10 @@ EXPERIMENTS: dict[str, Experiment] = {
                         ("offices", (120, 120), 0.1, 1),
                         ("caves", (120, 120), 0.1, 2),
                     ],
-                    "planners": ("nbv", "gbl", "conditional", "frontier", "random"),
-                    "seeds": 3,
+                    "planners": ("rate", "nbv", "gbl", "conditional", "frontier", "random"),
+                    "seeds": 5,
                     "beams": 100,
-                    "max_range": 30.0,
+                    "max_range": 8.0,
                     "eta": 0.5,
                     "figure_world": "mrpb_office02",
                 },
