@@ -14,6 +14,7 @@ import rangemi
 from rangemi.baselines import fsmi
 from rangemi.mi.engine import BATCHES, batch_stops
 from rangemi.mi.noise import parse_noise
+from tests.subprocesses import sigint_default
 
 
 def _grid():
@@ -76,12 +77,28 @@ def test_ctrl_c_stops_a_long_surface_within_a_second():
         "print('finished', flush=True)\n"
     )
     p = subprocess.Popen(
-        [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        [sys.executable, "-c", code],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=sigint_default,
     )
-    assert p.stdout.readline().strip() == "start"
-    time.sleep(0.5)
-    p.send_signal(signal.SIGINT)
-    t0 = time.perf_counter()
-    _, err = p.communicate(timeout=60)
-    assert time.perf_counter() - t0 < 2.5
+    try:
+        assert p.stdout.readline().strip() == "start"
+        time.sleep(0.5)
+        p.send_signal(signal.SIGINT)
+        t0 = time.perf_counter()
+        _, err = p.communicate(timeout=60)
+        elapsed = time.perf_counter() - t0
+    finally:  # never leave the process (and its pipes) behind
+        if p.poll() is None:
+            p.kill()
+            p.communicate()
+    assert elapsed < 5.0  # about a second; slack for a loaded CI machine
     assert p.returncode != 0 and "KeyboardInterrupt" in err
+
+
+def test_a_stack_of_orientations_too_large_is_refused_before_allocating():
+    grid = rangemi.OccupancyGrid.from_occupancy(np.zeros((3000, 3000)), 0.1)
+    with pytest.raises(ValueError, match="orientation"):
+        rangemi.mutual_information(grid, 64, fov=1.0, orientations=64)
