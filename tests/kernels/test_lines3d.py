@@ -267,6 +267,17 @@ def test_algorithm_2_matches_the_twin():
         np.testing.assert_allclose(got, want, rtol=TWIN_RTOL, atol=TWIN_RTOL * np.abs(want).max())
 
 
+def test_algorithm_2_with_a_range_matches_the_twin():
+    """Each line's voxels in walk order through the range-limited Algorithm 2."""
+    grid = _grid(3, (3, 4, 5))
+    noise = rangemi.GaussianNoise(0.05)
+    got = mutual_information(grid, 6, noise=noise, max_range=0.25)
+    want = serial.mutual_information_3d(grid, 6, None, noise=noise, max_range=0.25)
+    np.testing.assert_allclose(got, want, rtol=TWIN_RTOL, atol=TWIN_RTOL * np.abs(want).max())
+    unlimited = mutual_information(grid, 6, noise=noise)
+    assert np.abs(got - unlimited).max() > 1e-3 * unlimited.max()  # the range matters here
+
+
 def test_the_former_lattice_kernel_matches_its_twin():
     """Kept for the benchmark (benchmarks/bench_3d.py): still the lattice sweep it was."""
     from rangemi.kernels.lattice import sweep3d

@@ -30,6 +30,7 @@ from numba import prange
 
 from .._numba import borrowing_jit, jit, pjit
 from .distorted import STATE, WORK_ROWS, distorted_start, distorted_step
+from .distorted_range import RANGE_ROWS, distorted_range_walk, range_columns
 from .lines3d import (
     LANES,
     LAYOUTS_3D,
@@ -474,16 +475,34 @@ def sweep3d_lines(
 
 @pjit
 def sweep3d_lines_distorted(
-    rate, nz, ny, nx, dirs, weights, scale, out, chunks, kern, wallv, params, work_cols, dimension
+    rate,
+    nz,
+    ny,
+    nx,
+    dirs,
+    weights,
+    scale,
+    out,
+    chunks,
+    kern,
+    wallv,
+    params,
+    work_cols,
+    dimension,
+    reach=np.inf,
 ):
     """Add ``Σ_d weights[d] scale I_d(x)`` (Algorithm 2) to ``out`` for every voxel.
 
     ``rate`` (cell units) and ``out`` are ``(12 or 3, layout_size_3d)`` (the
     layouts of :mod:`.lines3d`); the noise tables ``kern``, ``wallv``,
     ``params`` of :mod:`.distorted` with ``work_cols`` columns of scratch;
-    ``dimension`` 3, or 1 for no volume element. The lines of
-    :func:`sweep3d_lines`, one direction and one line at a time.
+    ``dimension`` 3, or 1 for no volume element; ``reach`` the sensor's
+    maximum range in cells (``inf``: unlimited), its no-return symbol as in
+    :mod:`.distorted_range`. The lines of :func:`sweep3d_lines`, one direction
+    and one line at a time.
     """
+    limited = reach < np.inf
+    room = nx + ny + nz + 4
     for d in range(dirs.shape[0]):
         layout, forward, dr, rel, width, pstart, qstart, geometry, bounds = _plan(
             dirs[d], nz, ny, nx, chunks, out.shape[0]
@@ -502,10 +521,38 @@ def sweep3d_lines_distorted(
                     continue
                 st = np.zeros(STATE)
                 work = np.zeros((WORK_ROWS, work_cols))
+                cols = range_columns(work_cols, room, params, reach) if limited else 1
+                rst = np.zeros((2, STATE))
+                rwork = np.zeros((4, RANGE_ROWS, cols))
+                line = np.zeros((3, room if limited else 1))
+                idx = np.zeros(room if limited else 1, dtype=np.int64)
+                wid = np.zeros(room if limited else 1)
                 for j in range(bounds[s], bounds[s + 1]):
                     for i in range(low, n_p):
                         k0, k1, off = line_window_3d(i, j, pstart, qstart, geometry)
-                        if k0 < k1:
+                        if k0 < k1 and limited:
+                            _distorted_range_line(
+                                rate_l,
+                                rel,
+                                width,
+                                k0,
+                                k1,
+                                off,
+                                wt,
+                                out_l,
+                                kern,
+                                wallv,
+                                params,
+                                rst,
+                                rwork,
+                                reach,
+                                dimension,
+                                not forward,
+                                idx,
+                                wid,
+                                line,
+                            )
+                        elif k0 < k1:
                             _distorted_line(
                                 rate_l,
                                 rel,
@@ -538,6 +585,42 @@ def _distorted_line(
         w = width[n]
         mi = distorted_step(st, work, kern, wallv, params, rate[c], w, dimension)
         out[c] += (wt * w) * mi
+
+
+@borrowing_jit
+def _distorted_range_line(
+    rate,
+    rel,
+    width,
+    k0,
+    k1,
+    off,
+    wt,
+    out,
+    kern,
+    wallv,
+    params,
+    st,
+    work,
+    reach,
+    dimension,
+    reverse,
+    idx,
+    wid,
+    line,
+):
+    """:func:`_distorted_line` with a maximum range ``reach`` (cells): the walk
+    entries gathered in walk order and run by :func:`.distorted_range_walk`."""
+    first, last, step = (k1 - 1, k0 - 1, -1) if reverse else (k0, k1, 1)
+    m = 0
+    for k in range(first, last, step):
+        n = np.uint64(k)
+        idx[m] = rel[n] + off
+        wid[m] = width[n]
+        m += 1
+    distorted_range_walk(rate, idx, wid, m, kern, wallv, params, st, work, reach, dimension, line)
+    for b in range(m):
+        out[np.uint64(idx[b])] += (wt * wid[b]) * line[2, m - 1 - b]
 
 
 def opposite_directions_3d(dirs):
