@@ -246,52 +246,6 @@ def test_2d_sweep_equals_per_beam_sums_on_axis_beams(noise, rtol, max_range):
     np.testing.assert_allclose(got, ref, rtol=rtol, atol=rtol * np.abs(ref).max())
 
 
-def test_3d_sweep_equals_per_beam_values_on_axis_beams():
-    """3-D lattice lines along the axes run along rows of voxels: every crossing of a
-    voxel has the per-beam value of its row, and so has their width-weighted mean."""
-    from rangemi.kernels.lattice import sweep3d_distorted
-
-    grid = _grid(4, (3, 4, 5))
-    h = grid.resolution
-    nz, ny, nx = grid.shape
-    noise = GaussianNoise(0.3)
-    max_range = 1.2
-    t = noise_tables(noise, unit=h)
-    rate = np.ascontiguousarray(grid.rate.ravel() * h)
-    v = np.exp(-grid.rate)
-    for axis, u in enumerate(([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0])):
-        out = np.zeros(grid.size)
-        sweep3d_distorted(
-            rate,
-            nz,
-            ny,
-            nx,
-            np.array([u]),
-            np.ones(1),
-            1.0,
-            1,
-            out,
-            t.kern,
-            t.wallv,
-            t.params,
-            t.cols,
-            3,
-            max_range / h,
-        )
-        ref = np.zeros(grid.shape)
-        for z, y, x in np.ndindex(grid.shape):
-            cells = (v[z, y, x:], v[z, y:, x], v[z::-1, y, x])[axis]
-            ref[z, y, x] = distorted_beam_mutual_information(
-                cells,
-                np.full(cells.size, h),
-                noise=noise,
-                dimension=3,
-                dtheta=h**-2,
-                max_range=max_range,
-            )[0]
-        np.testing.assert_allclose(out.reshape(grid.shape), ref, rtol=1e-9, atol=1e-12)
-
-
 def test_1d_map_with_a_range():
     from rangemi import OccupancyGrid
 

@@ -102,7 +102,6 @@ __all__ = [
     "SUB_BINS",
     "WORK_ROWS",
     "Q",
-    "distorted_crossings",
     "distorted_line",
     "distorted_line_backward",
     "distorted_mi",
@@ -969,21 +968,3 @@ def distorted_trace_line_2d(
     for i in range(m):
         j = idx[i]
         out[j] += wt * distorted_step(st, work, kern, wallv, params, rate[j], wid[i], dimension)
-
-
-@borrowing_jit
-def distorted_crossings(rate, idx, wid, m, kern, wallv, params, st, work, dimension, num, den):
-    """Algorithm 2 along one traced 3-D line, backwards from its far end.
-
-    ``idx[:m]``/``wid[:m]`` are the voxels and widths of the line in walk
-    order (from where a beam along the direction leaves the grid); each voxel
-    ``j`` gets ``num[j] += w MI`` and ``den[j] += w`` (the width-weighted mean
-    of :func:`rangemi.kernels.sweep.fold_direction`).
-    """
-    distorted_start(st, work, wallv, params)
-    for i in range(m):
-        j = idx[i]
-        w = wid[i]
-        mi = distorted_step(st, work, kern, wallv, params, rate[j], w, dimension)
-        num[j] += w * mi
-        den[j] += w

@@ -1,10 +1,12 @@
-"""Every voxel of a 3-D map, Algorithm 1 or 2: lines on a lattice across each direction.
+"""The former 3-D sweep (Algorithm 1): lines on a lattice across each direction.
+
+The engine sweeps 3-D maps on integer line families (:mod:`.sweep3`); this
+kernel is kept as the baseline of ``benchmarks/bench_3d.py``.
 
 Lines lie on a square lattice of spacing :data:`LATTICE_3D` < 1/√2 across the
 direction ``u`` (so every voxel's inscribed ball, hence the voxel, is
 crossed); each is traced backwards with :func:`.raycast.trace3d` and carries
-the recursion state of :mod:`.recursion` (Algorithm 1) or of
-:mod:`.distorted` (Algorithm 2). Each voxel receives the width-weighted mean
+the recursion state of :mod:`.recursion`. Each voxel receives the width-weighted mean
 of the values of its crossings, one value per direction. Directions are
 shared out between threads, each with its own accumulators, summed at the
 end. Inputs are cell-unit arrays; ``out`` receives ``Σ_d weights[d] scale
@@ -19,8 +21,6 @@ import numpy as np
 from numba import prange
 
 from .._numba import jit, pjit
-from .distorted import STATE, WORK_ROWS, distorted_crossings
-from .distorted_range import RANGE_ROWS, distorted_range_walk, range_columns
 from .lines import LINE_OFFSET
 from .raycast import trace3d
 from .reach import STORE_ROWS, reach_segment_1d, reach_segment_3d
@@ -35,7 +35,6 @@ __all__ = [
     "lattice_start",
     "perpendicular_basis",
     "sweep3d",
-    "sweep3d_distorted",
 ]
 
 #: Lattice spacing (cells) of the 3-D lines across a direction.
@@ -176,80 +175,5 @@ def sweep3d(lam, logr, nz, ny, nx, dirs, weights, lam_max, scale, chunks, out, v
                         )
                     else:
                         _crossings(lam, logr, idx, wid, m, lam_max, volume, num, den)
-            fold_direction(acc[c], num, den, weights[d] * scale)
-    add_chunks(acc, out)
-
-
-@pjit
-def sweep3d_distorted(
-    rate,
-    nz,
-    ny,
-    nx,
-    dirs,
-    weights,
-    scale,
-    chunks,
-    out,
-    kern,
-    wallv,
-    params,
-    work_cols,
-    dimension,
-    reach=np.inf,
-):
-    """Add ``Σ_d weights[d] scale I_d(x)`` (Algorithm 2) to ``out`` for every voxel.
-
-    ``rate`` in cell units, the noise tables ``kern``, ``wallv``, ``params``
-    of :mod:`.distorted` with ``work_cols`` columns of scratch; ``dimension``
-    3, or 1 for no volume element; ``reach`` the sensor's maximum range in
-    cells (``max_range / h``; ``inf``, the default: unlimited), its no-return
-    symbol as in :mod:`.distorted_range`. The twin of :func:`sweep3d`: one
-    driver for both, branching per line, measured 5 % slower (and
-    ``numba.literally`` specialisation 50 % slower), so each algorithm keeps
-    its own loop.
-    """
-    acc = np.zeros((chunks, nz * ny * nx))
-    limited = reach < np.inf
-    for c in prange(chunks):
-        num, den, idx, wid = lattice_scratch(nz, ny, nx)
-        st = np.zeros(STATE)
-        work = np.zeros((WORK_ROWS, work_cols))
-        room = idx.size
-        rst = np.zeros((2, STATE))
-        cols = range_columns(work_cols, room, params, reach) if limited else 1
-        rwork = np.zeros((4, RANGE_ROWS, cols))
-        line = np.zeros((3, room if limited else 1))
-        centre, far, steps = lattice_3d(nz, ny, nx)
-        for d in range(c, dirs.shape[0], chunks):
-            u = dirs[d].copy()
-            e1, e2 = perpendicular_basis(u)
-            for ia in range(-steps, steps + 1):
-                for ib in range(-steps, steps + 1):
-                    px, py, pz = lattice_start(centre, far, u, e1, e2, ia, ib)
-                    m = trace3d(nz, ny, nx, px, py, pz, -u[0], -u[1], -u[2], np.inf, idx, wid)
-                    if limited:
-                        distorted_range_walk(
-                            rate,
-                            idx,
-                            wid,
-                            m,
-                            kern,
-                            wallv,
-                            params,
-                            rst,
-                            rwork,
-                            reach,
-                            dimension,
-                            line,
-                        )
-                        for i in range(m):
-                            w = wid[i]
-                            num[idx[i]] += w * line[2, m - 1 - i]
-                            den[idx[i]] += w
-                    else:
-                        distorted_crossings(
-                            rate, idx, wid, m, kern, wallv, params, st, work, dimension, num, den
-                        )
             fold_direction(acc[c], num, den, weights[d] * scale)
     add_chunks(acc, out)
