@@ -62,26 +62,25 @@ def main():
 
 def _surface(args, grid, p, client):
     """One surface locally and on the cluster, alternating."""
-    if grid is not None:
-        small = rangemi.OccupancyGrid.from_occupancy(p[:64, :64], 0.05)
-        rangemi.mutual_information(small, 8)
-        rd.mutual_information(small, 8, client=client)
-        local, dist = [], []
-        for _ in range(args.repeat):
-            t = time.perf_counter()
-            want = rangemi.mutual_information(grid, args.beams)
-            local.append(time.perf_counter() - t)
-            t = time.perf_counter()
-            got = rd.mutual_information(grid, args.beams, client=client)
-            dist.append(time.perf_counter() - t)
-        rss = max(client.run(_rss).values())
-        diff = float(np.abs(got - want).max() / want.max())
-        print(
-            f"surface {args.size}² x {args.beams} beams: one process {min(local):.1f} s, "
-            f"{args.workers} workers {min(dist):.1f} s ({min(local) / min(dist):.2f}x); "
-            f"largest worker RSS {rss / 2**30:.2f} GiB (map {grid.rate.nbytes / 2**30:.2f} GiB "
-            f"as float64); max |difference| {diff:.1e} of the maximum"
-        )
+    small = rangemi.OccupancyGrid.from_occupancy(p[:64, :64], 0.05)
+    rangemi.mutual_information(small, 8)
+    rd.mutual_information(small, 8, client=client)
+    local, dist = [], []
+    for _ in range(args.repeat):
+        t = time.perf_counter()
+        want = rangemi.mutual_information(grid, args.beams)
+        local.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        got = rd.mutual_information(grid, args.beams, client=client)
+        dist.append(time.perf_counter() - t)
+    rss = max(client.run(_rss).values())
+    diff = float(np.abs(got - want).max() / want.max())
+    print(
+        f"surface {args.size}² x {args.beams} beams: one process {min(local):.1f} s, "
+        f"{args.workers} workers {min(dist):.1f} s ({min(local) / min(dist):.2f}x); "
+        f"largest worker RSS {rss / 2**30:.2f} GiB (map {grid.rate.nbytes / 2**30:.2f} GiB "
+        f"as float64); max |difference| {diff:.1e} of the maximum"
+    )
 
 
 def _warm_explore():
@@ -93,23 +92,22 @@ def _grid_runs(args, client):
     """The same grid of runs serially here and as tasks on the cluster."""
     _warm_explore()
     client.run(_warm_explore)
-    if client is not None:
-        shape = (args.world, args.world)
-        worlds = [generate_world("rooms", shape, 0.2, seed=s) for s in range(args.runs // 2)]
-        base = ExplorationConfig(max_range=8.0, beams=60)
-        planners = ["frontier", "rate"]
-        t = time.perf_counter()
-        for w in worlds:
-            for pl in planners:
-                explore(w, replace(base, planner=pl, seed=0, start=None))
-        serial = time.perf_counter() - t
-        t = time.perf_counter()
-        rd.run_grid(worlds, planners, 1, base, client=client)
-        parallel = time.perf_counter() - t
-        print(
-            f"grid of {len(worlds) * len(planners)} runs: one process {serial:.1f} s, "
-            f"{args.workers} workers {parallel:.1f} s ({serial / parallel:.2f}x)"
-        )
+    shape = (args.world, args.world)
+    worlds = [generate_world("rooms", shape, 0.2, seed=s) for s in range(args.runs // 2)]
+    base = ExplorationConfig(max_range=8.0, beams=60)
+    planners = ["frontier", "rate"]
+    t = time.perf_counter()
+    for w in worlds:
+        for pl in planners:
+            explore(w, replace(base, planner=pl, seed=0, start=None))
+    serial = time.perf_counter() - t
+    t = time.perf_counter()
+    rd.run_grid(worlds, planners, 1, base, client=client)
+    parallel = time.perf_counter() - t
+    print(
+        f"grid of {len(worlds) * len(planners)} runs: one process {serial:.1f} s, "
+        f"{args.workers} workers {parallel:.1f} s ({serial / parallel:.2f}x)"
+    )
 
 
 if __name__ == "__main__":
