@@ -1,7 +1,7 @@
 """rangemi.distributed against one process: an MI surface and an exploration grid.
 
 Run: ``python benchmarks/bench_distributed.py [--size 4096] [--beams 200] [--workers 2]
-[--runs 12]``.
+[--runs 60] [--world 96]``.
 
 * **surface**: ``rangemi.mutual_information`` of a random ``--size``² map (60 % free,
   30 % unknown, 10 % occupied, 5 cm cells), ``--beams`` beams, in this process with
@@ -42,9 +42,9 @@ def main():
     ap.add_argument("--size", type=int, default=4096)
     ap.add_argument("--beams", type=int, default=200)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--runs", type=int, default=12)
+    ap.add_argument("--runs", type=int, default=60)
     ap.add_argument("--repeat", type=int, default=2)
-    ap.add_argument("--world", type=int, default=160, help="cells per side of the worlds")
+    ap.add_argument("--world", type=int, default=96, help="cells per side of the worlds")
     ap.add_argument("--no-surface", action="store_true")
     args = ap.parse_args()
     numba.set_num_threads(1)

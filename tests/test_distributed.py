@@ -40,6 +40,61 @@ def test_workers_run_one_numba_thread_and_the_client_keeps_its_environment(clien
         assert (threads, variable) == (1, "1")
 
 
+_SCRIPT_IMPORTING_NUMBA = """
+import json
+import numba  # at the top: the workers import this module before they set their env
+
+from rangemi import distributed as rd
+
+
+def threads(helper):
+    import numba
+
+    if helper:
+        rd.one_numba_thread()
+    return numba.get_num_threads()
+
+
+if __name__ == "__main__":
+    client = rd.local_cluster(1)
+    try:
+        got = [client.submit(threads, h, pure=False).result() for h in (False, True)]
+    finally:
+        client.shutdown()
+    print(json.dumps(got))
+"""
+
+
+def test_tasks_get_one_numba_thread_even_when_the_main_module_imported_numba(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    script = tmp_path / "script.py"
+    script.write_text(_SCRIPT_IMPORTING_NUMBA)
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_NUM_THREADS"}
+    done = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, timeout=120, env=env
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    # [without the helper, with it]: the environment variable alone does not
+    # reach numba in such a worker (it had as many threads as cores here)
+    _, with_helper = json.loads(done.stdout.strip().splitlines()[-1])
+    assert with_helper == 1
+
+
+def test_every_task_function_starts_with_one_numba_thread(monkeypatch):
+    calls = []
+    monkeypatch.setattr(rd, "one_numba_thread", lambda: calls.append(1))
+    world = generate_world("rooms", (16, 16), 0.25, seed=0)
+    rd._explore_task(world, replace(ExplorationConfig(), beams=8, max_decisions=2))
+    assert calls == [1]
+    grid = _grid()
+    plan = rd.DistributedPlan(grid.shape, 8, client=None)
+    rd._partial(grid, plan._setup, (0, 2), grid.resolution)
+    assert calls == [1, 1]
+
+
 def _grid(seed=0, shape=(34, 41)):
     rng = np.random.default_rng(seed)
     p = rng.choice([0.0, 0.0, 0.2, 1.0, np.nan], size=shape)

@@ -17,10 +17,15 @@ retries them), so nothing is lost.
 
 numba in dask, done right (:func:`connect` and :func:`local_cluster` do it):
 
-* one numba thread per dask thread — ``NUMBA_NUM_THREADS=1`` in every worker's
-  environment, passed as the nanny's ``env`` (set in the worker process before
-  its first task imports numba; numba reads it again before it launches its
-  threads). Not through ``distributed.nanny.pre-spawn-environ``: the nanny
+* one numba thread per dask thread — every task of this module starts with
+  ``numba.set_num_threads(1)`` (:func:`one_numba_thread`), and
+  ``NUMBA_NUM_THREADS=1`` goes into every local worker's environment as the
+  nanny's ``env`` so that no idle numba threads are launched. The variable
+  alone is not enough: a worker process imports the client's main module
+  before it sets ``env``, and a script that imports numba (or rangemi's
+  kernels) at its top has fixed numba's thread count by then (measured: two
+  numba threads per worker, two workers 1.6x instead of about 1.9x on two
+  cores). Not through ``distributed.nanny.pre-spawn-environ``: the nanny
   writes that into the *client's* ``os.environ`` too, and numba in the client
   then refuses to compile anything once its own threads run;
 * a shared ``NUMBA_CACHE_DIR``, so that workers load the compiled kernels
@@ -48,6 +53,7 @@ __all__ = [
     "connect",
     "local_cluster",
     "mutual_information",
+    "one_numba_thread",
     "run_grid",
     "session",
 ]
@@ -146,6 +152,15 @@ def _identity(value):
     return value
 
 
+def one_numba_thread() -> None:
+    """Run this thread's numba kernels on one numba thread (the first call of every
+    task here: dask's threads are the parallelism; numba's thread count is per
+    calling thread)."""
+    import numba
+
+    numba.set_num_threads(1)
+
+
 @contextmanager
 def session(scheduler: str, *, timeout: float = CONNECT_TIMEOUT):
     """``with session("local:2") as client:`` — :func:`connect`, then on leaving:
@@ -163,11 +178,19 @@ def session(scheduler: str, *, timeout: float = CONNECT_TIMEOUT):
 
 # ---------------------------------------------------------------------- MI surfaces
 def _batches(setup, workers):
-    """Position ranges ``[lo, hi)`` of the sweep order: a few per worker, whole
-    pairs of opposite directions (full circles)."""
+    """Position ranges ``[lo, hi)`` of the sweep order: one per worker, whole
+    pairs of opposite directions (full circles).
+
+    One batch per worker because a batch's fixed cost is large: its worker
+    lays the map out for the kernels (on a 4096² map about a second and 1 GB
+    of writes) and sends back a whole surface; with four batches per worker
+    two workers ran 4096² x 200 beams only 1.33x faster than one process
+    (benchmarks/bench_distributed.py). Directions cost about the same, so equal
+    counts balance the workers.
+    """
     order, ends = sweep_order(setup.dirs, setup.windows)
     n = order.size
-    wanted = max(1, 4 * workers)
+    wanted = max(1, workers)
     per = max(1, math.ceil(n / wanted))
     cuts, last = [], 0
     for e in ends:
@@ -182,6 +205,7 @@ def _batches(setup, workers):
 
 def _partial(grid, setup, span, tables_unit):
     """One batch on a worker: the partial surface (or window sums) of ``span``."""
+    one_numba_thread()
     sweeper = Sweeper(
         grid,
         setup.noise_rate,
@@ -261,7 +285,10 @@ class DistributedPlan:
         total = None
         for done, future in enumerate(distributed.as_completed(futures), start=1):
             part = future.result()
-            total = part if total is None else total + part
+            if total is None:
+                total = part
+            else:
+                total += part
             if progress is not None:
                 progress(done, len(futures), "direction batches")
         if self._setup.windows is not None:
@@ -302,6 +329,7 @@ def mutual_information(grid, beams=None, *, client, progress=None, **options) ->
 def _explore_task(world, config):
     from .explore.run import explore
 
+    one_numba_thread()
     result = explore(world, config)
     return result
 

@@ -38,6 +38,16 @@ def test_compare_and_mi_on_a_local_cluster_give_the_serial_results(tmp_path, cap
     np.testing.assert_allclose(np.load(out), want, rtol=1e-12, atol=1e-12 * want.max())
 
 
+def test_reproduce_runs_the_exploration_grid_on_a_local_cluster(tmp_path, capsys):
+    common = ["reproduce", "--tiny", "--only", "5.7", "--no-progress"]
+    assert main([*common, "-o", str(tmp_path / "serial")]) == 0
+    status = main([*common, "-o", str(tmp_path / "dask"), "--scheduler", "local:2"])
+    assert status == 0, capsys.readouterr().err
+    serial = _table(tmp_path / "serial" / "5.7" / "table.csv")
+    assert len(serial) >= 2
+    assert _table(tmp_path / "dask" / "5.7" / "table.csv") == serial
+
+
 def _table(path):
     """The table's rows without the planning times (timings differ run to run)."""
     import csv

@@ -8,12 +8,13 @@ CLI's helpers are imported at the top.
 
 from __future__ import annotations
 
+import contextlib
 import os
 from pathlib import Path
 
 import click
 
-from .options import run_folder_options
+from .options import run_folder_options, scheduler_option
 
 __all__ = ["command"]
 
@@ -59,8 +60,9 @@ def _only(ctx, param, value):
     help="Folder of the example maps (../shared/maps) [default: $RANGEMI_SHARED_MAPS]; "
     "without them generated maps stand in, as the report says.",
 )
+@scheduler_option
 @run_folder_options("the experiments' folders, summary.json and report.md")
-def command(quick, tiny, only, jobs, maps, out_dir, force, progress):
+def command(quick, tiny, only, jobs, maps, scheduler, out_dir, force, progress):
     """Run the experiments of the thesis's chapter 5 (SPEC §9) and write a report.
 
     Per experiment DIR/5.x/ holds its figures (PNG), its data (CSV/JSON/NPZ) and
@@ -68,6 +70,8 @@ def command(quick, tiny, only, jobs, maps, out_dir, force, progress):
     thesis's claims beside the measurements. Experiment folders that hold
     results are refused without --force (before anything is computed);
     summary.json and report.md are rebuilt from every experiment folder in DIR.
+    With --scheduler the exploration grid's runs (5.7) are tasks on a dask
+    cluster (the same seeds, so the same table); the rest runs here.
     """
     if quick and tiny:
         raise click.UsageError("give --quick or --tiny, not both")
@@ -80,7 +84,15 @@ def command(quick, tiny, only, jobs, maps, out_dir, force, progress):
     keys = only or list(EXPERIMENTS)
     out = Path(out_dir)
     label = f"{len(keys)} experiment(s), {scale} form"
-    with two_bars(label, unit="experiment", enabled=None if progress else False) as bars:
+    with contextlib.ExitStack() as stack:
+        client = None
+        if scheduler is not None:
+            from .. import distributed
+
+            client = stack.enter_context(distributed.session(scheduler))
+        bars = stack.enter_context(
+            two_bars(label, unit="experiment", enabled=None if progress else False)
+        )
         over, within = bars
         summary = reproduce(
             out,
@@ -91,6 +103,7 @@ def command(quick, tiny, only, jobs, maps, out_dir, force, progress):
             maps=maps,
             progress=over if progress else None,
             detail=within if progress else None,
+            client=client,
         )
     for key, entry in summary["experiments"].items():
         if key in keys:

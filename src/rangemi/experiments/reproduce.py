@@ -66,7 +66,9 @@ Outcome = dict
 @dataclass
 class Context:
     """What an experiment function gets: its folder, size, parameters, the maps
-    folder (None when absent) and a ``progress(done, total, label)`` for its steps."""
+    folder (None when absent), a ``progress(done, total, label)`` for its steps
+    and a dask ``client`` for experiments made of independent runs (None: run
+    them here)."""
 
     out: Path
     scale: str
@@ -74,6 +76,7 @@ class Context:
     maps: Path | None = None
     progress: Callable | None = None
     notes: list = field(default_factory=list)
+    client: object | None = None
 
     def step(self, done, total, label: str) -> None:
         if self.progress is not None:
@@ -118,7 +121,9 @@ class Experiment:
     """One experiment: its section, title, function and parameters per scale.
 
     ``alone``: it measures times, so it never runs beside another experiment
-    and keeps every numba thread.
+    and keeps every numba thread. ``distributed``: it is a grid of independent
+    runs that go to a dask client's workers when one is given (it then runs in
+    the calling process, which alone writes its files).
     """
 
     key: str
@@ -126,6 +131,7 @@ class Experiment:
     run: Callable[[Context], Outcome]
     params: dict
     alone: bool = False
+    distributed: bool = False
 
 
 # ---------------------------------------------------------------------- helpers
@@ -1084,7 +1090,14 @@ def _exploration(ctx: Context) -> Outcome:
     figures = []
     worlds, where = _worlds(ctx)
     base = ExplorationConfig(beams=p["beams"], max_range=p["max_range"], eta=p["eta"])
-    runs = run_grid(worlds, list(p["planners"]), p["seeds"], base, progress=ctx.step)
+    if ctx.client is None:
+        runs = run_grid(worlds, list(p["planners"]), p["seeds"], base, progress=ctx.step)
+    else:  # every run a task on the cluster; the same seeds, so the same rows
+        from .. import distributed
+
+        runs = distributed.run_grid(
+            worlds, list(p["planners"]), p["seeds"], base, client=ctx.client, progress=ctx.step
+        )
     rows = summarise(runs)
     write_table(rows, ctx.out / "table.csv", ctx.out / "table.md")
     with (ctx.out / "runs.jsonl").open("w") as f:
@@ -1357,6 +1370,7 @@ EXPERIMENTS: dict[str, Experiment] = {
                     "figure_world": "mrpb_office02",
                 },
             },
+            distributed=True,
         ),
     )
 }
@@ -1439,14 +1453,18 @@ def _parameters(key: str, scale: str, overrides) -> tuple[dict, dict]:
     return params | changed, changed
 
 
-def run_experiment(key: str, out, scale: str, maps=None, progress=None, overrides=None) -> dict:
+def run_experiment(
+    key: str, out, scale: str, maps=None, progress=None, overrides=None, client=None
+) -> dict:
     """Run one experiment into ``out/key`` and write its ``params.json`` and
-    ``result.json``; returns the result (``status`` "done" or "failed")."""
+    ``result.json``; returns the result (``status`` "done" or "failed").
+    ``client``: a dask client for the runs of the exploration grid (5.7)."""
     exp = EXPERIMENTS[key]
     folder = Path(out) / key
     folder.mkdir(parents=True, exist_ok=True)
     params, changed = _parameters(key, scale, overrides)
-    ctx = Context(folder, scale, params, None if maps is None else Path(maps), progress)
+    maps = None if maps is None else Path(maps)
+    ctx = Context(folder, scale, params, maps, progress, client=client)
     _write_json(
         folder / "params.json",
         {"experiment": key, "scale": scale, "params": params, "changed": changed},
@@ -1493,6 +1511,7 @@ def reproduce(
     overrides=None,
     progress=None,
     detail=None,
+    client=None,
 ) -> dict:
     """Run the experiments of :data:`EXPERIMENTS` into ``out_dir``; write the summary
     and the report.
@@ -1526,6 +1545,10 @@ def reproduce(
     detail : callable, optional
         ``progress(done, total, label)`` within the experiment running (only
         with ``jobs=1``: workers do not report their steps).
+    client : distributed.Client, optional
+        Run the exploration grid's runs (5.7) as tasks on this dask cluster
+        (:func:`rangemi.distributed.run_grid`: the same seeds, so the same
+        table); only this process writes files. The other experiments run here.
 
     Returns
     -------
@@ -1560,7 +1583,11 @@ def reproduce(
         if progress is not None:
             progress(len(results), len(keys), label)
 
-    parallel = [k for k in keys if not EXPERIMENTS[k].alone] if jobs > 1 else []
+    def pooled(key: str) -> bool:
+        exp = EXPERIMENTS[key]
+        return not exp.alone and not (exp.distributed and client is not None)
+
+    parallel = [k for k in keys if pooled(k)] if jobs > 1 else []
     if len(parallel) > 1:
         import multiprocessing
 
@@ -1591,7 +1618,7 @@ def reproduce(
         if key in results:
             continue
         tell(f"{key} {EXPERIMENTS[key].title}")
-        results[key] = run_experiment(key, out, scale, maps, detail, overrides)
+        results[key] = run_experiment(key, out, scale, maps, detail, overrides, client)
     tell("report")
     summary = write_summary(out)
     write_report(out)
