@@ -11,8 +11,8 @@ and 1 cell at 6σ; uniform Δ = 1 cell, exact), one numba thread, prints
 * **lines**: the line kernel on ``--lines`` rows and as many columns of the
   map (beam order), :func:`distorted_line_range` at each ``--ranges`` (cells)
   against :func:`distorted_line` (ns per cell, ratio);
-* **map**: the whole-map 2-D sweep (:func:`sweep2d_distorted`, ``--beams``
-  directions) with ``reach`` against without (ratio) — what
+* **map**: the whole-map 2-D sweep (the engine's ``Sweeper`` and ``sweep_all``,
+  ``--beams`` directions) with ``reach`` against without (ratio) — what
   ``mutual_information(noise=..., max_range=...)`` costs;
 
 and the share of start cells whose beam reaches the cut (the rest take an
@@ -35,7 +35,6 @@ import numpy as np
 import rangemi
 from rangemi.kernels.distorted import STATE, WORK_ROWS, distorted_line
 from rangemi.kernels.distorted_range import distorted_line_range, range_scratch
-from rangemi.kernels.distorted_sweep import sweep2d_distorted
 from rangemi.mi.noise import GaussianNoise, UniformNoise, noise_tables
 
 NOISES = {
@@ -157,39 +156,16 @@ def _alternate(cases, rounds):
 
 
 def _map_cases(grid, t, beams, ranges):
-    """The 2-D map sweep without and with each range (the engine's arrays)."""
+    """The 2-D map sweep without and with each range (the engine's sweeps)."""
+    from rangemi.defaults import DEFAULT_NOISE_RATE
     from rangemi.geometry import beam_directions
+    from rangemi.mi.engine import Sweeper, sweep_all
 
-    h = grid.resolution
-    ny, nx = grid.shape
-    rate = np.ascontiguousarray(grid.rate.ravel() * h)
-    rate_t = np.ascontiguousarray(grid.rate.T.ravel() * h)
     dirs, weights = beam_directions(2, beams)
-    out = np.zeros(ny * nx)
-    out_t = np.zeros(ny * nx)
-    idx = np.empty((1, nx + ny + 4), dtype=np.int64)
-    wid = np.empty((1, nx + ny + 4))
 
-    def run(reach):
-        sweep2d_distorted(
-            rate,
-            rate_t,
-            ny,
-            nx,
-            dirs,
-            weights,
-            h,
-            out,
-            out_t,
-            idx,
-            wid,
-            t.kern,
-            t.wallv,
-            t.params,
-            t.cols,
-            2,
-            reach,
-        )
+    def run(reach):  # cells
+        sweeper = Sweeper(grid, DEFAULT_NOISE_RATE, True, tables=t, reach=reach)
+        sweep_all(sweeper, dirs, weights)
 
     return [("unlimited", lambda: run(np.inf))] + [
         (f"r_max {r:g}", lambda r=r: run(r)) for r in ranges

@@ -197,40 +197,16 @@ def test_2d_sweep_equals_per_beam_sums_on_axis_beams(noise, rtol, max_range):
     """With the 4 axis beams every line is a row or column: each cell's value is the
     sum of the per-beam API along its row/column (the exact uniform quadrature
     bisects to a tolerance that depends on the length unit: equal to its accuracy)."""
-    from rangemi.kernels.distorted_sweep import sweep2d_distorted
+    from rangemi.defaults import DEFAULT_NOISE_RATE
+    from rangemi.mi.engine import Sweeper, sweep_all
 
     grid = _grid(1, (5, 7))
     h = grid.resolution
     ny, nx = grid.shape
-    t = noise_tables(noise, unit=h)
-    rate = np.ascontiguousarray(grid.rate.ravel() * h)
-    rate_t = np.ascontiguousarray(grid.rate.T.ravel() * h)
+    tables = noise_tables(noise, unit=h)
+    sweeper = Sweeper(grid, DEFAULT_NOISE_RATE, True, tables=tables, reach=max_range / h)
     dirs = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
-    weights = np.full(4, np.pi / 2)
-    out = np.zeros(ny * nx)
-    out_t = np.zeros(ny * nx)
-    idx = np.empty((1, nx + ny + 4), dtype=np.int64)
-    wid = np.empty((1, nx + ny + 4))
-    sweep2d_distorted(
-        rate,
-        rate_t,
-        ny,
-        nx,
-        dirs,
-        weights,
-        h,
-        out,
-        out_t,
-        idx,
-        wid,
-        t.kern,
-        t.wallv,
-        t.params,
-        t.cols,
-        2,
-        max_range / h,
-    )
-    got = out.reshape(ny, nx) + out_t.reshape(nx, ny).T
+    got = sweep_all(sweeper, dirs, np.full(4, np.pi / 2))[0]
     v = np.exp(-grid.rate)
     ref = np.zeros(grid.shape)
     for y in range(ny):
