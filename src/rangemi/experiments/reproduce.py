@@ -1081,6 +1081,20 @@ def _worlds(ctx: Context) -> tuple[list, str]:
     return worlds, "generated worlds (" + ", ".join(w.name for w in worlds) + ")"
 
 
+def _wins_headline(wins: dict, worlds: int) -> str:
+    """Which planner needed the fewest metres to 95 % coverage in how many worlds.
+
+    >>> _wins_headline({"gbl": 2, "rate": 5}, 7)
+    'fewest metres to 95 %: rate in 5 of 7 worlds, gbl in 2'
+    """
+    if not wins:
+        return f"no planner reached 95 % in any of {worlds} worlds"
+    ranked = sorted(wins.items(), key=lambda kv: (-kv[1], kv[0]))
+    parts = [f"{name} in {count}" for name, count in ranked]
+    parts[0] += f" of {worlds} world{'s' if worlds != 1 else ''}"
+    return "fewest metres to 95 %: " + ", ".join(parts)
+
+
 def _exploration(ctx: Context) -> Outcome:
     from ..explore import ExplorationConfig, run_grid, summarise
     from ..explore.compare import write_table
@@ -1169,7 +1183,7 @@ def _exploration(ctx: Context) -> Outcome:
         ),
     ]
     return _outcome(
-        "best to 95 %: " + ", ".join(f"{k} {v}x" for k, v in sorted(wins.items())),
+        _wins_headline(wins, len(best_rows)),
         values=values,
         timed=timed,
         claims=claims,
