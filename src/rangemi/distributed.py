@@ -98,7 +98,8 @@ def local_cluster(workers: int, *, cache_dir=None, memory_limit="auto"):
         threads_per_worker=1,
         processes=True,
         memory_limit=memory_limit,
-        dashboard_address=None,
+        dashboard_address=":0",  # a free port: None meant the fixed 8787, and a second
+        # cluster on the machine (another process, a parallel test) then failed to start
         env=_worker_environment(cache_dir),
     )
     return distributed.Client(cluster)
