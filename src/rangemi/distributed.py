@@ -341,7 +341,9 @@ def run_grid(worlds, planners, seeds, base, *, client, on_result=None, progress=
     Runs are independent and seeded exactly as in the serial grid, so the rows
     (and the tables made from them) are identical; results come back to the
     client, which alone calls ``on_result`` (e.g. to write the run's files).
-    A run whose worker dies is re-run on another (dask retries it).
+    A run whose worker dies is re-run on another (dask retries it). With
+    ``client=None`` the runs are made here, one after another
+    (:func:`rangemi.explore.run_grid` itself; dask is not needed).
 
     Returns
     -------
@@ -350,6 +352,10 @@ def run_grid(worlds, planners, seeds, base, *, client, on_result=None, progress=
     """
     from dataclasses import replace
 
+    if client is None:
+        from .explore.compare import run_grid as serial_grid
+
+        return serial_grid(worlds, planners, seeds, base, on_result=on_result, progress=progress)
     distributed = _distributed()
     progress = as_progress(progress)
     seeds = list(range(seeds)) if isinstance(seeds, int) else list(seeds)

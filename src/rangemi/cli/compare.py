@@ -7,6 +7,7 @@ distance to 90 % and 95 % coverage (CSV + markdown). Worlds are given as to
 
 from __future__ import annotations
 
+from contextlib import nullcontext
 from pathlib import Path
 
 import click
@@ -54,7 +55,8 @@ def command(worlds, planners, seeds, out_dir, force, progress, coarsen, schedule
     the runs finished so far (and the interrupted one, stopped: interrupted)
     are kept under runs/, no table is written, and it exits with status 130.
     """
-    from ..explore.compare import run_grid, summarise, write_table
+    from .. import distributed
+    from ..explore.compare import summarise, write_table
     from ..explore.run import ExplorationInterrupted
     from ..viz import save_figure
     from ..viz.explore import compare_figure
@@ -71,16 +73,15 @@ def command(worlds, planners, seeds, out_dir, force, progress, coarsen, schedule
         _save_run(result, out)
 
     try:
-        with progress_bar("exploration runs", unit="run", enabled=progress) as tick:
-            if scheduler is None:
-                runs = run_grid(loaded, names, seeds, base, on_result=save, progress=tick)
-            else:  # every run a task; only this process writes files
-                from .. import distributed
-
-                with distributed.session(scheduler) as client:
-                    runs = distributed.run_grid(
-                        loaded, names, seeds, base, client=client, on_result=save, progress=tick
-                    )
+        # with --scheduler every run is a task; only this process writes files
+        cluster = nullcontext() if scheduler is None else distributed.session(scheduler)
+        with (
+            cluster as client,
+            progress_bar("exploration runs", unit="run", enabled=progress) as tick,
+        ):
+            runs = distributed.run_grid(
+                loaded, names, seeds, base, client=client, on_result=save, progress=tick
+            )
     except ExplorationInterrupted as stop:
         if stop.result is not None:
             save(stop.result)

@@ -1096,7 +1096,8 @@ def _wins_headline(wins: dict, worlds: int) -> str:
 
 
 def _exploration(ctx: Context) -> Outcome:
-    from ..explore import ExplorationConfig, run_grid, summarise
+    from ..distributed import run_grid
+    from ..explore import ExplorationConfig, summarise
     from ..explore.compare import write_table
     from ..viz.explore import compare_figure
 
@@ -1104,14 +1105,10 @@ def _exploration(ctx: Context) -> Outcome:
     figures = []
     worlds, where = _worlds(ctx)
     base = ExplorationConfig(beams=p["beams"], max_range=p["max_range"], eta=p["eta"])
-    if ctx.client is None:
-        runs = run_grid(worlds, list(p["planners"]), p["seeds"], base, progress=ctx.step)
-    else:  # every run a task on the cluster; the same seeds, so the same rows
-        from .. import distributed
-
-        runs = distributed.run_grid(
-            worlds, list(p["planners"]), p["seeds"], base, client=ctx.client, progress=ctx.step
-        )
+    # with a client every run is a task on its cluster (the same seeds, the same rows)
+    runs = run_grid(
+        worlds, list(p["planners"]), p["seeds"], base, client=ctx.client, progress=ctx.step
+    )
     rows = summarise(runs)
     write_table(rows, ctx.out / "table.csv", ctx.out / "table.md")
     with (ctx.out / "runs.jsonl").open("w") as f:
