@@ -100,14 +100,34 @@ def test_noise_is_gaussian_and_seeded():
         s.scan(w, (5.0, 5.0, 0.0))
 
 
-def test_noisy_ranges_stay_in_bounds():
+def test_noisy_ranges_are_never_negative():
     occ = np.zeros((10, 10), bool)
     occ[:, 5] = True
     w = World(occ, 0.1, (0, 0))
     s = RangeSensor(beams=64, max_range=0.5, noise=0.3)
     scan = s.scan(w, (0.25, 0.55, 0.0), rng=np.random.default_rng(0))
-    assert (scan.ranges >= 0).all() and (scan.ranges <= 0.5).all()
+    assert (scan.ranges >= 0).all()
     assert (scan.ranges[~scan.hits] == 0.5).all()
+
+
+def test_a_hit_within_range_keeps_its_noise_past_the_range():
+    # the MI's model of the reading: Y = R + N for R < r_max, no return for R >= r_max
+    occ = np.zeros((20, 40), bool)
+    occ[:, 30] = True  # wall face at x = 3.0 m
+    w = World(occ, 0.1, (0, 0))
+    x0 = 0.05
+    yaw0 = [(x0, 1.05, 0.0)]
+    near = RangeSensor(beams=1, fov=0.01, max_range=2.96, noise=0.1)  # R = 2.95 < r_max
+    readings = np.array([near.scan(w, *yaw0, rng=np.random.default_rng(k)) for k in range(400)])
+    hits = np.array([r.hits[0] for r in readings])
+    ranges = np.array([r.ranges[0] for r in readings])
+    assert hits.all()
+    assert (ranges > 2.96).sum() > 50  # about half the noise lies beyond the range
+    assert abs(ranges.mean() - 2.95) < 4 * 0.1 / math.sqrt(400)
+    far = RangeSensor(beams=1, fov=0.01, max_range=2.9, noise=0.1)  # R = 2.95 >= r_max
+    for k in range(50):
+        scan = far.scan(w, *yaw0, rng=np.random.default_rng(k))
+        assert not scan.hits[0] and scan.ranges[0] == 2.9
 
 
 @pytest.mark.parametrize(

@@ -37,7 +37,8 @@ class Scan:
     directions : ndarray, shape (B, 2)
         Unit vector ``(dx, dy)`` of every beam (the mapper retraces exactly these).
     ranges : ndarray, shape (B,)
-        Measured distance in metres; the maximum range where nothing was hit.
+        Measured distance in metres; the maximum range where nothing was hit
+        (a noisy hit near the maximum may read a little beyond it).
     hits : ndarray of bool, shape (B,)
         True where the beam ended on an obstacle (or the edge of the world).
     """
@@ -109,10 +110,11 @@ class RangeSensor:
     fov : float
         Field of view in radians, in ``(0, 2π]``.
     max_range : float
-        Maximum range in metres; beams that hit nothing report it.
+        Maximum range in metres; beams that hit nothing within it report it.
     noise : NoiseModel, optional
-        Range noise added to the ranges of beams that hit (``None``: exact
-        ranges). Also accepted, as everywhere a setting names the noise
+        Range noise added to the ranges of beams that hit within
+        ``max_range`` (``None``: exact ranges; see :meth:`scan`). Also
+        accepted, as everywhere a setting names the noise
         (:func:`rangemi.mi.noise.as_noise`): a spec such as ``"gaussian:0.05"``
         or a Gaussian σ in metres (0: exact).
     """
@@ -163,8 +165,17 @@ class RangeSensor:
         Returns
         -------
         Scan
-            Noisy ranges are kept within ``[0, max_range]``: a reading beyond
-            the maximum becomes "nothing hit".
+            A beam whose true range ``R`` is below ``max_range`` hits and
+            reports ``max(R + N, 0)``, also where the noise carries it past
+            ``max_range``; a beam with nothing within ``max_range`` reports no
+            return (``hits`` False, range ``max_range``). That is the reading
+            the MI's range model scores (``rangemi.mutual_information(...,
+            noise=..., max_range=...)``: ``R + N`` for ``R < r_max``, a
+            distinct no-return symbol otherwise), so what the planner expects
+            and what the robot measures agree. A real lidar driver censors the
+            noisy value instead (:meth:`Scan.from_ranges` drops readings at or
+            beyond the range); the two differ only for ``R`` within the noise's
+            half-width of ``max_range``.
         """
         x, y, yaw = (float(v) for v in pose)
         if not all(math.isfinite(v) for v in (x, y, yaw)):
@@ -181,9 +192,5 @@ class RangeSensor:
         ranges[~hits] = self.max_range
         if self.noise is not None:
             noisy = ranges[hits] + self.noise.sample(rng, int(hits.sum()))
-            noisy = np.maximum(noisy, 0.0)
-            beyond = noisy >= self.max_range
-            ranges[hits] = np.where(beyond, self.max_range, noisy)
-            hit_idx = np.flatnonzero(hits)
-            hits[hit_idx[beyond]] = False
+            ranges[hits] = np.maximum(noisy, 0.0)
         return Scan((x, y, yaw), dirs, ranges, hits)
