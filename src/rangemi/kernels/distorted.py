@@ -102,6 +102,7 @@ __all__ = [
     "SUB_BINS",
     "WORK_ROWS",
     "Q",
+    "distorted_advance",
     "distorted_line",
     "distorted_line_backward",
     "distorted_mi",
@@ -865,6 +866,16 @@ def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
     float
         ``h(Z) − h(Z|M)`` (per unit dθ) of a beam starting at the cell entry.
     """
+    distorted_advance(st, work, kern, wallv, params, lam, w, dimension)
+    if lam == math.inf:
+        return 0.0
+    return distorted_mi(st, work, params, dimension)
+
+
+@jit(inline="always")
+def distorted_advance(st, work, kern, wallv, params, lam, w, dimension):
+    """:func:`distorted_step` without the MI: only the state, for a beam whose MI
+    is not wanted at this cell (the zone re-run of :mod:`.distorted_range`)."""
     exact = params[MODE] == EXACT_BOX
     if lam == 0.0:
         if w > 0.0:
@@ -872,7 +883,7 @@ def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
             st[_NEAR] += w
     elif lam == math.inf:
         distorted_start(st, work, wallv, params)
-        return 0.0
+        return
     elif w > 0.0:
         if exact:
             p, x, W0, W1, W2, V0, V1, V2 = box_piece(work, int(st[_OFF]), params, lam, w, dimension)
@@ -884,7 +895,6 @@ def distorted_step(st, work, kern, wallv, params, lam, w, dimension):
         st[_NEAR] = 0.0
     if exact and w > 0.0:  # the cell joins the stack of cells behind the next one
         st[_OFF] = box_push(work, int(st[_OFF]), lam, w, 2.0 * params[STEPS] * params[STEP])
-    return distorted_mi(st, work, params, dimension)
 
 
 @jit(inline="always")

@@ -60,7 +60,9 @@ from .distorted import (
     STATE,
     SUB_BINS,
     WORK_ROWS,
+    distorted_advance,
     distorted_line,
+    distorted_mi,
     distorted_own,
     distorted_position,
     distorted_start,
@@ -83,11 +85,19 @@ __all__ = [
 
 # rows of work[2] (one column per cell boundary of the line, beam order):
 # distance from the line's start, optical depth since the last occupied cell,
-# the unlimited pass's node frame and whether a cell's window is kept, then
-# the unlimited moments after each cell
+# the unlimited pass's node frame and whether a cell's window is to be kept
+# (a partly free cell in the zone of a replayed beam), the unlimited moments
+# after each cell; where a kept window lies in the ring (row, column), a kept
+# cell's e^{-λw}, P(l0 → l) of the zone being replayed; and, per start cell,
+# what its beam needs (_KIND) with its cut cell j and first zone cell l0
 _S, _X, _UA, _KEPT, _MOM = 0, 1, 2, 3, 4
+_SR, _SC, _PC, _PZ, _KIND, _J, _L0 = range(_MOM + MOMENTS, _MOM + MOMENTS + 7)
 #: Rows of each plane of the range kernel's ``work``.
-RANGE_ROWS = max(WORK_ROWS, _MOM + MOMENTS)
+RANGE_ROWS = max(WORK_ROWS, _L0 + 1)
+# what a beam needs: the unlimited MI (it stops before the cut, or an opaque
+# stretch hides the zone), 0 (only free cells in range), the zone re-run, the
+# zone replayed from kept windows
+_UNLIMITED, _NOTHING, _RERUN, _REPLAY = 0.0, 1.0, 2.0, 3.0
 #: Round-off bound (relative to the terms it is the difference of) within which
 #: a range-limited MI is 0, as for :data:`.distorted.ROUNDING`.
 _ROUNDING = 1e-12
@@ -95,10 +105,13 @@ _ROUNDING = 1e-12
 #: of widths that place both, is at the cut: beyond range.
 _AT_CUT = 1e-12
 # work[0]: the line's own scratch; work[1]: the zone's (re-run or replay, with
-# the replayed f^c and its log in rows _FC, _LFC); work[2]: per cell; work[3]:
-# the ring of kept windows (cell l in slot l % ring: E then Δφ, 2 * _window(params)
-# columns per slot, slots packed along the rows)
+# the replayed f^c and its φ in rows _FC, _LFC); work[2]: per cell; work[3]: the
+# ring of kept windows, one slot of _SLOT windows per kept cell, slots packed
+# along the rows: the cell's own density E, then the cumulative node sums of
+# its window integrand Δφ z^q and of E z^q (q = 0, 1, 2; z from the cell's
+# entry, from the lowest node up)
 _FC, _LFC = WORK_ROWS - 2, WORK_ROWS - 1
+_SLOT = 1 + MOMENTS
 
 
 @jit(inline="always")
@@ -124,10 +137,10 @@ def range_columns(cols, n, params, reach):
     c = max(cols, n + 2)
     ring = _ring(params, reach)
     if ring > 0:
-        per_row = max(1, c // (2 * _window(params)))
+        per_row = max(1, c // (_SLOT * _window(params)))
         rows = (ring + per_row - 1) // per_row
         if rows > RANGE_ROWS:
-            c = max(c, (ring + RANGE_ROWS - 1) // RANGE_ROWS * 2 * _window(params))
+            c = max(c, (ring + RANGE_ROWS - 1) // RANGE_ROWS * _SLOT * _window(params))
     return c
 
 
@@ -171,27 +184,106 @@ def _transport(p, w, x, A0, A1, A2, M0, M1, M2):
 
 
 @jit(inline="always")
-def _slot(cell, ring, cols, nw):
-    """``(row, column)`` of cell ``cell``'s kept window in ``work[3]``."""
-    per_row = cols // (2 * nw)
-    s = cell % ring
-    return s // per_row, (s % per_row) * 2 * nw
+def _next_slot(s, r, c0, ring, per_row, width):
+    """The ring slot after slot ``s`` at ``(row r, column c0)`` (slots ``width``
+    columns wide, ``per_row`` to a row, ``ring`` in all): ``(s, r, c0)``."""
+    s += 1
+    if s == ring:
+        return 0, 0, 0
+    if c0 + 2 * width > per_row * width:
+        return s, r + 1, 0
+    return s, r, c0 + width
+
+
+@jit(inline="always")
+def _keep(rate, width, params, cell, store, w0, i, r, c0, dimension):
+    """Keep cell ``i``'s window (just stepped by the unlimited pass, ``w0``) in the
+    ring slot at ``(row r, column c0)``: its own density ``E`` and the cumulative
+    node sums of ``Δφ z^q`` and ``E z^q`` (``q < dimension``); and its ``e^{-λw}``.
+
+    With the sums a zone takes a cell's offsets over the nodes below its cut
+    (the set ``S`` of :func:`_window_cut`) as one entry instead of a pass."""
+    dr = params[STEP]
+    nw = np.uint64(_window(params))
+    u_hi = cell[_UA, i]
+    mlo, mhi = piece_window(cell[_UA, i + 1], u_hi, params)
+    ru = np.uint64(r)
+    cu = np.uint64(c0)
+    a0 = a1 = a2 = e0 = e1 = e2 = 0.0
+    for m in range(mlo, mhi + 1):
+        t = np.uint64(m - mlo)
+        e = w0[OWN_ROW, t]
+        a = w0[DPHI_ROW, t]
+        q = cu + t
+        store[ru, q] = e
+        a0 += a
+        e0 += e
+        store[ru, q + nw] = a0
+        store[ru, q + np.uint64(4) * nw] = e0
+        if dimension >= 2:
+            z = u_hi - m * dr
+            a1 += a * z
+            e1 += e * z
+            store[ru, q + np.uint64(2) * nw] = a1
+            store[ru, q + np.uint64(5) * nw] = e1
+            if dimension >= 3:
+                a2 += a * z * z
+                e2 += e * z * z
+                store[ru, q + np.uint64(3) * nw] = a2
+                store[ru, q + np.uint64(6) * nw] = e2
+    cell[_SR, i] = r
+    cell[_SC, i] = c0
+    cell[_PC, i] = math.exp(-rate[i] * width[i])
+
+
+@jit(inline="always")
+def _sums_below(params, cell, store, k, mz, dimension):
+    """Kept cell ``k``'s window sums ``(Σ Δφ z^q, Σ E z^q) dr`` (``q < dimension``,
+    0 above) over its nodes below ``mz`` (:func:`_keep`)."""
+    dr = params[STEP]
+    mlo, mhi = piece_window(cell[_UA, k + 1], cell[_UA, k], params)
+    top = min(mhi, mz - 1) - mlo
+    a0 = a1 = a2 = e0 = e1 = e2 = 0.0
+    if top >= 0:
+        nw = np.uint64(_window(params))
+        r = np.uint64(cell[_SR, k])
+        q = np.uint64(cell[_SC, k]) + np.uint64(top) + nw
+        a0 = store[r, q] * dr
+        e0 = store[r, q + np.uint64(3) * nw] * dr
+        if dimension >= 2:
+            a1 = store[r, q + nw] * dr
+            e1 = store[r, q + np.uint64(4) * nw] * dr
+        if dimension >= 3:
+            a2 = store[r, q + np.uint64(2) * nw] * dr
+            e2 = store[r, q + np.uint64(5) * nw] * dr
+    return a0, a1, a2, e0, e1, e2
+
+
+@jit(inline="always")
+def _gather(params, cell, store, w1, k, P, mb, mz):
+    """``f^c += P E_k`` (kept cell ``k``'s own density) on the nodes ``mb .. mz-1``."""
+    mlo, mhi = piece_window(cell[_UA, k + 1], cell[_UA, k], params)
+    r = np.uint64(cell[_SR, k])
+    c0 = np.uint64(cell[_SC, k])
+    for m in range(max(mlo, mb), min(mhi, mz - 1) + 1):
+        w1[_FC, np.uint64(m - mb)] += P * store[r, c0 + np.uint64(m - mlo)]
 
 
 @borrowing_jit
-def _rerun(rate, width, kern, wallv, params, s1, w1, u_c, j, wp, l0, dimension):
+def _rerun(rate, width, kern, wallv, params, s1, w1, u_c, j, wp, l0, dimension, mi):
     """The truncated world from an empty end at the cut (node frame position
     ``u_c``) over the cut cell's part ``wp`` in range and cells ``j-1 .. l0``:
-    Algorithm 2's own step. Returns the MI of the beam entering ``l0``."""
+    Algorithm 2's own step. Returns the MI of the beam entering ``l0`` when
+    ``mi`` (else 0: only the state is wanted)."""
     distorted_start_empty(s1, w1, params, u_c)
-    v = distorted_step(s1, w1, kern, wallv, params, rate[j], wp, dimension)
+    distorted_advance(s1, w1, kern, wallv, params, rate[j], wp, dimension)
     for k in range(j - 1, l0 - 1, -1):
-        v = distorted_step(s1, w1, kern, wallv, params, rate[k], width[k], dimension)
-    return v
+        distorted_advance(s1, w1, kern, wallv, params, rate[k], width[k], dimension)
+    return distorted_mi(s1, w1, params, dimension) if mi else 0.0
 
 
 @borrowing_jit
-def _window_cut(rate, width, kern, params, cell, w1, store, ring, u_c, j, wp, l0):
+def _window_cut(rate, width, kern, params, cell, w1, store, u_c, j, wp, l0, dimension):
     """``T − S_{l0}`` (moments) from the kept windows of the zone ``l0 .. j``.
 
     Only the nodes ``m < mZ`` (below ``u_c + Δ``: the set ``S``) see the cut.
@@ -200,97 +292,81 @@ def _window_cut(rate, width, kern, params, cell, w1, store, ring, u_c, j, wp, l0
     sums of ``(−φ(f^c_{l0}), f^c_{l0}) z^k`` (nothing lies beyond the cut), and
     elsewhere they are the unlimited offsets. So
     ``T − S_{l0} = sums_S(f^c_{l0}) − Σ_l carried(offsets of l on S) − carried(S_{j+1})``
-    with ``f^c_{l0} = Σ_l P(l0→l) E_l`` (kept own densities; the cut cell's part
-    in range convolved afresh) on the ``2K`` nodes where it is not 0, and the
-    unlimited offsets on ``S`` from the kept window integrands (no logarithms).
+    with ``f^c_{l0} = Σ_l P(l0→l) E_l`` (kept own densities; the part of a cut
+    cell in range convolved afresh, unless it is the whole cell) on the ``2K``
+    nodes where it is not 0, and the unlimited offsets on ``S`` from the
+    cumulative sums of the kept windows (:func:`_keep`), one entry per cell.
     """
     dr = params[STEP]
     inv_dr = params[INV_STEP]
     K = int(params[STEPS])
-    nw = _window(params)
-    cols = store.shape[1]
     jc = int(math.floor(u_c * inv_dr))
     mb = jc - K + 1  # lowest node of f^c
     mz = jc + K + 1  # nodes m >= mz do not see the cut
-    x0 = cell[_X, l0]
     for q in range(2 * K):
         w1[_FC, np.uint64(q)] = 0.0
+    # ---- P(l0 → k) for k = l0 .. j+1, from the cells' e^{-λw}
+    cell[_PZ, l0] = 1.0
+    for k in range(l0, j + 1):
+        p = cell[_PC, k] if rate[k] > 0.0 and width[k] > 0.0 else 1.0
+        cell[_PZ, k + 1] = cell[_PZ, k] * p
     # ---- the cut cell: its part in range (f^c), and its unlimited offsets on S
     lam = rate[j]
     u_hi = cell[_UA, j]
-    Pj = math.exp(-(cell[_X, j] - x0))
-    if lam > 0.0 and wp > 0.0:
-        distorted_own(w1, kern, params, lam, u_c, u_hi)
-        mlo_c, mhi_c = piece_window(u_c, u_hi, params)
-        for m in range(max(mlo_c, mb), min(mhi_c, mz - 1) + 1):
-            w1[_FC, np.uint64(m - mb)] += Pj * w1[OWN_ROW, np.uint64(m - mlo_c)]
-    a0 = a1 = a2 = e0 = e1 = e2 = 0.0
-    if cell[_KEPT, j] != 0.0:
-        mlo, mhi = piece_window(cell[_UA, j + 1], u_hi, params)
-        r, c0 = _slot(j, ring, cols, nw)
-        for m in range(mlo, min(mhi, mz - 1) + 1):
-            t = np.uint64(c0 + m - mlo)
-            a = store[r, t + np.uint64(nw)]
-            e = store[r, t]
-            z = u_hi - m * dr
-            a0 += a
-            a1 += a * z
-            a2 += a * z * z
-            e0 += e
-            e1 += e * z
-            e2 += e * z * z
-    U0, U1, U2, V0, V1, V2 = a0 * dr, a1 * dr, a2 * dr, e0 * dr, e1 * dr, e2 * dr
+    Pj = cell[_PZ, j]
+    U0 = U1 = U2 = V0 = V1 = V2 = 0.0
+    if lam > 0.0 and width[j] > 0.0:
+        if wp == width[j]:  # the whole cell is in range: its kept E
+            _gather(params, cell, store, w1, j, Pj, mb, mz)
+        elif wp > 0.0:
+            distorted_own(w1, kern, params, lam, u_c, u_hi)
+            mlo_c, mhi_c = piece_window(u_c, u_hi, params)
+            for m in range(max(mlo_c, mb), min(mhi_c, mz - 1) + 1):
+                w1[_FC, np.uint64(m - mb)] += Pj * w1[OWN_ROW, np.uint64(m - mlo_c)]
+        U0, U1, U2, V0, V1, V2 = _sums_below(params, cell, store, j, mz, dimension)
     # ---- the zone's full cells, towards the start
     for k in range(j - 1, l0 - 1, -1):
         w = width[k]
         lam = rate[k]
-        x = lam * w if lam > 0.0 else 0.0
-        U0, U1, U2, V0, V1, V2 = _transport(math.exp(-x), w, x, U0, U1, U2, V0, V1, V2)
-        if lam == 0.0 or w == 0.0:
-            continue  # a free cell: no window
-        u_hi = cell[_UA, k]
-        mlo, mhi = piece_window(cell[_UA, k + 1], u_hi, params)
-        r, c0 = _slot(k, ring, cols, nw)
-        Pk = math.exp(-(cell[_X, k] - x0))
-        a0 = a1 = a2 = e0 = e1 = e2 = 0.0
-        for m in range(mlo, min(mhi, mz - 1) + 1):
-            t = np.uint64(c0 + m - mlo)
-            a = store[r, t + np.uint64(nw)]
-            e = store[r, t]
-            if m >= mb:
-                w1[_FC, np.uint64(m - mb)] += Pk * e
-            z = u_hi - m * dr
-            a0 += a
-            a1 += a * z
-            a2 += a * z * z
-            e0 += e
-            e1 += e * z
-            e2 += e * z * z
-        U0 += a0 * dr
-        U1 += a1 * dr
-        U2 += a2 * dr
-        V0 += e0 * dr
-        V1 += e1 * dr
-        V2 += e2 * dr
+        if lam == 0.0 or w == 0.0:  # a free cell: no window
+            U0, U1, U2, V0, V1, V2 = _transport(1.0, w, 0.0, U0, U1, U2, V0, V1, V2)
+            continue
+        U0, U1, U2, V0, V1, V2 = _transport(cell[_PC, k], w, lam * w, U0, U1, U2, V0, V1, V2)
+        _gather(params, cell, store, w1, k, cell[_PZ, k], mb, mz)
+        a0, a1, a2, e0, e1, e2 = _sums_below(params, cell, store, k, mz, dimension)
+        U0 += a0
+        U1 += a1
+        U2 += a2
+        V0 += e0
+        V1 += e1
+        V2 += e2
     # ---- the truncated density of the beam entering l0, on the nodes where it lives
-    u0 = cell[_UA, l0]
+    for q in range(2 * K):  # its φ first (a loop of logarithms that vectorises)
+        qu = np.uint64(q)
+        f = w1[_FC, qu]
+        f = f if f > 0.0 else 0.0
+        w1[_FC, qu] = f
+        w1[_LFC, qu] = -f * fast_ln(f)
+    z0 = cell[_UA, l0] - mb * dr
     a0 = a1 = a2 = e0 = e1 = e2 = 0.0
     for q in range(2 * K):
-        f = w1[_FC, np.uint64(q)]
-        f = f if f > 0.0 else 0.0
-        a = -f * fast_ln(f)
-        z = u0 - (mb + q) * dr
+        qu = np.uint64(q)
+        f = w1[_FC, qu]
+        a = w1[_LFC, qu]
         a0 += a
-        a1 += a * z
-        a2 += a * z * z
         e0 += f
-        e1 += f * z
-        e2 += f * z * z
+        if dimension >= 2:
+            z = z0 - q * dr
+            a1 += a * z
+            e1 += f * z
+            if dimension >= 3:
+                a2 += a * z * z
+                e2 += f * z * z
     # ---- minus the unlimited state beyond the cut cell, carried to l0
     B0, B1, B2, N0, N1, N2 = _transport(
-        math.exp(-(cell[_X, j + 1] - x0)) if rate[j] < math.inf else 0.0,
+        cell[_PZ, j + 1],
         cell[_S, j + 1] - cell[_S, l0],
-        cell[_X, j + 1] - x0,
+        cell[_X, j + 1] - cell[_X, l0],
         cell[_MOM, j + 1],
         cell[_MOM + 1, j + 1],
         cell[_MOM + 2, j + 1],
@@ -334,6 +410,56 @@ def distorted_line_range_rerun(
 
 
 @borrowing_jit
+def _plan(rate, width, n, params, cell, reach, margin, ring):
+    """What each start cell's beam needs (``cell[_KIND]``, with its cut cell and
+    first zone cell in ``cell[_J]``, ``cell[_L0]``), and which cells' windows the
+    unlimited pass keeps (``cell[_KEPT]``: the partly free cells of replayed
+    zones). From the positions and optical depths alone, before the pass."""
+    wall = n  # first occupied cell at or after i (n: the map edge)
+    j = n - 1  # the cell holding the cut
+    l0 = n - 1  # first cell of the zone
+    low = n  # lowest cell marked kept so far
+    for i in range(n):
+        cell[_KEPT, i] = 0.0
+    for i in range(n - 1, -1, -1):
+        cell[_KIND, i] = _UNLIMITED
+        if rate[i] == math.inf:
+            wall = i
+            continue
+        c = cell[_S, i] + reach
+        if c - cell[_S, wall] > _AT_CUT * c:
+            continue  # stopped before the cut; a wall at c (to rounding) is beyond range
+        while j > i and (j >= wall or cell[_S, j] >= c):
+            j -= 1
+        wp = c - cell[_S, j]
+        if wp > width[j]:
+            wp = width[j]
+        xc = cell[_X, j] - cell[_X, i]
+        if rate[j] > 0.0:
+            xc += rate[j] * wp
+        if xc <= 0.0:  # only free cells within range: the symbol for sure
+            cell[_KIND, i] = _NOTHING
+            continue
+        if l0 > j:
+            l0 = j
+        while l0 > i and cell[_S, l0] + margin > c:
+            l0 -= 1
+        cell[_J, i] = j
+        cell[_L0, i] = l0
+        kind = _REPLAY if l0 > i and j - i < ring else _RERUN
+        for k in range(l0, j + 1):  # every partly free zone cell a regular piece
+            free = not (rate[k] > 0.0 and width[k] > 0.0)
+            if kind == _REPLAY and not free and not regular_piece(rate[k], width[k], params):
+                kind = _RERUN
+        cell[_KIND, i] = kind
+        if kind == _REPLAY:
+            for k in range(min(j, low - 1), l0 - 1, -1):
+                if rate[k] > 0.0 and width[k] > 0.0:
+                    cell[_KEPT, k] = 1.0
+            low = min(low, l0)
+
+
+@borrowing_jit
 def _range_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work, reach, out, fast):
     if not reach < math.inf:
         distorted_line(rate, width, n, dimension, dtheta, kern, wallv, params, st[0], work[0], out)
@@ -345,12 +471,15 @@ def _range_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work
     cell = work[2]
     store = work[3]
     dr = params[STEP]
-    margin = 2.0 * params[STEPS] * dr + 2.0 * dr  # 2Δ and two steps of node rounding
+    margin = 2.0 * params[STEPS] * dr  # 2Δ: a cell's offsets see F_R within w + 2Δ of its entry
+    if params[MODE] != EXACT_BOX:
+        margin += 2.0 * dr  # and two steps of node rounding
     vol = reach ** (dimension - 1)
     nw = _window(params)
     ring = _ring(params, reach) if fast else 0
-    if ring > 0:  # what work[3] holds
-        ring = min(ring, store.shape[0] * (store.shape[1] // (2 * nw)))
+    per_row = store.shape[1] // (_SLOT * nw)
+    ring = min(ring, store.shape[0] * per_row)  # what work[3] holds
+    slot, sr, sc = ring - 1, 0, 0  # the slot last written (the next is slot 0)
     # ---- positions and optical depths (reset after each occupied cell)
     cell[_S, 0] = 0.0
     cell[_X, 0] = 0.0
@@ -363,64 +492,44 @@ def _range_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work
             cell[_X, i + 1] = cell[_X, i] + lam * width[i]
         else:
             cell[_X, i + 1] = cell[_X, i]
+    _plan(rate, width, n, params, cell, reach, margin, ring)
     distorted_start(s0, w0, wallv, params)
     cell[_UA, n] = distorted_position(s0)
     for k in range(MOMENTS):
         cell[_MOM + k, n] = s0[k]
-    wall = n  # first occupied cell at or after i (n: the map edge)
-    j = n - 1  # the cell holding the cut
-    l0 = n - 1  # first cell of the zone
     for i in range(n - 1, -1, -1):
         # ---- the unlimited line, one cell further: its moments, frame and window
         mi_unl = distorted_step(s0, w0, kern, wallv, params, rate[i], width[i], dimension)
         for k in range(MOMENTS):
             cell[_MOM + k, i] = s0[k]
         cell[_UA, i] = distorted_position(s0)
-        cell[_KEPT, i] = 0.0
-        if ring > 0 and regular_piece(rate[i], width[i], params):
-            mlo, mhi = piece_window(cell[_UA, i + 1], cell[_UA, i], params)
-            r, c0 = _slot(i, ring, store.shape[1], nw)
-            for t in range(mhi - mlo + 1):
-                tu = np.uint64(t)
-                store[r, np.uint64(c0) + tu] = w0[OWN_ROW, tu]
-                store[r, np.uint64(c0 + nw) + tu] = w0[DPHI_ROW, tu]
-            cell[_KEPT, i] = 1.0
+        if cell[_KEPT, i] != 0.0:
+            slot, sr, sc = _next_slot(slot, sr, sc, ring, per_row, _SLOT * nw)
+            _keep(rate, width, params, cell, store, w0, i, sr, sc, dimension)
         # ---- the beam starting at cell i
-        if rate[i] == math.inf:
-            wall = i
-        c = cell[_S, i] + reach
-        if rate[i] == math.inf or c - cell[_S, wall] > _AT_CUT * c:
-            # stopped before the cut; a wall at c (to rounding of the sums) is beyond range
+        kind = cell[_KIND, i]
+        if kind == _UNLIMITED:
             out[i] = dtheta * mi_unl
             continue
-        while j > i and (j >= wall or cell[_S, j] >= c):
-            j -= 1
+        if kind == _NOTHING:
+            out[i] = 0.0
+            continue
+        j = int(cell[_J, i])
+        l0 = int(cell[_L0, i])
+        c = cell[_S, i] + reach
         wp = c - cell[_S, j]
         if wp > width[j]:
             wp = width[j]
         xc = cell[_X, j] - cell[_X, i]
         if rate[j] > 0.0:
             xc += rate[j] * wp
-        if xc <= 0.0:  # only free cells within range: the symbol for sure
-            out[i] = 0.0
-            continue
         sym = math.exp(-xc) * xc * vol  # −P ln P r_max^(n−1)
-        if l0 > j:
-            l0 = j
-        while l0 > i and cell[_S, l0] + margin > c:
-            l0 -= 1
         L = cell[_X, l0] - cell[_X, i]
         P = math.exp(-L)
         if l0 > i and P == 0.0:  # an opaque stretch hides the zone
             out[i] = dtheta * mi_unl
             continue
         u_c = cell[_UA, j + 1] + (width[j] - wp)  # the cut in the unlimited node frame
-        replay = l0 > i and ring > 0 and j - i < ring
-        if replay:  # every zone cell free or kept (and the cut cell's part regular)
-            for k in range(l0, j + 1):
-                if rate[k] > 0.0 and width[k] > 0.0 and cell[_KEPT, k] == 0.0:
-                    replay = False
-                    break
         W = cell[_S, l0] - cell[_S, i]
         aS, bS = _carried(
             P,
@@ -435,15 +544,15 @@ def _range_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work
             params,
             dimension,
         )
-        if replay:
+        if kind == _REPLAY:
             d0, d1, d2, n0, n1, n2 = _window_cut(
-                rate, width, kern, params, cell, w1, store, ring, u_c, j, wp, l0
+                rate, width, kern, params, cell, w1, store, u_c, j, wp, l0, dimension
             )
             ad, bd = _carried(P, W, L, d0, d1, d2, n0, n1, n2, params, dimension)
             mi = mi_unl + (ad - bd) + sym
             size = abs(mi_unl) + abs(aS) + abs(bS) + abs(ad) + abs(bd) + abs(sym)
         else:
-            v = _rerun(rate, width, kern, wallv, params, s1, w1, u_c, j, wp, l0, dimension)
+            v = _rerun(rate, width, kern, wallv, params, s1, w1, u_c, j, wp, l0, dimension, l0 == i)
             if l0 == i:  # the zone reaches the start: v is the truncated beam's MI
                 mi = v + sym
                 size = abs(v) + abs(sym)
