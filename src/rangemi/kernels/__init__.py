@@ -14,7 +14,9 @@ once and convert from metres. Compilation options live in
   (:mod:`~rangemi.kernels.lattice`: the former lattice sweep, kept for the
   benchmark, and Algorithm 2 on it);
 * :mod:`~rangemi.kernels.distorted`, :mod:`~rangemi.kernels.box`,
-  :mod:`~rangemi.kernels.distorted_sweep` — Algorithm 2;
+  :mod:`~rangemi.kernels.distorted_sweep` — Algorithm 2
+  (:mod:`~rangemi.kernels.distorted_range`, :mod:`~rangemi.kernels.box_cut`:
+  with a maximum range);
 * :mod:`~rangemi.kernels.coverage` — what given scans measure (conditional MI);
 * :mod:`~rangemi.kernels.raycast` — exact grid traversal (baselines, simulator);
 * :mod:`~rangemi.kernels.fastlog` — a branch-free logarithm.

@@ -41,6 +41,22 @@ cell's entry (Lemma 3.6). For the beam starting at cell ``i`` with its cut at
   changes. When the zone reaches the start (``r_max < 2Δ`` + a cell), the
   re-run is the whole truncated beam.
 
+Cost: ``T − S_{l0}`` without re-running the zone (what the re-run,
+:func:`distorted_line_range_rerun`, spends ~5 unlimited steps per beam on):
+
+* node grid (:func:`_window_cut`): on a fixed node set the zone's offsets
+  telescope, so ``T − S_{l0}`` is the node sums of ``φ(f^c_{l0})`` on the ``2K``
+  nodes of the cut's window (the one integral taken anew, ``f^c`` from the zone
+  cells' kept own densities) minus the zone's unlimited offsets below
+  ``c + Δ`` and the state beyond the cut cell. The unlimited pass keeps, for
+  the cells of zones only (:func:`_plan` finds them from the line before the
+  pass), each window's own density and its *cumulative* node sums
+  (:func:`_keep`): a zone takes a cell's offsets below its cut as one entry;
+* box noise (:func:`.box_cut.box_cut`): with ``f = g + b + h`` (in range, the
+  rest of the cut cell, beyond it), ``T − S_{l0}`` is minus the state beyond
+  the cut cell plus ``∫ z^k [φ(f) − φ(g) − φ(h)]`` over ``[c − Δ, c + e + Δ]``,
+  ``e`` the rest of the cut cell: one window integrated exactly.
+
 Exact shortcuts: the beam meets an occupied cell or the map edge before the
 cut → the unlimited MI; no range mass before the cut (only free cells) → 0;
 an opaque stretch (``e^{-λw} = 0``) before the zone → unlimited.
@@ -53,6 +69,7 @@ import math
 import numpy as np
 
 from .._numba import borrowing_jit, jit
+from .box_cut import box_cut
 from .distorted import (
     DPHI_ROW,
     MOMENTS,
@@ -96,8 +113,8 @@ _SR, _SC, _PC, _PZ, _KIND, _J, _L0 = range(_MOM + MOMENTS, _MOM + MOMENTS + 7)
 RANGE_ROWS = max(WORK_ROWS, _L0 + 1)
 # what a beam needs: the unlimited MI (it stops before the cut, or an opaque
 # stretch hides the zone), 0 (only free cells in range), the zone re-run, the
-# zone replayed from kept windows
-_UNLIMITED, _NOTHING, _RERUN, _REPLAY = 0.0, 1.0, 2.0, 3.0
+# zone replayed from kept windows (node grid), the window at the cut (box noise)
+_UNLIMITED, _NOTHING, _RERUN, _REPLAY, _BOX_CUT = 0.0, 1.0, 2.0, 3.0, 4.0
 #: Round-off bound (relative to the terms it is the difference of) within which
 #: a range-limited MI is 0, as for :data:`.distorted.ROUNDING`.
 _ROUNDING = 1e-12
@@ -410,11 +427,54 @@ def distorted_line_range_rerun(
 
 
 @borrowing_jit
-def _plan(rate, width, n, params, cell, reach, margin, ring):
+def _box_window(rate, width, n, params, cell, w1, c, j, wp, l0, dimension):
+    """``T − S_{l0}`` (moments) for box noise from the window at the cut
+    (:func:`.box_cut.box_cut`, scratch ``w1``): ``−carried(S_{j+1})`` plus the
+    window's ``α ∫ z^k ψ + α ln α ∫ z^k b̂`` (``A``) and ``−α ∫ z^k b̂`` (``M``),
+    ``z`` from the entry of ``l0``. The last value is False where the window
+    cannot be scaled (the zone is then re-run)."""
+    T0, T1, T2, B0, B1, B2, ok = box_cut(
+        rate, width, n, cell[_S], cell[_X], params, w1, c, j, wp, dimension
+    )
+    if not ok:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
+    x0 = cell[_X, l0]
+    xc = cell[_X, j] + (rate[j] * wp if rate[j] > 0.0 else 0.0)
+    alpha = math.exp(-(xc - x0)) * 0.5 / (params[STEPS] * params[STEP])
+    la = math.log(alpha) if alpha > 0.0 else 0.0
+    cp = c - cell[_S, l0]  # the cut from the entry of l0: z = cp + t
+    Z0, Z1, Z2 = T0, cp * T0 + T1, cp * cp * T0 + 2.0 * cp * T1 + T2
+    Y0, Y1, Y2 = B0, cp * B0 + B1, cp * cp * B0 + 2.0 * cp * B1 + B2
+    C0, C1, C2, N0, N1, N2 = _transport(
+        math.exp(-(cell[_X, j + 1] - x0)),
+        cell[_S, j + 1] - cell[_S, l0],
+        cell[_X, j + 1] - x0,
+        cell[_MOM, j + 1],
+        cell[_MOM + 1, j + 1],
+        cell[_MOM + 2, j + 1],
+        cell[_MOM + 3, j + 1],
+        cell[_MOM + 4, j + 1],
+        cell[_MOM + 5, j + 1],
+    )
+    return (
+        alpha * (Z0 + la * Y0) - C0,
+        alpha * (Z1 + la * Y1) - C1,
+        alpha * (Z2 + la * Y2) - C2,
+        -alpha * Y0 - N0,
+        -alpha * Y1 - N1,
+        -alpha * Y2 - N2,
+        True,
+    )
+
+
+@borrowing_jit
+def _plan(rate, width, n, params, cell, reach, margin, ring, box):
     """What each start cell's beam needs (``cell[_KIND]``, with its cut cell and
     first zone cell in ``cell[_J]``, ``cell[_L0]``), and which cells' windows the
     unlimited pass keeps (``cell[_KEPT]``: the partly free cells of replayed
-    zones). From the positions and optical depths alone, before the pass."""
+    zones). From the positions and optical depths alone, before the pass;
+    ``box``: beams whose zone does not reach the start take the window at the
+    cut (:func:`.box_cut.box_cut`)."""
     wall = n  # first occupied cell at or after i (n: the map edge)
     j = n - 1  # the cell holding the cut
     l0 = n - 1  # first cell of the zone
@@ -447,6 +507,9 @@ def _plan(rate, width, n, params, cell, reach, margin, ring):
         cell[_J, i] = j
         cell[_L0, i] = l0
         kind = _REPLAY if l0 > i and j - i < ring else _RERUN
+        if box and l0 > i:
+            cell[_KIND, i] = _BOX_CUT
+            continue
         for k in range(l0, j + 1):  # every partly free zone cell a regular piece
             free = not (rate[k] > 0.0 and width[k] > 0.0)
             if kind == _REPLAY and not free and not regular_piece(rate[k], width[k], params):
@@ -492,7 +555,8 @@ def _range_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work
             cell[_X, i + 1] = cell[_X, i] + lam * width[i]
         else:
             cell[_X, i + 1] = cell[_X, i]
-    _plan(rate, width, n, params, cell, reach, margin, ring)
+    box = fast and params[MODE] == EXACT_BOX
+    _plan(rate, width, n, params, cell, reach, margin, ring, box)
     distorted_start(s0, w0, wallv, params)
     cell[_UA, n] = distorted_position(s0)
     for k in range(MOMENTS):
@@ -544,10 +608,17 @@ def _range_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work
             params,
             dimension,
         )
-        if kind == _REPLAY:
+        ok = kind == _REPLAY
+        d0 = d1 = d2 = n0 = n1 = n2 = 0.0
+        if kind == _BOX_CUT:
+            d0, d1, d2, n0, n1, n2, ok = _box_window(
+                rate, width, n, params, cell, w1, c, j, wp, l0, dimension
+            )
+        elif ok:
             d0, d1, d2, n0, n1, n2 = _window_cut(
                 rate, width, kern, params, cell, w1, store, u_c, j, wp, l0, dimension
             )
+        if ok:
             ad, bd = _carried(P, W, L, d0, d1, d2, n0, n1, n2, params, dimension)
             mi = mi_unl + (ad - bd) + sym
             size = abs(mi_unl) + abs(aS) + abs(bS) + abs(ad) + abs(bd) + abs(sym)
