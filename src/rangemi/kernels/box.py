@@ -58,12 +58,25 @@ import numpy as np
 from .._numba import borrowing_jit, jit
 from .params import STEP, STEPS
 
-__all__ = ["box_capacity", "box_near", "box_piece", "box_push", "box_start", "box_start_empty"]
+__all__ = [
+    "ENTROPY_FLOOR",
+    "GAUSS_WEIGHTS",
+    "KRONROD_NODES",
+    "KRONROD_WEIGHTS",
+    "SEED_EFOLDS",
+    "box_capacity",
+    "box_near",
+    "box_piece",
+    "box_push",
+    "box_start",
+    "box_start_empty",
+]
 
 
-# Gauss–Kronrod 15/7 on [-1, 1] (QUADPACK's dqk15): nodes 0..7 (the last is 0),
-# Kronrod weights, and the Gauss weights of the odd nodes 1, 3, 5, 7
-_XK = np.array(
+#: Gauss–Kronrod 15/7 on [-1, 1] (QUADPACK's dqk15): nodes 0..7 (the last is 0),
+#: Kronrod weights, and the Gauss weights of the odd nodes 1, 3, 5, 7 (the inner API of
+#: the box kernels, shared with :mod:`.box_cut`)
+KRONROD_NODES = np.array(
     [
         0.991455371120812639206854697526329,
         0.949107912342758524526189684047851,
@@ -75,7 +88,7 @@ _XK = np.array(
         0.0,
     ]
 )
-_WK = np.array(
+KRONROD_WEIGHTS = np.array(
     [
         0.022935322010529224963732008058970,
         0.063092092629978553290700663189204,
@@ -87,7 +100,7 @@ _WK = np.array(
         0.209482141084727828012999174891714,
     ]
 )
-_WG = np.array(
+GAUSS_WEIGHTS = np.array(
     [
         0.0,
         0.129484966168869693270611432679082,
@@ -105,10 +118,10 @@ _WG = np.array(
 _RTOL = 1e-6
 #: first part of a piece, in e-folds of its fastest exponential (15 Kronrod
 #: points integrate e^{-16t} on [0, 1] to 2e-13)
-_SEED = 16.0
+SEED_EFOLDS = 16.0
 #: ...or to this fraction of the entropy density near the cell (parts that
 #: hardly contribute)
-_FLOOR = 1e-9
+ENTROPY_FLOOR = 1e-9
 #: rows of ``work``: the stack of cells behind, the breakpoints, the bisection stack
 _WID, _RATE, _BP, _TODO = 0, 1, 2, 3
 
@@ -229,7 +242,7 @@ def _gk15(za, zb, ta, tb, mapped, k, lam, w, delta, c, pc, behind, wall, Fj, Sj,
     ab = 0.0
     for i in range(15):
         q = i if i < 8 else i - 8  # nodes x_0..x_7 (x_7 = 0), then -x_0..-x_6
-        t = mid + half * (_XK[q] if i < 8 else -_XK[q])
+        t = mid + half * (KRONROD_NODES[q] if i < 8 else -KRONROD_NODES[q])
         if mapped:
             u = 1.0 - t
             z = za + span * t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
@@ -241,14 +254,14 @@ def _gk15(za, zb, ta, tb, mapped, k, lam, w, delta, c, pc, behind, wall, Fj, Sj,
         dphi *= jac
         ev *= jac
         zk = 1.0 if k == 0 else (z if k == 1 else z * z)
-        wk = _WK[q]
+        wk = KRONROD_WEIGHTS[q]
         s0 += wk * dphi
         s1 += wk * dphi * z
         s2 += wk * dphi * z * z
         e0 += wk * ev
         e1 += wk * ev * z
         e2 += wk * ev * z * z
-        wd = wk - _WG[q]
+        wd = wk - GAUSS_WEIGHTS[q]
         gs += wd * dphi * zk
         ge += wd * ev * zk
         ab += wk * (abs(dphi) + abs(ev)) * abs(zk)
@@ -302,9 +315,9 @@ def box_piece(work, count, params, lam, w, dimension):
     # stack with x = z - w + Δ
     k = dimension - 1
     # a part is done when |Kronrod − Gauss| <= _RTOL of its own absolute
-    # integral, or below _FLOOR of the entropy density near the cell
+    # integral, or below ENTROPY_FLOOR of the entropy density near the cell
     # (c |ln c| (2Δ)^k per unit length)
-    floor = _FLOOR * c * (1.0 + abs(math.log(c))) * max(1.0, (2.0 * delta) ** k)
+    floor = ENTROPY_FLOOR * c * (1.0 + abs(math.log(c))) * max(1.0, (2.0 * delta) ** k)
     s0 = 0.0
     s1 = 0.0
     s2 = 0.0
@@ -352,8 +365,8 @@ def box_piece(work, count, params, lam, w, dimension):
             r = rj
         top = 0
         t_hi = 1.0
-        if r * span > _SEED:
-            t_hi = _SEED / (r * span)
+        if r * span > SEED_EFOLDS:
+            t_hi = SEED_EFOLDS / (r * span)
         t_lo = 0.0
         while True:
             if t_hi > 1.0 or 3 * top + 6 > cap:
@@ -366,7 +379,7 @@ def box_piece(work, count, params, lam, w, dimension):
             top += 1
             if t_hi >= 1.0:
                 break
-            t_lo, t_hi = t_hi, t_hi + 2.0 * (t_hi - t_lo)  # widths 1, 2, 4, ... x _SEED / r
+            t_lo, t_hi = t_hi, t_hi + 2.0 * (t_hi - t_lo)  # widths 1, 2, 4, ... x SEED_EFOLDS / r
         # bisect until each part meets its tolerance
         while top > 0:
             top -= 1
@@ -410,7 +423,7 @@ def _near_gk15(za, zb, mapped, oj, Fj, Sj, rj, delta):
     g = 0.0
     for i in range(15):
         qi = i if i < 8 else i - 8
-        t = 0.5 + 0.5 * (_XK[qi] if i < 8 else -_XK[qi])
+        t = 0.5 + 0.5 * (KRONROD_NODES[qi] if i < 8 else -KRONROD_NODES[qi])
         if mapped:
             u = 1.0 - t
             z = za + span * t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
@@ -425,8 +438,8 @@ def _near_gk15(za, zb, mapped, oj, Fj, Sj, rj, delta):
         if f > 0.0:
             info = -math.log1p(-tail) if tail < 0.5 else -math.log(f)
             v = (delta - z) * f * info * jac
-        s += _WK[qi] * v
-        g += (_WK[qi] - _WG[qi]) * v
+        s += KRONROD_WEIGHTS[qi] * v
+        g += (KRONROD_WEIGHTS[qi] - GAUSS_WEIGHTS[qi]) * v
     return 0.5 * s, 0.5 * abs(g), 0.5 * abs(s)
 
 
@@ -446,7 +459,7 @@ def box_near(work, count, params):
     delta = params[STEPS] * dr
     c = 0.5 / delta
     cap = work.shape[1]
-    floor = _FLOOR * delta
+    floor = ENTROPY_FLOOR * delta
     total = 0.0
     oj = 0.0
     Fj = 0.0
@@ -471,8 +484,8 @@ def box_near(work, count, params):
             span = zb - za
             top = 0
             t_hi = 1.0
-            if rj * span > _SEED:
-                t_hi = _SEED / (rj * span)
+            if rj * span > SEED_EFOLDS:
+                t_hi = SEED_EFOLDS / (rj * span)
             t_lo = 0.0
             while True:
                 if t_hi > 1.0 or 3 * top + 6 > cap:

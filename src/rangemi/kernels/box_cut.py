@@ -50,7 +50,7 @@ import math
 import numpy as np
 
 from .._numba import borrowing_jit, jit
-from .box import _FLOOR, _SEED, _WG, _WK, _XK
+from .box import ENTROPY_FLOOR, GAUSS_WEIGHTS, KRONROD_NODES, KRONROD_WEIGHTS, SEED_EFOLDS
 from .fastlog import fast_ln
 from .params import STEP, STEPS
 
@@ -120,7 +120,7 @@ def _gk15(za, zb, mapped, k, delta, e, qa, qb, me, sc):
     gs = gb = ab = 0.0
     for i in range(15):
         q = i if i < 8 else i - 8
-        x = 0.5 + 0.5 * (_XK[q] if i < 8 else -_XK[q])
+        x = 0.5 + 0.5 * (KRONROD_NODES[q] if i < 8 else -KRONROD_NODES[q])
         if mapped:
             u = 1.0 - x
             t = za + span * x * x * x * (10.0 - 15.0 * x + 6.0 * x * x)
@@ -132,14 +132,14 @@ def _gk15(za, zb, mapped, k, delta, e, qa, qb, me, sc):
         psi = (_phi(g + b + h) - _phi(g) - _phi(h)) * jac
         b *= jac
         tk = 1.0 if k == 0 else (t if k == 1 else t * t)
-        wk = _WK[q]
+        wk = KRONROD_WEIGHTS[q]
         s0 += wk * psi
         s1 += wk * psi * t
         s2 += wk * psi * t * t
         b0 += wk * b
         b1 += wk * b * t
         b2 += wk * b * t * t
-        wd = wk - _WG[q]
+        wd = wk - GAUSS_WEIGHTS[q]
         gs += wd * psi * tk
         gb += wd * b * tk
         ab += wk * (abs(psi) + abs(b)) * abs(tk)
@@ -239,7 +239,7 @@ def box_cut(rate, width, n, S, X, params, sc, c, j, wp, dimension):
     nb = _breakpoints(nseg, delta, e, sc)
     cap = sc.shape[1]
     k = dimension - 1
-    floor = _FLOOR * max(1.0, (2.0 * delta) ** k)
+    floor = ENTROPY_FLOOR * max(1.0, (2.0 * delta) ** k)
     me = 0.0  # M(e) from below (a wall at e holds mass beyond the cut cell)
     if e > 0.0:
         qe = 0
@@ -272,8 +272,8 @@ def box_cut(rate, width, n, S, X, params, sc, c, j, wp, dimension):
                 r = lam
         top = 0
         t_hi = 1.0
-        if r * span > _SEED:
-            t_hi = _SEED / (r * span)
+        if r * span > SEED_EFOLDS:
+            t_hi = SEED_EFOLDS / (r * span)
         t_lo = 0.0
         while True:
             if t_hi > 1.0 or 3 * top + 6 > cap:
