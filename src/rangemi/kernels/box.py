@@ -70,6 +70,8 @@ __all__ = [
     "box_push",
     "box_start",
     "box_start_empty",
+    "seed_parts",
+    "split_part",
 ]
 
 
@@ -124,6 +126,52 @@ SEED_EFOLDS = 16.0
 ENTROPY_FLOOR = 1e-9
 #: rows of ``work``: the stack of cells behind, the breakpoints, the bisection stack
 _WID, _RATE, _BP, _TODO = 0, 1, 2, 3
+
+
+@jit(inline="always")
+def seed_parts(work, row, r, span, left, right):
+    """Seed the bisection stack (row ``row`` of ``work``, triples ``t_lo, t_hi,
+    mapped``) with parts of a piece of length ``span`` growing from its left end
+    (widths 1, 2, 4, ... x :data:`SEED_EFOLDS` ``/ r``, ``r`` its fastest rate;
+    one part if ``r * span`` is small), so that no feature narrower than the piece
+    goes unseen. The parts touching a vanishing end (``left``/``right``) are
+    mapped. Returns the stack's height. Inner API of the box kernels."""
+    cap = work.shape[1]
+    top = 0
+    t_hi = 1.0
+    if r * span > SEED_EFOLDS:
+        t_hi = SEED_EFOLDS / (r * span)
+    t_lo = 0.0
+    while True:
+        if t_hi > 1.0 or 3 * top + 6 > cap:
+            t_hi = 1.0
+        work[row, np.uint64(3 * top)] = t_lo
+        work[row, np.uint64(3 * top + 1)] = t_hi
+        mapped = (left and t_lo == 0.0) or (right and t_hi == 1.0)
+        work[row, np.uint64(3 * top + 2)] = 1.0 if mapped else 0.0
+        top += 1
+        if t_hi >= 1.0:
+            break
+        t_lo, t_hi = t_hi, t_hi + 2.0 * (t_hi - t_lo)
+    return top
+
+
+@jit(inline="always")
+def split_part(work, row, top, left, right):
+    """Replace the part at ``top`` of the bisection stack (row ``row`` of
+    ``work``) by its two halves; a mapped part splits into a mapped end and a
+    plain middle. Returns the new height. Inner API of the box kernels."""
+    ta = work[row, np.uint64(3 * top)]
+    tb = work[row, np.uint64(3 * top + 1)]
+    flag = work[row, np.uint64(3 * top + 2)]
+    m = 0.5 * (ta + tb)
+    work[row, np.uint64(3 * top)] = m
+    work[row, np.uint64(3 * top + 1)] = tb
+    work[row, np.uint64(3 * top + 2)] = flag if (right and tb == 1.0) else 0.0
+    work[row, np.uint64(3 * top + 3)] = ta
+    work[row, np.uint64(3 * top + 4)] = m
+    work[row, np.uint64(3 * top + 5)] = flag if (left and ta == 0.0) else 0.0
+    return top + 2
 
 
 def box_capacity(half_width_cells):
@@ -363,23 +411,7 @@ def box_piece(work, count, params, lam, w, dimension):
             r = lam
         if behind and not wall and rj > r:
             r = rj
-        top = 0
-        t_hi = 1.0
-        if r * span > SEED_EFOLDS:
-            t_hi = SEED_EFOLDS / (r * span)
-        t_lo = 0.0
-        while True:
-            if t_hi > 1.0 or 3 * top + 6 > cap:
-                t_hi = 1.0
-            work[_TODO, np.uint64(3 * top)] = t_lo
-            work[_TODO, np.uint64(3 * top + 1)] = t_hi
-            work[_TODO, np.uint64(3 * top + 2)] = (
-                1.0 if (left and t_lo == 0.0) or (right and t_hi == 1.0) else 0.0
-            )
-            top += 1
-            if t_hi >= 1.0:
-                break
-            t_lo, t_hi = t_hi, t_hi + 2.0 * (t_hi - t_lo)  # widths 1, 2, 4, ... x SEED_EFOLDS / r
+        top = seed_parts(work, _TODO, r, span, left, right)
         # bisect until each part meets its tolerance
         while top > 0:
             top -= 1
@@ -392,16 +424,7 @@ def box_piece(work, count, params, lam, w, dimension):
                 a, b, 0.0, 1.0, mapped, k, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj
             )
             if err > _RTOL * ab + floor * (b - a) and 3 * top + 6 <= cap and tb - ta > 1e-14:
-                m = 0.5 * (ta + tb)
-                flag = work[_TODO, np.uint64(3 * top + 2)]
-                # a mapped part splits into a mapped end and a plain middle
-                work[_TODO, np.uint64(3 * top)] = m
-                work[_TODO, np.uint64(3 * top + 1)] = tb
-                work[_TODO, np.uint64(3 * top + 2)] = flag if (right and tb == 1.0) else 0.0
-                work[_TODO, np.uint64(3 * top + 3)] = ta
-                work[_TODO, np.uint64(3 * top + 4)] = m
-                work[_TODO, np.uint64(3 * top + 5)] = flag if (left and ta == 0.0) else 0.0
-                top += 2
+                top = split_part(work, _TODO, top, left, right)
                 continue
             s0 += r0
             s1 += r1
@@ -482,21 +505,7 @@ def box_near(work, count, params):
         elif zb > za:
             left = Fj == 0.0
             span = zb - za
-            top = 0
-            t_hi = 1.0
-            if rj * span > SEED_EFOLDS:
-                t_hi = SEED_EFOLDS / (rj * span)
-            t_lo = 0.0
-            while True:
-                if t_hi > 1.0 or 3 * top + 6 > cap:
-                    t_hi = 1.0
-                work[_TODO, np.uint64(3 * top)] = t_lo
-                work[_TODO, np.uint64(3 * top + 1)] = t_hi
-                work[_TODO, np.uint64(3 * top + 2)] = 1.0 if (left and t_lo == 0.0) else 0.0
-                top += 1
-                if t_hi >= 1.0:
-                    break
-                t_lo, t_hi = t_hi, t_hi + 2.0 * (t_hi - t_lo)
+            top = seed_parts(work, _TODO, rj, span, left, False)
             while top > 0:
                 top -= 1
                 ta = work[_TODO, np.uint64(3 * top)]
@@ -506,15 +515,7 @@ def box_near(work, count, params):
                 b = za + span * tb
                 v, err, ab = _near_gk15(a, b, mapped, oj, Fj, Sj, rj, delta)
                 if err > _RTOL * ab + floor * (b - a) and 3 * top + 6 <= cap and tb - ta > 1e-14:
-                    m = 0.5 * (ta + tb)
-                    flag = work[_TODO, np.uint64(3 * top + 2)]
-                    work[_TODO, np.uint64(3 * top)] = m
-                    work[_TODO, np.uint64(3 * top + 1)] = tb
-                    work[_TODO, np.uint64(3 * top + 2)] = 0.0
-                    work[_TODO, np.uint64(3 * top + 3)] = ta
-                    work[_TODO, np.uint64(3 * top + 4)] = m
-                    work[_TODO, np.uint64(3 * top + 5)] = flag
-                    top += 2
+                    top = split_part(work, _TODO, top, left, False)
                     continue
                 total += v
         Fj += Sj * -math.expm1(-rj * wj)

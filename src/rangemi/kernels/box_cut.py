@@ -50,7 +50,14 @@ import math
 import numpy as np
 
 from .._numba import borrowing_jit, jit
-from .box import ENTROPY_FLOOR, GAUSS_WEIGHTS, KRONROD_NODES, KRONROD_WEIGHTS, SEED_EFOLDS
+from .box import (
+    ENTROPY_FLOOR,
+    GAUSS_WEIGHTS,
+    KRONROD_NODES,
+    KRONROD_WEIGHTS,
+    seed_parts,
+    split_part,
+)
 from .fastlog import fast_ln
 from .params import STEP, STEPS
 
@@ -270,22 +277,7 @@ def box_cut(rate, width, n, S, X, params, sc, c, j, wp, dimension):
             lam = sc[_LAM, np.uint64(q)]
             if lam < math.inf and lam > r:
                 r = lam
-        top = 0
-        t_hi = 1.0
-        if r * span > SEED_EFOLDS:
-            t_hi = SEED_EFOLDS / (r * span)
-        t_lo = 0.0
-        while True:
-            if t_hi > 1.0 or 3 * top + 6 > cap:
-                t_hi = 1.0
-            sc[_TODO, np.uint64(3 * top)] = t_lo
-            sc[_TODO, np.uint64(3 * top + 1)] = t_hi
-            flag = (left and t_lo == 0.0) or (right and t_hi == 1.0)
-            sc[_TODO, np.uint64(3 * top + 2)] = 1.0 if flag else 0.0
-            top += 1
-            if t_hi >= 1.0:
-                break
-            t_lo, t_hi = t_hi, t_hi + 2.0 * (t_hi - t_lo)
+        top = seed_parts(sc, _TODO, r, span, left, right)
         while top > 0:
             top -= 1
             ta = sc[_TODO, np.uint64(3 * top)]
@@ -295,15 +287,7 @@ def box_cut(rate, width, n, S, X, params, sc, c, j, wp, dimension):
             b = za + span * tb
             s0, s1, s2, b0, b1, b2, err, ab = _gk15(a, b, mapped, k, delta, e, qa, qb, me, sc)
             if err > _RTOL_CUT * ab + floor * (b - a) and 3 * top + 6 <= cap and tb - ta > 1e-14:
-                m = 0.5 * (ta + tb)
-                flag = sc[_TODO, np.uint64(3 * top + 2)]
-                sc[_TODO, np.uint64(3 * top)] = m
-                sc[_TODO, np.uint64(3 * top + 1)] = tb
-                sc[_TODO, np.uint64(3 * top + 2)] = flag if (right and tb == 1.0) else 0.0
-                sc[_TODO, np.uint64(3 * top + 3)] = ta
-                sc[_TODO, np.uint64(3 * top + 4)] = m
-                sc[_TODO, np.uint64(3 * top + 5)] = flag if (left and ta == 0.0) else 0.0
-                top += 2
+                top = split_part(sc, _TODO, top, left, right)
                 continue
             T0 += s0
             T1 += s1

@@ -201,6 +201,23 @@ def _transport(p, w, x, A0, A1, A2, M0, M1, M2):
 
 
 @jit(inline="always")
+def _beyond_cut(cell, j, l0, p):
+    """The unlimited state beyond the cut cell ``j`` (that of cell ``j + 1``),
+    carried to the entry of ``l0`` with survival ``p`` (:func:`_transport`)."""
+    return _transport(
+        p,
+        cell[_S, j + 1] - cell[_S, l0],
+        cell[_X, j + 1] - cell[_X, l0],
+        cell[_MOM, j + 1],
+        cell[_MOM + 1, j + 1],
+        cell[_MOM + 2, j + 1],
+        cell[_MOM + 3, j + 1],
+        cell[_MOM + 4, j + 1],
+        cell[_MOM + 5, j + 1],
+    )
+
+
+@jit(inline="always")
 def _next_slot(s, r, c0, ring, per_row, width):
     """The ring slot after slot ``s`` at ``(row r, column c0)`` (slots ``width``
     columns wide, ``per_row`` to a row, ``ring`` in all): ``(s, r, c0)``."""
@@ -380,17 +397,7 @@ def _window_cut(rate, width, kern, params, cell, w1, store, u_c, j, wp, l0, dime
                 a2 += a * z * z
                 e2 += f * z * z
     # ---- minus the unlimited state beyond the cut cell, carried to l0
-    B0, B1, B2, N0, N1, N2 = _transport(
-        cell[_PZ, j + 1],
-        cell[_S, j + 1] - cell[_S, l0],
-        cell[_X, j + 1] - cell[_X, l0],
-        cell[_MOM, j + 1],
-        cell[_MOM + 1, j + 1],
-        cell[_MOM + 2, j + 1],
-        cell[_MOM + 3, j + 1],
-        cell[_MOM + 4, j + 1],
-        cell[_MOM + 5, j + 1],
-    )
+    B0, B1, B2, N0, N1, N2 = _beyond_cut(cell, j, l0, cell[_PZ, j + 1])
     return (
         a0 * dr - U0 - B0,
         a1 * dr - U1 - B1,
@@ -445,17 +452,7 @@ def _box_window(rate, width, n, params, cell, w1, c, j, wp, l0, dimension):
     cp = c - cell[_S, l0]  # the cut from the entry of l0: z = cp + t
     Z0, Z1, Z2 = T0, cp * T0 + T1, cp * cp * T0 + 2.0 * cp * T1 + T2
     Y0, Y1, Y2 = B0, cp * B0 + B1, cp * cp * B0 + 2.0 * cp * B1 + B2
-    C0, C1, C2, N0, N1, N2 = _transport(
-        math.exp(-(cell[_X, j + 1] - x0)),
-        cell[_S, j + 1] - cell[_S, l0],
-        cell[_X, j + 1] - x0,
-        cell[_MOM, j + 1],
-        cell[_MOM + 1, j + 1],
-        cell[_MOM + 2, j + 1],
-        cell[_MOM + 3, j + 1],
-        cell[_MOM + 4, j + 1],
-        cell[_MOM + 5, j + 1],
-    )
+    C0, C1, C2, N0, N1, N2 = _beyond_cut(cell, j, l0, math.exp(-(cell[_X, j + 1] - x0)))
     return (
         alpha * (Z0 + la * Y0) - C0,
         alpha * (Z1 + la * Y1) - C1,
