@@ -106,16 +106,20 @@ def check_positive(value, name: str) -> float:
     return value
 
 
-def check_max_range(value, name: str = "max_range") -> float | None:
-    """A sensor's maximum range in metres: a finite number > 0, or ``None`` (unlimited)."""
+def check_max_range(value, name: str = "max_range", unlimited: str = "pass None") -> float | None:
+    """A sensor's maximum range in metres: a finite number > 0, or ``None`` (unlimited).
+
+    ``unlimited`` says, in the error, how the caller asks for no range (the CLI:
+    ``"omit --max-range"``).
+    """
     if value is None:
         return None
-    hint = "metres, or None for an unlimited range"
+    hint = f"metres ({unlimited} for an unlimited range)"
     if not _is_real(value):
         raise ValueError(f"{name} must be a number of {hint}; got {value!r}")
     value = float(value)
     if math.isinf(value) and value > 0:
-        raise ValueError(f"{name} = inf: pass None for an unlimited range")
+        raise ValueError(f"{name} = inf: {unlimited} for an unlimited range")
     if not math.isfinite(value) or value <= 0.0:
         raise ValueError(f"{name} must be > 0 {hint}; got {value!r}")
     return value

@@ -317,4 +317,5 @@ def test_mi_max_range(capsys, tmp_path, small_map):
     for bad in ("0", "-1", "nan", "inf"):
         status, _, err = run(capsys, "mi", small_map, "-o", tmp_path / "x.npy", "--max-range", bad)
         assert_one_line_error(status, err, 1, "--max-range")
+        assert "omit --max-range" in err and "None" not in err  # the CLI's words, not Python's
         assert not (tmp_path / "x.npy").exists()

@@ -176,8 +176,9 @@ def test_bad_max_range_is_refused_by_name(bad):
         lambda: rangemi.SurfacePlan(grid.shape, 8, max_range=bad),
         lambda: rangemi.conditional_mutual_information(grid, [], 8, max_range=bad),
     ):
-        with pytest.raises(ValueError, match="max_range"):
+        with pytest.raises(ValueError, match="max_range") as error:
             call()
+        assert "None for an unlimited range" in str(error.value)
 
 
 @pytest.mark.parametrize("noise", [rangemi.GaussianNoise(0.1), rangemi.UniformNoise(0.15)])

@@ -136,7 +136,7 @@ def command(
     from ..defaults import DEFAULT_MEAN_FREE_PATH
     from .progress import progress_bar
 
-    check_max_range(max_range, "--max-range")
+    check_max_range(max_range, "--max-range", "omit --max-range")
     if orientations is not None and fov is None:
         raise click.UsageError(
             "--orientations needs --fov: a full-circle sensor sees alike at every yaw"

@@ -136,7 +136,8 @@ def command(
 
     from .._validation import check_max_range
 
-    check_max_range(max_range, "--max-range")  # before any work: a one-line error
+    # before any work: a one-line error
+    check_max_range(max_range, "--max-range", "omit --max-range")
     positions = [_parse_position(text) for text in given]
     if scheduler is not None and positions:
         raise ValueError("--given bounds are computed here: drop --scheduler (or --given)")
