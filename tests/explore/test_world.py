@@ -175,7 +175,15 @@ def test_generator_is_seeded(kind):
 
 
 @pytest.mark.parametrize("kind", KINDS)
-@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_seeds_give_different_worlds(kind):
+    """A benchmark over seeds 0-11 is twelve worlds, not a few repeated (the offices
+    generator once drew only two sizes: 8 distinct worlds in 40 seeds)."""
+    worlds = {generate_world(kind, (40, 48), 0.25, seed=s).occupied.tobytes() for s in range(12)}
+    assert len(worlds) == 12
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("seed", [0, 1, 2, 3, 4, 5])
 def test_generated_free_space_is_connected_and_coverable(kind, seed):
     w = generate_world(kind, (40, 40), 0.25, seed=seed)
     assert w.occupied[0].all() and w.occupied[-1].all()

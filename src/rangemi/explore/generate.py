@@ -110,47 +110,92 @@ def _caves(shape, resolution, rng, *, feature, fill, passage, iterations=5):
         occ = walls >= 5
     occ = np.kron(occ, np.ones((f, f), dtype=bool))[:ny, :nx]
     occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
-    # prune what a robot of the design radius cannot reach and cover
-    radius = max(0.0, 0.5 * (passage - resolution))
-    centres = _largest_component(traversable_mask(occ, resolution, radius))
-    if not centres.any():
-        return np.ones(shape, dtype=bool)
-    return ~(footprint(centres, resolution, radius) & ~occ)
+    return _coverable(occ, resolution, passage)  # what a robot reaches and covers
 
 
 # ---------------------------------------------------------------------- offices
+#: chances that a cubicle is merged with the next (no partition between them), has no
+#: front wall, or that a row pair has a cross aisle through it
+_MERGED, _OPEN_FRONT, _CROSS_AISLE = 0.15, 0.15, 0.6
+
+
 def _offices(shape, resolution, rng, *, cubicle, passage, opening):
-    ny, nx = shape
-    occ = np.zeros(shape, dtype=bool)
+    """Rows of cubicles back to back along aisles; each pair of rows draws its own
+    depth and cubicle widths, some cubicles are merged or open, a pair may have a
+    cross aisle, the openings sit anywhere along the fronts, and the rows run along
+    x or y."""
+    along_y = bool(rng.random() < 0.5)
+    ny, nx = shape[::-1] if along_y else shape
+    occ = np.zeros((ny, nx), dtype=bool)
     occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
     aisle = _cells(passage, resolution, 1) + int(rng.integers(0, 2))
-    depth = _cells(cubicle, resolution, 3)
-    width = _cells(cubicle * (0.8 + 0.4 * rng.random()), resolution, 3)
-    gap = max(_cells(opening, resolution, 1), min(width - 2, _cells(passage, resolution)))
+    gap = _cells(opening, resolution, 1)
+    walk = _cells(passage, resolution, 1)
 
-    def row(y_back, facing):  # back wall at y_back, cubicles towards y_back + facing*depth
-        x = 1 + aisle
-        occ[y_back, x : nx - 1 - aisle] = True
-        front = y_back + facing * depth
-        while x + width + 1 <= nx - 1 - aisle:
-            lo, hi = sorted((y_back, front))
-            occ[lo : hi + 1, x] = True  # partition
-            occ[lo : hi + 1, x + width] = True
-            stub = (width - 1 - gap) // 2
-            if stub > 0:  # front wall stubs leave an opening in the middle
-                occ[front, x : x + stub + 1] = True
-                occ[front, x + width - stub : x + width + 1] = True
+    def draw(metres):  # a cubicle side in cells, 0.8-1.2 x the nominal one
+        return _cells(metres * (0.8 + 0.4 * rng.random()), resolution, 3)
+
+    def slots():  # [(left partition, right partition)] of one row pair
+        out = []
+        x = 1 + aisle + int(rng.integers(0, 2))
+        while True:
+            width = draw(cubicle)
+            while rng.random() < _MERGED and x + 2 * width + 1 <= nx - 1 - aisle:
+                width += draw(cubicle)
+            if x + width + 1 > nx - 1 - aisle:
+                return out
+            out.append((x, x + width))
             x += width
 
+    def row(y_back, facing, depth, cells, cross):
+        occ[y_back, 1 + aisle : nx - 1 - aisle] = True
+        front = y_back + facing * depth
+        lo, hi = sorted((y_back, front))
+        for k, (x0, x1) in enumerate(cells):
+            occ[lo : hi + 1, x0] = True  # partitions
+            occ[lo : hi + 1, x1] = True
+            if k == cross:
+                continue
+            stubs = x1 - x0 - 1 - gap  # front wall left beside the opening
+            if stubs > 0 and rng.random() >= _OPEN_FRONT:
+                left = int(rng.integers(0, stubs + 1))
+                occ[front, x0 : x0 + left + 1] = True
+                occ[front, x1 - (stubs - left) : x1 + 1] = True
+
     y = 1 + aisle
-    while y + 2 * depth + aisle + 1 <= ny - 1:  # back-to-back pairs
-        back = y + depth
-        row(back, -1)
-        row(back, +1)
-        y = back + depth + 1 + aisle
-    if y + depth + aisle <= ny - 1:
-        row(y, +1)
-    return occ
+    while True:
+        depth = draw(cubicle)
+        if y + depth + aisle > ny - 1:
+            break
+        cells = slots()
+        pair = y + 2 * depth + aisle + 1 <= ny - 1
+        wide = [k for k, (x0, x1) in enumerate(cells) if x1 - x0 - 1 >= walk]
+        cross = -1
+        if pair and wide and rng.random() < _CROSS_AISLE:
+            cross = wide[int(rng.integers(len(wide)))]
+        if pair:
+            back = y + depth
+            row(back, -1, depth, cells, cross)
+            row(back, +1, depth, cells, cross)
+            if cross >= 0:  # the aisle through both rows, partition to partition
+                x0, x1 = cells[cross]
+                occ[back, x0 + 1 : x1] = False
+            y = back + depth + 1 + aisle
+        else:
+            row(y, +1, depth, cells, -1)
+            break
+    occ = _coverable(occ, resolution, passage)
+    return occ.T if along_y else occ
+
+
+def _coverable(occ, resolution, passage):
+    """``occ`` with every free cell a robot of the design radius cannot reach and
+    cover (from the largest region it can move in) made occupied."""
+    radius = max(0.0, 0.5 * (passage - resolution))
+    centres = _largest_component(traversable_mask(occ, resolution, radius))
+    if not centres.any():
+        return np.ones(occ.shape, dtype=bool)
+    return ~(footprint(centres, resolution, radius) & ~occ)
 
 
 # ---------------------------------------------------------------------- public
@@ -185,7 +230,10 @@ def generate_world(
         door in every wall and, near the top of the partition, corridors;
         ``caves``: a cellular automaton (fill 45 %, 4-5 rule) at the scale
         ``feature`` metres, pruned to what a robot reaches; ``offices``: an
-        open hall with rows of cubicles, back to back, along aisles.
+        open hall with pairs of cubicle rows back to back along aisles (rows
+        along x or y; each pair its own depth and cubicle widths, some cubicles
+        merged or without a front wall, openings anywhere along the fronts, and
+        often a cross aisle through the pair), pruned like caves.
     shape : (int, int)
         Cells ``(ny, nx)``; at least 12 each.
     resolution : float
