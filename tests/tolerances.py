@@ -79,6 +79,11 @@ DISTORTED_UNIFORM_RTOL = 2e-4
 #: error (~1e-6 for noise several cells wide; the kernel agrees with a refined
 #: reference to 3e-8).
 DISTORTED_EXACT_RTOL = 1e-5
+#: The range kernel's windows at the cut against its zone re-run (the same model by
+#: other quadratures: for box noise adaptive Gauss-Kronrod stopping at 1e-4 of the
+#: 7-point estimate against 1e-6; measured 1e-9 of the line's largest MI, 1e-12 for
+#: the node grid), relative to the largest |MI| of the line.
+RANGE_WINDOW_RTOL = 1e-8
 #: Exact uniform quadrature against a closed form (measured 1e-12..1e-14).
 CLOSED_FORM_RTOL = 1e-10
 #: The same line with a cell cut into thin pieces of its rate: the same f_Z,

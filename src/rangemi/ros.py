@@ -279,7 +279,13 @@ def _placed(data, tree, fixed, odom, odom_child, max_range) -> StampedScan | Non
     if pose is None:
         return None
     reach = _sensor_range(data, max_range)
-    scan = Scan.from_ranges(pose, data.angles, data.ranges, reach, data.range_min)
+    floor = data.range_min if math.isfinite(data.range_min) and data.range_min > 0 else 0.0
+    if floor >= reach:
+        raise ValueError(
+            f"a LaserScan at {data.stamp} ns has range_min {floor:g} m, not below the "
+            f"range {reach:g} m it is trusted to; pass a larger max_range (--max-range)"
+        )
+    scan = Scan.from_ranges(pose, data.angles, data.ranges, reach, floor)
     return StampedScan(scan, data.stamp, data.time)
 
 

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from rangemi import beam_mutual_information
@@ -50,6 +50,17 @@ def test_mixed_line_against_quadrature(dimension, max_range):
     _check_line(rates, widths, dimension, max_range)
 
 
+@pytest.mark.parametrize("dense", [50.0, 400.0, 700.0])
+@pytest.mark.parametrize("max_range", [0.3, 1.3])
+def test_cells_dense_but_not_opaque(dense, max_range):
+    """Cells with e^{-λw} between e^{-708} and e^{-37}: the running product of the
+    2-D kernel underflowed across them (NaN where the range ended in the next cell)."""
+    rates = [dense, 0.5, dense / 2, 0.9, 0.0]
+    widths = [1.0, 0.6, 1.0, 0.5, 1.0]
+    for dimension in (1, 2, 3):
+        _check_line(rates, widths, dimension, max_range)
+
+
 _cell = st.tuples(
     st.one_of(st.just(0.0), st.just(math.inf), st.floats(1e-4, 5.0), st.floats(1e-3, 0.2)),
     st.floats(0.0, 1.2),
@@ -62,6 +73,7 @@ _cell = st.tuples(
     dimension=st.sampled_from([1, 2, 3]),
     fraction=st.floats(0.01, 1.3),
 )
+@example(cells=[(math.inf, 0.5), (math.inf, 0.25)], dimension=2, fraction=0.5)  # was NaN
 def test_random_lines_against_quadrature(cells, dimension, fraction):
     rates, widths = (list(v) for v in zip(*cells, strict=True))
     widths[0] = max(widths[0], 0.05)

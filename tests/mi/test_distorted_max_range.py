@@ -6,11 +6,20 @@ import numpy as np
 import pytest
 
 from rangemi.kernels.distorted import STATE, WORK_ROWS, distorted_line
-from rangemi.kernels.distorted_range import distorted_line_range, range_scratch
+from rangemi.kernels.distorted_range import (
+    distorted_line_range,
+    distorted_line_range_rerun,
+    range_scratch,
+)
 from rangemi.mi.distorted import distorted_beam_mutual_information, distorted_line_map
 from rangemi.mi.noise import GaussianNoise, UniformNoise, noise_tables
 from tests.reference.distorted_max_range import line_mi_range
-from tests.tolerances import DISTORTED_EXACT_RTOL, DISTORTED_RTOL, SYMMETRY_RTOL
+from tests.tolerances import (
+    DISTORTED_EXACT_RTOL,
+    DISTORTED_RTOL,
+    RANGE_WINDOW_RTOL,
+    SYMMETRY_RTOL,
+)
 
 NOISES = [
     (GaussianNoise(0.15), DISTORTED_RTOL),
@@ -97,6 +106,37 @@ def test_random_lines(noise, dimension):
         rates = rng.choice([0.0, 0.1, 0.7, 4.0, np.inf], size=7, p=[0.3, 0.2, 0.25, 0.15, 0.1])
         widths = rng.uniform(0.2, 1.2, 7)
         _check(rates, widths, noise, rtol, dimension, rng.uniform(0.3, 5.0))
+
+
+@pytest.mark.parametrize("noise", [GaussianNoise(0.25), UniformNoise(0.5)], ids=repr)
+@pytest.mark.parametrize("reach", [0.4, 1.5, 3.0, 20.0])
+def test_kept_windows_agree_with_the_zone_rerun(noise, reach):
+    """Long lines (the reference's are 7 cells): the windows at the cut from the
+    kept densities (and, for box noise, the exact window) against the zone re-run
+    with Algorithm 2's own step, with walls, opaque stretches (rate 1e3 per unit)
+    and ranges from under a cell to many cells (short ranges once took the re-run
+    for every beam: the ring had no slot to a row)."""
+    rng = np.random.default_rng(11)
+    n = 150
+    rates = rng.choice(
+        [0.0, 0.1, 0.7, 4.0, 1e3, np.inf], size=n, p=[0.35, 0.2, 0.2, 0.15, 0.05, 0.05]
+    )
+    widths = rng.uniform(0.2, 1.4, n)
+    t = noise_tables(noise, unit=1.0)
+    for dimension in (1, 2, 3):
+        out = []
+        for kernel in (distorted_line_range, distorted_line_range_rerun):
+            st, work = range_scratch(t.cols, n, t.params, reach)
+            got = np.empty(n)
+            kernel(
+                rates, widths, n, dimension, 1.0, t.kern, t.wallv, t.params, st, work, reach, got
+            )
+            out.append(got)
+        fast, plain = out
+        assert np.isfinite(fast).all() and fast.min() >= 0.0
+        np.testing.assert_allclose(
+            fast, plain, rtol=0, atol=RANGE_WINDOW_RTOL * np.abs(plain).max()
+        )
 
 
 def test_unlimited_reach_is_the_unlimited_kernel():

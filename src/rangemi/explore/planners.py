@@ -39,7 +39,15 @@ from typing import NamedTuple, Protocol
 import numpy as np
 from scipy import ndimage
 
-from .._validation import check_int, check_max_range, whole_steps
+from .._validation import (
+    check_angle,
+    check_bool,
+    check_int,
+    check_max_range,
+    check_positive,
+    check_real,
+    whole_steps,
+)
 from ..defaults import DEFAULT_NOISE_RATE
 from ..geometry.directions import circle_directions
 from ..grid import OccupancyGrid
@@ -334,6 +342,7 @@ class ViewInformation:
     def __init__(self, beams: int = 100, max_range: float | None = None, fov: float = 2 * math.pi):
         self.beams = check_int(beams, "beams", minimum=1)
         self.max_range = check_max_range(max_range)
+        fov = check_angle(fov, "fov", 2 * math.pi)
         self.dirs = np.ascontiguousarray(circle_directions(self.beams), dtype=np.float64)
         self.width = min(self.beams, max(1, round(fov * self.beams / (2 * math.pi))))
 
@@ -391,12 +400,10 @@ class InformationRate:
         view: ViewInformation | None = None,
         replan: float = 0.5,
     ):
-        if not (math.isfinite(cost) and cost > 0):
-            raise ValueError(f"cost must be a finite length > 0 in metres, got {cost!r}")
-        if not 0.0 < replan < 1.0:
+        self.cost = check_positive(cost, "cost (metres)")
+        if not 0.0 < check_real(replan, "replan") < 1.0:
             raise ValueError(f"replan must lie in (0, 1), got {replan!r}")
-        self.cost = float(cost)
-        self.look_first = bool(look_first)
+        self.look_first = check_bool(look_first, "look_first")
         self.view = view
         self.replan = float(replan)
 

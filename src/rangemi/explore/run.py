@@ -39,7 +39,13 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from scipy import ndimage
 
-from .._validation import check_cells, whole_steps
+from .._validation import (
+    check_cells,
+    check_int,
+    check_nonnegative,
+    check_positive,
+    whole_steps,
+)
 from ..defaults import EXPLORE, MAX_BEAMS
 from ..mi.conditional import conditional_mutual_information
 from ..mi.noise import as_noise
@@ -82,7 +88,8 @@ class ExplorationConfig:
     Parameters
     ----------
     planner : str
-        ``nbv``, ``gbl``, ``conditional``, ``frontier`` or ``random``.
+        ``rate`` (the default: information per metre), ``nbv``, ``gbl``,
+        ``conditional``, ``frontier`` or ``random``.
     eta : float
         η of ``gbl`` (per metre) and ``conditional`` (the threshold ``e^-η``).
     beams, fov, max_range, noise
@@ -157,12 +164,16 @@ class ExplorationConfig:
             raise ValueError(f"distance_budget must be > 0 metres, got {self.distance_budget!r}")
         if not (math.isfinite(self.scan_spacing) and self.scan_spacing > 0):
             raise ValueError(f"scan_spacing must be > 0 metres, got {self.scan_spacing!r}")
-        if self.orientations < 1:
-            raise ValueError(f"orientations must be >= 1, got {self.orientations!r}")
-        if self.max_decisions < 1:
-            raise ValueError(f"max_decisions must be >= 1, got {self.max_decisions!r}")
-        if self.information_floor < 0:
-            raise ValueError(f"information_floor must be >= 0, got {self.information_floor!r}")
+        for name in ("orientations", "max_decisions", "max_key_states"):
+            object.__setattr__(self, name, check_int(getattr(self, name), name, minimum=1))
+        for name in ("mi_beams", "frontier_min_size"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, check_int(getattr(self, name), name, minimum=1))
+        check_nonnegative(self.information_floor, "information_floor")
+        check_nonnegative(self.robot_radius, "robot_radius (metres)")
+        check_positive(self.unknown, "unknown (the prior's mean free path in metres)")
+        if self.min_information is not None:
+            check_nonnegative(self.min_information, "min_information (nats·m)")
         if not math.isfinite(self.eta):
             raise ValueError(f"eta must be a finite number (per metre), got {self.eta!r}")
         self._check_sensor()

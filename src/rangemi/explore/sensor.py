@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import check_int, check_positive
+from .._validation import check_int, check_nonnegative, check_positive
 from ..defaults import EXPLORE
 from ..geometry.directions import circle_directions
 from ..mi.noise import NoiseModel, as_noise
@@ -77,7 +77,15 @@ class Scan:
         if not all(math.isfinite(v) for v in (x, y, yaw)):
             raise ValueError(f"pose must be finite (x, y, yaw), got {pose!r}")
         max_range = check_positive(max_range, "max_range")
+        min_range = check_nonnegative(min_range, "min_range")
+        if min_range >= max_range:
+            raise ValueError(
+                f"min_range ({min_range:g} m) must be below max_range ({max_range:g} m): "
+                "every reading would be dropped"
+            )
         angles = np.asarray(angles, dtype=np.float64).ravel()
+        if not np.isfinite(angles).all():
+            raise ValueError("angles must be finite (radians); a NaN or infinite angle has no beam")
         r = np.asarray(ranges, dtype=np.float64).ravel()
         if angles.shape != r.shape:
             raise ValueError(f"{angles.size} angles for {r.size} ranges; give one per beam")
@@ -169,10 +177,11 @@ class RangeSensor:
             reports ``max(R + N, 0)``, also where the noise carries it past
             ``max_range``; a beam with nothing within ``max_range`` reports no
             return (``hits`` False, range ``max_range``). That is the reading
-            the MI's range model scores (``rangemi.mutual_information(...,
-            noise=..., max_range=...)``: ``R + N`` for ``R < r_max``, a
-            distinct no-return symbol otherwise), so what the planner expects
-            and what the robot measures agree. A real lidar driver censors the
+            the MI's range model of Algorithm 2 scores
+            (``rangemi.mutual_information(..., noise=..., max_range=...)``:
+            ``R + N`` for ``R < r_max``, a distinct no-return symbol
+            otherwise). (The exploration loop's planners use Algorithm 1's MI
+            with the same range.) A real lidar driver censors the
             noisy value instead (:meth:`Scan.from_ranges` drops readings at or
             beyond the range); the two differ only for ``R`` within the noise's
             half-width of ``max_range``.

@@ -67,6 +67,20 @@ __all__ = ["BOX_CUT_ROWS", "box_cut"]
 #: absolute integral (see the module notes: the Kronrod sum kept is ~1e5 times
 #: better here).
 _RTOL_CUT = 1e-4
+#: A part is also done when the 7-point estimate is within this many units of
+#: rounding of the terms ``ψ`` and ``b̂`` are differences of (masses scaled by up to
+#: ``e^600`` before the cut, ``φ`` of them): below that no bisection converges, and
+#: without it lines with opaque cells (rate 1e3 per cell) near the cut bisected
+#: without end.
+_ROUNDING = 50.0 * 2.220446049250313e-16
+#: A cut inside a cell this deep optically (a wall in all but name) is left to the
+#: zone re-run: the window's masses, scaled to the survival at the cut, then differ
+#: from 1 only far below rounding beyond it (measured 7e-6 of the MI off the re-run
+#: and the brute force for a 1e3-per-cell rate 0.006 cells past the cut).
+_OPAQUE_CUT = 30.0
+#: Most parts one window integrates; past it the window is given up (``ok`` False) and
+#: the caller re-runs the zone with :func:`.box.box_piece`.
+_MAX_PARTS = 1 << 16
 #: Rows of the scratch :func:`box_cut` uses.
 BOX_CUT_ROWS = 5
 # scratch rows: the segments (left end relative to the cut, rate, optical depth
@@ -103,7 +117,9 @@ def _segment(r, nseg, sc):
 
 @jit(inline="always")
 def _parts(t, delta, e, qa, qb, me, sc):
-    """``(ĝ, b̂, ĥ)`` at ``t`` (``lo`` in segment ``qa``, ``hi`` in ``qb``; ``me = M(e−)``)."""
+    """``(ĝ, b̂, ĥ, size)`` at ``t`` (``lo`` in segment ``qa``, ``hi`` in ``qb``;
+    ``me = M(e−)``); ``size = |M(lo)| + |M(hi)|``, the scale of the masses they are
+    differences of (for the rounding of the parts, :func:`_gk15`)."""
     lo = t - delta
     hi = t + delta
     mlo = _mass(lo, qa, sc)
@@ -113,18 +129,21 @@ def _parts(t, delta, e, qa, qb, me, sc):
     b = 0.0
     if e > 0.0 and hi > 0.0 and lo < e:
         b = (mhi if hi < e else me) - (mlo if lo > 0.0 else 0.0)
-    return (g if g > 0.0 else 0.0), (b if b > 0.0 else 0.0), (h if h > 0.0 else 0.0)
+    size = abs(mlo) + abs(mhi)
+    return (g if g > 0.0 else 0.0), (b if b > 0.0 else 0.0), (h if h > 0.0 else 0.0), size
 
 
 @jit(inline="always")
 def _gk15(za, zb, mapped, k, delta, e, qa, qb, me, sc):
     """Kronrod sums of ``ψ t^m`` and ``b̂ t^m`` (m = 0..2) over ``[za, zb]``
     (``ψ = φ(f̂) − φ(ĝ) − φ(ĥ)``), ``|Kronrod − Gauss|`` of the ``t^k`` ones and
-    the Kronrod sum of their absolute values; ``mapped`` clusters the nodes at
-    both ends as :func:`.box._gk15` does."""
+    the Kronrod sum of their absolute values, and that of the terms they are
+    computed from (``|φ(f̂)| + |φ(ĝ)| + |φ(ĥ)|`` and the masses' scale: their
+    rounding bounds how well a part can converge); ``mapped`` clusters the nodes
+    at both ends as :func:`.box._gk15` does."""
     span = zb - za
     s0 = s1 = s2 = b0 = b1 = b2 = 0.0
-    gs = gb = ab = 0.0
+    gs = gb = ab = rs = 0.0
     for i in range(15):
         q = i if i < 8 else i - 8
         x = 0.5 + 0.5 * (KRONROD_NODES[q] if i < 8 else -KRONROD_NODES[q])
@@ -135,8 +154,9 @@ def _gk15(za, zb, mapped, k, delta, e, qa, qb, me, sc):
         else:
             t = za + span * x
             jac = span
-        g, b, h = _parts(t, delta, e, qa, qb, me, sc)
-        psi = (_phi(g + b + h) - _phi(g) - _phi(h)) * jac
+        g, b, h, size = _parts(t, delta, e, qa, qb, me, sc)
+        pf, pg, ph = _phi(g + b + h), _phi(g), _phi(h)
+        psi = (pf - pg - ph) * jac
         b *= jac
         tk = 1.0 if k == 0 else (t if k == 1 else t * t)
         wk = KRONROD_WEIGHTS[q]
@@ -150,8 +170,9 @@ def _gk15(za, zb, mapped, k, delta, e, qa, qb, me, sc):
         gs += wd * psi * tk
         gb += wd * b * tk
         ab += wk * (abs(psi) + abs(b)) * abs(tk)
+        rs += wk * (abs(pf) + abs(pg) + abs(ph) + size) * jac * abs(tk)
     err = 0.5 * (abs(gs) + abs(gb))
-    return 0.5 * s0, 0.5 * s1, 0.5 * s2, 0.5 * b0, 0.5 * b1, 0.5 * b2, err, 0.5 * ab
+    return 0.5 * s0, 0.5 * s1, 0.5 * s2, 0.5 * b0, 0.5 * b1, 0.5 * b2, err, 0.5 * ab, 0.5 * rs
 
 
 @borrowing_jit
@@ -237,9 +258,12 @@ def box_cut(rate, width, n, S, X, params, sc, c, j, wp, dimension):
     ``S``/``X`` are the line's cell boundaries and optical depths (reset after
     occupied cells), ``sc`` scratch of :data:`BOX_CUT_ROWS` rows; ``ok`` is
     False (and the rest 0) where the cells before the cut are too deep to
-    scale: the caller then re-runs the zone.
+    scale, or the window does not converge within :data:`_MAX_PARTS` parts (an
+    opaque cell right at the cut): the caller then re-runs the zone.
     """
     delta = params[STEPS] * params[STEP]
+    if rate[j] * width[j] > _OPAQUE_CUT:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
     nseg, e = _segments(rate, width, n, S, X, c, j, wp, delta, sc)
     if nseg == 0:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
@@ -254,6 +278,7 @@ def box_cut(rate, width, n, S, X, params, sc, c, j, wp, dimension):
             qe += 1
         me = _mass(e, qe, sc)
     T0 = T1 = T2 = B0 = B1 = B2 = 0.0
+    budget = _MAX_PARTS
     for p in range(nb - 1):
         za = sc[_BP, np.uint64(p)]
         zb = sc[_BP, np.uint64(p + 1)]
@@ -263,9 +288,9 @@ def box_cut(rate, width, n, S, X, params, sc, c, j, wp, dimension):
         qa = _segment(zm - delta, nseg, sc)
         qb = _segment(zm + delta, nseg, sc)
         # a density vanishing at an end (while not inside): cluster the nodes there
-        ga, ba, ha = _parts(za, delta, e, qa, qb, me, sc)
-        gb, bb, hb = _parts(zb, delta, e, qa, qb, me, sc)
-        gm, bm, hm = _parts(zm, delta, e, qa, qb, me, sc)
+        ga, ba, ha, _ = _parts(za, delta, e, qa, qb, me, sc)
+        gb, bb, hb, _ = _parts(zb, delta, e, qa, qb, me, sc)
+        gm, bm, hm, _ = _parts(zm, delta, e, qa, qb, me, sc)
         if bm == 0.0 and (ga == 0.0 or hb == 0.0):
             continue  # ĝ (falling) or ĥ (rising) is 0 all along, b̂ too: ψ = 0
         left = (ga == 0.0 < gm) or (ba == 0.0 < bm) or (ha == 0.0 < hm)
@@ -285,8 +310,12 @@ def box_cut(rate, width, n, S, X, params, sc, c, j, wp, dimension):
             mapped = sc[_TODO, np.uint64(3 * top + 2)] != 0.0
             a = za + span * ta
             b = za + span * tb
-            s0, s1, s2, b0, b1, b2, err, ab = _gk15(a, b, mapped, k, delta, e, qa, qb, me, sc)
-            if err > _RTOL_CUT * ab + floor * (b - a) and 3 * top + 6 <= cap and tb - ta > 1e-14:
+            s0, s1, s2, b0, b1, b2, err, ab, rs = _gk15(a, b, mapped, k, delta, e, qa, qb, me, sc)
+            budget -= 1
+            tol = _RTOL_CUT * ab + floor * (b - a) + _ROUNDING * rs
+            if err > tol and 3 * top + 6 <= cap and tb - ta > 1e-14:
+                if budget <= 0:  # not converging: the caller re-runs the zone
+                    return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
                 top = split_part(sc, _TODO, top, left, right)
                 continue
             T0 += s0

@@ -154,7 +154,8 @@ def range_columns(cols, n, params, reach):
     c = max(cols, n + 2)
     ring = _ring(params, reach)
     if ring > 0:
-        per_row = max(1, c // (_SLOT * _window(params)))
+        c = max(c, _SLOT * _window(params))  # at least one slot to a row
+        per_row = c // (_SLOT * _window(params))
         rows = (ring + per_row - 1) // per_row
         if rows > RANGE_ROWS:
             c = max(c, (ring + RANGE_ROWS - 1) // RANGE_ROWS * _SLOT * _window(params))

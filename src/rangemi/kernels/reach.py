@@ -142,6 +142,9 @@ def reach_segment_2d(lam, logr, rel, width, i0, i1, off, wt, out, lam_max, reach
             total = 0.0
             survive = 1.0
             rescaled = 0.0
+        elif x > DEEP:  # a window across this cell is deeper than DEEP: its e is never
+            survive = 1.0  # formed, and the product must not underflow (e^{-x} * 2^-600)
+            rescaled = 0.0
         elif survive < _TINY:
             survive *= _RESCALE
             rescaled += 1.0
