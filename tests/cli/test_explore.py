@@ -207,13 +207,18 @@ def test_compare_refuses_a_planner_named_twice(tmp_path, capsys):
         ["explore", "rooms:20x20:0.25", "--start", "nan,nan"],
         ["compare", "rooms:20x20:0.25", "--radius", "5", "--planners", "frontier"],
         ["compare", "rooms:20x20:0.25", "--noise", "cauchy:1"],
+        ["explore", "rooms:20x20:0.25", "--max-range", "inf"],
+        ["compare", "rooms:20x20:0.25", "--max-range", "nan", "--planners", "frontier"],
     ],
 )
 def test_a_refused_run_leaves_no_folder(tmp_path, capsys, args):
     """Issue 16 §9: options are checked first, the folder is created last."""
     status = main([*args, "-o", str(tmp_path / "run"), "--no-progress"])
     _, err = capsys.readouterr()
-    assert_one_line_error(status, err, 2 if "nan,nan" in args else 1)  # 2: a usage error
+    usage = "nan,nan" in args or "--max-range" in args  # 2: a usage error
+    assert_one_line_error(status, err, 2 if usage else 1)
+    if "--max-range" in args:
+        assert "finite length > 0 in metres" in err
     assert not (tmp_path / "run").exists()
 
 

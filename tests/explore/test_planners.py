@@ -367,12 +367,12 @@ def test_context_and_factory_validation():
 
 
 def test_best_view_matches_numpy():
-    from rangemi.explore.planners import _best_view
+    from rangemi.explore.planners import best_view_per_cell
 
     rng = np.random.default_rng(5)
     info = rng.random((7, 5, 6))
     info[3, 2, 2] = info[5, 2, 2] = 2.0  # a tie: the first orientation wins
-    best, k = _best_view(info)
+    best, k = best_view_per_cell(info)
     assert np.array_equal(best, info.max(axis=0))
     assert np.array_equal(k, info.argmax(axis=0))
     assert k[2, 2] == 3

@@ -250,6 +250,22 @@ def planner_names() -> str:
 
 _POSITIVE = click.FloatRange(0, min_open=True)
 
+
+class _FiniteMetres(click.ParamType):
+    """A finite length > 0 in metres (``inf`` and ``nan`` refused in the CLI's words)."""
+
+    name = "metres"
+
+    def convert(self, value, param, ctx):
+        try:
+            metres = float(value)
+        except (TypeError, ValueError):
+            self.fail(f"{value!r} is not a number of metres", param, ctx)
+        if not (math.isfinite(metres) and metres > 0):
+            self.fail(f"{value!r} must be a finite length > 0 in metres", param, ctx)
+        return metres
+
+
 #: (flag, type, default, help) of the options explore and compare share.
 _SENSOR_OPTIONS = (
     (
@@ -267,7 +283,7 @@ _SENSOR_OPTIONS = (
     ),
     (
         "--max-range",
-        _POSITIVE,
+        _FiniteMetres(),
         EXPLORE["max_range"],
         "Maximum range in metres, of the sensor and of every MI the planners use (a beam "
         "that reaches it reports no return).",

@@ -67,6 +67,7 @@ __all__ = [
     "PlanningContext",
     "RandomGoal",
     "ViewInformation",
+    "best_view_per_cell",
     "make_planner",
     "planner_from_config",
 ]
@@ -142,7 +143,7 @@ class PlanningContext:
     def best_view(self) -> tuple[np.ndarray, np.ndarray]:
         """Per cell: the largest MI over the orientations and its orientation index."""
         if self._best is None:
-            self._best = _best_view(self.information)
+            self._best = best_view_per_cell(self.information)
         return self._best
 
     def informative(self) -> np.ndarray:
@@ -178,8 +179,9 @@ class Goal:
     stop: Callable[[OccupancyGrid], bool] | None = field(default=None, compare=False, repr=False)
 
 
-def _best_view(info: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(max_k info[k], argmax_k info[k])`` per cell (first orientation on ties)."""
+def best_view_per_cell(info: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(max_k info[k], argmax_k info[k])`` per cell (first orientation on ties) of
+    an ``(K, ny, nx)`` stack of MI per orientation (inner API of the planners)."""
     if info.shape[0] == 1:
         return info[0], np.zeros(info.shape[1:], dtype=np.int64)
     best = np.empty(info.shape[1:])
@@ -303,7 +305,7 @@ class ConditionalPlanner:
                 cond = cond[None]
             for iy, ix, k in keys:  # a key state is never chosen twice
                 cond[k, iy, ix] = -np.inf
-            cbest, ck = _best_view(cond)
+            cbest, ck = best_view_per_cell(cond)
             cell = _argmax_cell(cbest, valid)
             if cell is None or not cbest[cell] >= threshold:
                 break
