@@ -403,11 +403,11 @@ class InformationRate:
         replan: float = 0.5,
     ):
         self.cost = check_positive(cost, "cost (metres)")
-        if not 0.0 < check_real(replan, "replan") < 1.0:
+        self.replan = check_real(replan, "replan")
+        if not 0.0 < self.replan < 1.0:
             raise ValueError(f"replan must lie in (0, 1), got {replan!r}")
         self.look_first = check_bool(look_first, "look_first")
         self.view = view
-        self.replan = float(replan)
 
     def choose(self, ctx: PlanningContext) -> Goal | None:
         valid = ctx.informative()
