@@ -319,3 +319,21 @@ def test_a_field_of_view_needing_too_many_mi_beams_is_refused():
         ExplorationConfig(fov=math.radians(0.001), beams=100)
     with pytest.raises(ValueError, match="eta must be a finite number"):
         ExplorationConfig(eta=math.nan)
+
+
+def test_the_rate_planners_view_counts_the_beams_of_the_surfaces():
+    from rangemi.explore.planners import planner_from_config
+
+    # 100 beams over 90° are 400 over the circle, rounded up to a multiple of 36 yaws
+    camera = ExplorationConfig(planner="rate", beams=100, fov=math.pi / 2, orientations=36)
+    assert camera.mi_orientations == 36 and camera.mi_beam_count == 432
+    view = planner_from_config(camera, 0.2).view
+    assert (view.beams, view.width) == (432, 108)
+    _, yaws, _ = information_sources(camera)
+    steps = yaws * 432 / (2 * math.pi)
+    np.testing.assert_allclose(steps, np.round(steps), atol=1e-9)
+    lidar = ExplorationConfig(planner="rate", beams=100)
+    assert (lidar.mi_orientations, lidar.mi_beam_count) == (1, 100)
+    assert planner_from_config(lidar, 0.2).view.beams == 100
+    chosen = ExplorationConfig(planner="rate", fov=math.pi, orientations=8, mi_beams=50)
+    assert chosen.mi_beam_count == 56 and planner_from_config(chosen, 0.2).view.beams == 56

@@ -562,8 +562,8 @@ def planner_from_config(config, resolution: float) -> Planner:
     options = {}
     if config.planner == "rate":
         # the goal's view, for replanning on the way: the loop's MI beams and range
-        beams = whole_steps(config.beams * 2.0 * math.pi, config.fov)
-        options = {"view": ViewInformation(beams, config.max_range, config.fov)}
+        view = ViewInformation(config.mi_beam_count, config.max_range, config.fov)
+        options = {"view": view}
     elif config.planner == "conditional":
         options = {"bound": config.conditional_bound, "max_key_states": config.max_key_states}
     elif config.planner == "frontier":

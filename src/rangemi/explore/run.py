@@ -182,7 +182,7 @@ class ExplorationConfig:
         """The sensor's own checks, and an MI scan of at most MAX_BEAMS beams."""
         sensor = self.sensor
         if self.mi_beams is None and not sensor.full_circle:
-            beams = whole_steps(self.beams * 2.0 * math.pi, sensor.fov)
+            beams = self.mi_beam_count
             if beams > MAX_BEAMS:
                 raise ValueError(
                     f"a field of view of {sensor.fov:g} rad ({math.degrees(sensor.fov):g}°) "
@@ -190,6 +190,27 @@ class ExplorationConfig:
                     f"the MI, more than {MAX_BEAMS} (rangemi.defaults.MAX_BEAMS); widen the "
                     "field of view or use fewer beams"
                 )
+
+    @property
+    def mi_orientations(self) -> int:
+        """Yaws the MI is evaluated at per cell: 1 for a full circle, else ``orientations``."""
+        return 1 if self.sensor.full_circle else self.orientations
+
+    @property
+    def mi_beam_count(self) -> int:
+        """Beams over the full circle of every MI the run computes.
+
+        The surfaces, the rate planner's views and the conditional bounds all
+        use it: ``mi_beams``, or the sensor's angular density ``beams · 2π /
+        fov``, rounded up to a multiple of :attr:`mi_orientations` so that
+        every yaw is a beam direction.
+        """
+        if self.mi_beams is not None:
+            beams = int(self.mi_beams)
+        else:
+            beams = whole_steps(self.beams * 2.0 * math.pi, self.fov)
+        k = self.mi_orientations
+        return -(-beams // k) * k
 
     @property
     def sensor(self) -> RangeSensor:
@@ -283,14 +304,6 @@ def random_start(world: World, radius: float, rng: np.random.Generator) -> tuple
 
 
 # ---------------------------------------------------------------------- information
-def _mi_beams(cfg: ExplorationConfig, k: int) -> int:
-    if cfg.mi_beams is not None:
-        beams = int(cfg.mi_beams)
-    else:
-        beams = whole_steps(cfg.beams * 2.0 * math.pi, cfg.fov)
-    return -(-beams // k) * k
-
-
 def information_sources(cfg: ExplorationConfig):
     """``(information(grid) -> (K, H, W), yaws, conditional(grid) -> ConditionalFn)``.
 
@@ -302,8 +315,8 @@ def information_sources(cfg: ExplorationConfig):
     range: a beam that reaches ``cfg.max_range`` reports no return there.
     """
     sensor = cfg.sensor
-    k = 1 if sensor.full_circle else int(cfg.orientations)
-    beams = _mi_beams(cfg, k)
+    k = cfg.mi_orientations
+    beams = cfg.mi_beam_count
     extra = {"max_range": sensor.max_range}
     yaws = np.array([0.0])
     if not sensor.full_circle:
