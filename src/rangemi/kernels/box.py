@@ -56,13 +56,18 @@ import math
 import numpy as np
 
 from .._numba import borrowing_jit, jit
+from .fastlog import xlogx
 from .params import STEP, STEPS
 
 __all__ = [
+    "BISECTION_COLUMNS",
     "ENTROPY_FLOOR",
     "GAUSS_WEIGHTS",
     "KRONROD_NODES",
     "KRONROD_WEIGHTS",
+    "MAX_SEEDS",
+    "MAX_SPLITS",
+    "MIN_PART",
     "SEED_EFOLDS",
     "box_capacity",
     "box_near",
@@ -70,6 +75,9 @@ __all__ = [
     "box_push",
     "box_start",
     "box_start_empty",
+    "keep_splitting",
+    "kronrod_point",
+    "pop_part",
     "seed_parts",
     "split_part",
 ]
@@ -126,6 +134,15 @@ SEED_EFOLDS = 16.0
 ENTROPY_FLOOR = 1e-9
 #: rows of ``work``: the stack of cells behind, the breakpoints, the bisection stack
 _WID, _RATE, _BP, _TODO = 0, 1, 2, 3
+#: most parts :func:`seed_parts` cuts a piece into, and the narrowest part (in the
+#: piece's ``t`` in ``[0, 1]``) that is still bisected: a part is halved at most
+#: ``MAX_SPLITS`` times, so the depth-first stack never holds more than
+#: ``MAX_SEEDS + MAX_SPLITS`` parts
+MAX_SEEDS = 40
+MAX_SPLITS = 47
+MIN_PART = 2.0**-MAX_SPLITS
+#: columns the bisection stack needs (three per part); the tables' scratch has them
+BISECTION_COLUMNS = 3 * (MAX_SEEDS + MAX_SPLITS + 1)
 
 
 @jit(inline="always")
@@ -136,14 +153,13 @@ def seed_parts(work, row, r, span, left, right):
     one part if ``r * span`` is small), so that no feature narrower than the piece
     goes unseen. The parts touching a vanishing end (``left``/``right``) are
     mapped. Returns the stack's height. Inner API of the box kernels."""
-    cap = work.shape[1]
     top = 0
     t_hi = 1.0
     if r * span > SEED_EFOLDS:
         t_hi = SEED_EFOLDS / (r * span)
     t_lo = 0.0
     while True:
-        if t_hi > 1.0 or 3 * top + 6 > cap:
+        if t_hi > 1.0 or top + 1 >= MAX_SEEDS:
             t_hi = 1.0
         work[row, np.uint64(3 * top)] = t_lo
         work[row, np.uint64(3 * top + 1)] = t_hi
@@ -172,6 +188,43 @@ def split_part(work, row, top, left, right):
     work[row, np.uint64(3 * top + 4)] = m
     work[row, np.uint64(3 * top + 5)] = flag if (left and ta == 0.0) else 0.0
     return top + 2
+
+
+@jit(inline="always")
+def pop_part(work, row, top):
+    """The part at ``top`` of the bisection stack (row ``row`` of ``work``):
+    ``(t_lo, t_hi, mapped)``. Inner API of the box kernels."""
+    ta = work[row, np.uint64(3 * top)]
+    tb = work[row, np.uint64(3 * top + 1)]
+    return ta, tb, work[row, np.uint64(3 * top + 2)] != 0.0
+
+
+@jit(inline="always")
+def keep_splitting(err, tol, ta, tb):
+    """Whether the part ``[ta, tb]`` with error estimate ``err`` is bisected:
+    it misses ``tol`` and is wider than :data:`MIN_PART` (the stack has room:
+    :data:`BISECTION_COLUMNS`). Inner API of the box kernels."""
+    return err > tol and tb - ta > MIN_PART
+
+
+@jit(inline="always")
+def kronrod_point(i, za, span, mapped):
+    """Node ``i`` (0..14) of the 15-point Kronrod rule on ``[za, za + span]``:
+    ``(z, jac, w_kronrod, w_kronrod − w_gauss)``, weights on ``[-1, 1]`` (the
+    caller halves its sums). With ``mapped`` the nodes cluster at both ends,
+    ``z = za + span g(t)``, ``g(t) = t³(10 − 15t + 6t²)``: an integrand like
+    ``s ln s`` at an end becomes ``t⁵ ln t`` there. Inner API of the box kernels."""
+    q = i if i < 8 else i - 8  # nodes x_0..x_7 (x_7 = 0), then -x_0..-x_6
+    t = 0.5 + 0.5 * (KRONROD_NODES[q] if i < 8 else -KRONROD_NODES[q])
+    if mapped:
+        u = 1.0 - t
+        z = za + span * t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
+        jac = span * 30.0 * t * t * u * u
+    else:
+        z = za + span * t
+        jac = span
+    wk = KRONROD_WEIGHTS[q]
+    return z, jac, wk, wk - GAUSS_WEIGHTS[q]
 
 
 def box_capacity(half_width_cells):
@@ -234,11 +287,6 @@ def box_push(work, count, lam, w, two_delta):
 
 
 @jit(inline="always")
-def _phi(v):
-    return v * math.log(v) if v > 0.0 else 0.0
-
-
-@jit(inline="always")
 def _parts(z, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj):
     """``(E, P)`` at ``z`` (see the module notes); ``P`` from stack cell
     ``j`` (start ``oj``, rate ``rj``, CDF ``Fj`` and survival ``Sj`` there)."""
@@ -263,58 +311,34 @@ def _parts(z, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj):
 def _integrand(z, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj):
     """``(φ(P) − φ(E + P), E)`` at ``z``."""
     ev, pv = _parts(z, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj)
-    return _phi(pv) - _phi(ev + pv), ev
+    return xlogx(pv) - xlogx(ev + pv), ev
 
 
 @jit(inline="always")
-def _gk15(za, zb, ta, tb, mapped, k, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj):
-    """Kronrod sums of ``(Δφ, E) z^m`` (m = 0..2) over ``t ∈ [ta, tb]``, an
-    error estimate of the ``z^k`` ones (|Kronrod − Gauss|) and the Kronrod sum
-    of their absolute values.
-
-    ``z = za + t (zb - za)``, or with ``mapped`` ``z = za + g(t) (zb - za)``,
-    ``g(t) = t³(10 − 15t + 6t²)``: a piece whose integrand behaves like
-    ``s ln s`` at an end becomes ``t⁵ ln t`` there.
-    """
-    half = 0.5 * (tb - ta)
-    mid = 0.5 * (ta + tb)
+def _gk15(za, zb, mapped, k, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj):
+    """Kronrod sums of ``(Δφ, E) z^m`` (m = 0..2) over ``[za, zb]``, an error
+    estimate of the ``z^k`` ones (|Kronrod − Gauss|) and the Kronrod sum of
+    their absolute values (nodes: :func:`kronrod_point`)."""
     span = zb - za
-    s0 = 0.0
-    s1 = 0.0
-    s2 = 0.0
-    e0 = 0.0
-    e1 = 0.0
-    e2 = 0.0
-    gs = 0.0
-    ge = 0.0
-    ab = 0.0
+    s0 = s1 = s2 = e0 = e1 = e2 = 0.0
+    gs = ge = ab = 0.0
     for i in range(15):
-        q = i if i < 8 else i - 8  # nodes x_0..x_7 (x_7 = 0), then -x_0..-x_6
-        t = mid + half * (KRONROD_NODES[q] if i < 8 else -KRONROD_NODES[q])
-        if mapped:
-            u = 1.0 - t
-            z = za + span * t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
-            jac = span * 30.0 * t * t * u * u
-        else:
-            z = za + span * t
-            jac = span
+        z, jac, wk, wd = kronrod_point(i, za, span, mapped)
         dphi, ev = _integrand(z, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj)
         dphi *= jac
         ev *= jac
         zk = 1.0 if k == 0 else (z if k == 1 else z * z)
-        wk = KRONROD_WEIGHTS[q]
         s0 += wk * dphi
         s1 += wk * dphi * z
         s2 += wk * dphi * z * z
         e0 += wk * ev
         e1 += wk * ev * z
         e2 += wk * ev * z * z
-        wd = wk - GAUSS_WEIGHTS[q]
         gs += wd * dphi * zk
         ge += wd * ev * zk
         ab += wk * (abs(dphi) + abs(ev)) * abs(zk)
-    err = half * (abs(gs) + abs(ge))
-    return half * s0, half * s1, half * s2, half * e0, half * e1, half * e2, err, half * ab
+    err = 0.5 * (abs(gs) + abs(ge))
+    return 0.5 * s0, 0.5 * s1, 0.5 * s2, 0.5 * e0, 0.5 * e1, 0.5 * e2, err, 0.5 * ab
 
 
 @borrowing_jit
@@ -415,15 +439,13 @@ def box_piece(work, count, params, lam, w, dimension):
         # bisect until each part meets its tolerance
         while top > 0:
             top -= 1
-            ta = work[_TODO, np.uint64(3 * top)]
-            tb = work[_TODO, np.uint64(3 * top + 1)]
-            mapped = work[_TODO, np.uint64(3 * top + 2)] != 0.0
+            ta, tb, mapped = pop_part(work, _TODO, top)
             a = za + span * ta
             b = za + span * tb
             r0, r1, r2, v0, v1, v2, err, ab = _gk15(
-                a, b, 0.0, 1.0, mapped, k, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj
+                a, b, mapped, k, lam, w, delta, c, pc, behind, wall, Fj, Sj, rj, oj
             )
-            if err > _RTOL * ab + floor * (b - a) and 3 * top + 6 <= cap and tb - ta > 1e-14:
+            if keep_splitting(err, _RTOL * ab + floor * (b - a), ta, tb):
                 top = split_part(work, _TODO, top, left, right)
                 continue
             s0 += r0
@@ -439,21 +461,13 @@ def box_piece(work, count, params, lam, w, dimension):
 def _near_gk15(za, zb, mapped, oj, Fj, Sj, rj, delta):
     """Kronrod sum of ``q(t) = (Δ − t) F (−ln F)`` over ``[za, zb]`` (stack cell
     ``j``: ``F = Fj + Sj (1 − e^{-rj (t − oj)})``), ``|Kronrod − Gauss|`` and the
-    Kronrod sum of ``|q|``; ``mapped`` clusters the nodes at ``za`` (where ``F``
-    vanishes, ``q ~ t ln t``) as :func:`_gk15` does."""
+    Kronrod sum of ``|q|``; ``mapped`` clusters the nodes at the ends (where ``F``
+    vanishes, ``q ~ t ln t``; :func:`kronrod_point`)."""
     span = zb - za
     s = 0.0
     g = 0.0
     for i in range(15):
-        qi = i if i < 8 else i - 8
-        t = 0.5 + 0.5 * (KRONROD_NODES[qi] if i < 8 else -KRONROD_NODES[qi])
-        if mapped:
-            u = 1.0 - t
-            z = za + span * t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
-            jac = span * 30.0 * t * t * u * u
-        else:
-            z = za + span * t
-            jac = span
+        z, jac, wk, wd = kronrod_point(i, za, span, mapped)
         e = math.exp(-rj * (z - oj))
         tail = Sj * e  # 1 - F
         f = Fj + Sj * -math.expm1(-rj * (z - oj))
@@ -461,8 +475,8 @@ def _near_gk15(za, zb, mapped, oj, Fj, Sj, rj, delta):
         if f > 0.0:
             info = -math.log1p(-tail) if tail < 0.5 else -math.log(f)
             v = (delta - z) * f * info * jac
-        s += KRONROD_WEIGHTS[qi] * v
-        g += (KRONROD_WEIGHTS[qi] - GAUSS_WEIGHTS[qi]) * v
+        s += wk * v
+        g += wd * v
     return 0.5 * s, 0.5 * abs(g), 0.5 * abs(s)
 
 
@@ -481,7 +495,6 @@ def box_near(work, count, params):
     dr = params[STEP]
     delta = params[STEPS] * dr
     c = 0.5 / delta
-    cap = work.shape[1]
     floor = ENTROPY_FLOOR * delta
     total = 0.0
     oj = 0.0
@@ -508,13 +521,11 @@ def box_near(work, count, params):
             top = seed_parts(work, _TODO, rj, span, left, False)
             while top > 0:
                 top -= 1
-                ta = work[_TODO, np.uint64(3 * top)]
-                tb = work[_TODO, np.uint64(3 * top + 1)]
-                mapped = work[_TODO, np.uint64(3 * top + 2)] != 0.0
+                ta, tb, mapped = pop_part(work, _TODO, top)
                 a = za + span * ta
                 b = za + span * tb
                 v, err, ab = _near_gk15(a, b, mapped, oj, Fj, Sj, rj, delta)
-                if err > _RTOL * ab + floor * (b - a) and 3 * top + 6 <= cap and tb - ta > 1e-14:
+                if keep_splitting(err, _RTOL * ab + floor * (b - a), ta, tb):
                     top = split_part(work, _TODO, top, left, False)
                     continue
                 total += v

@@ -52,13 +52,13 @@ import numpy as np
 from .._numba import borrowing_jit, jit
 from .box import (
     ENTROPY_FLOOR,
-    GAUSS_WEIGHTS,
-    KRONROD_NODES,
-    KRONROD_WEIGHTS,
+    keep_splitting,
+    kronrod_point,
+    pop_part,
     seed_parts,
     split_part,
 )
-from .fastlog import fast_ln
+from .fastlog import xlogx
 from .params import STEP, STEPS
 
 __all__ = ["BOX_CUT_ROWS", "box_cut"]
@@ -89,11 +89,6 @@ _O, _LAM, _OM, _BP, _TODO = range(BOX_CUT_ROWS)
 #: Past this optical depth within 2Δ before the cut, ``M`` would overflow: the
 #: caller re-runs the zone instead.
 _DEEP = 600.0
-
-
-@jit(inline="always")
-def _phi(v):
-    return v * fast_ln(v) if v > 0.0 else 0.0
 
 
 @jit(inline="always")
@@ -140,33 +135,23 @@ def _gk15(za, zb, mapped, k, delta, e, qa, qb, me, sc):
     the Kronrod sum of their absolute values, and that of the terms they are
     computed from (``|φ(f̂)| + |φ(ĝ)| + |φ(ĥ)|`` and the masses' scale: their
     rounding bounds how well a part can converge); ``mapped`` clusters the nodes
-    at both ends as :func:`.box._gk15` does."""
+    at both ends (:func:`.box.kronrod_point`)."""
     span = zb - za
     s0 = s1 = s2 = b0 = b1 = b2 = 0.0
     gs = gb = ab = rs = 0.0
     for i in range(15):
-        q = i if i < 8 else i - 8
-        x = 0.5 + 0.5 * (KRONROD_NODES[q] if i < 8 else -KRONROD_NODES[q])
-        if mapped:
-            u = 1.0 - x
-            t = za + span * x * x * x * (10.0 - 15.0 * x + 6.0 * x * x)
-            jac = span * 30.0 * x * x * u * u
-        else:
-            t = za + span * x
-            jac = span
+        t, jac, wk, wd = kronrod_point(i, za, span, mapped)
         g, b, h, size = _parts(t, delta, e, qa, qb, me, sc)
-        pf, pg, ph = _phi(g + b + h), _phi(g), _phi(h)
+        pf, pg, ph = xlogx(g + b + h), xlogx(g), xlogx(h)
         psi = (pf - pg - ph) * jac
         b *= jac
         tk = 1.0 if k == 0 else (t if k == 1 else t * t)
-        wk = KRONROD_WEIGHTS[q]
         s0 += wk * psi
         s1 += wk * psi * t
         s2 += wk * psi * t * t
         b0 += wk * b
         b1 += wk * b * t
         b2 += wk * b * t * t
-        wd = wk - GAUSS_WEIGHTS[q]
         gs += wd * psi * tk
         gb += wd * b * tk
         ab += wk * (abs(psi) + abs(b)) * abs(tk)
@@ -268,7 +253,6 @@ def box_cut(rate, width, n, S, X, params, sc, c, j, wp, dimension):
     if nseg == 0:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
     nb = _breakpoints(nseg, delta, e, sc)
-    cap = sc.shape[1]
     k = dimension - 1
     floor = ENTROPY_FLOOR * max(1.0, (2.0 * delta) ** k)
     me = 0.0  # M(e) from below (a wall at e holds mass beyond the cut cell)
@@ -305,15 +289,13 @@ def box_cut(rate, width, n, S, X, params, sc, c, j, wp, dimension):
         top = seed_parts(sc, _TODO, r, span, left, right)
         while top > 0:
             top -= 1
-            ta = sc[_TODO, np.uint64(3 * top)]
-            tb = sc[_TODO, np.uint64(3 * top + 1)]
-            mapped = sc[_TODO, np.uint64(3 * top + 2)] != 0.0
+            ta, tb, mapped = pop_part(sc, _TODO, top)
             a = za + span * ta
             b = za + span * tb
             s0, s1, s2, b0, b1, b2, err, ab, rs = _gk15(a, b, mapped, k, delta, e, qa, qb, me, sc)
             budget -= 1
             tol = _RTOL_CUT * ab + floor * (b - a) + _ROUNDING * rs
-            if err > tol and 3 * top + 6 <= cap and tb - ta > 1e-14:
+            if keep_splitting(err, tol, ta, tb):
                 if budget <= 0:  # not converging: the caller re-runs the zone
                     return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
                 top = split_part(sc, _TODO, top, left, right)

@@ -21,7 +21,7 @@ from numba.extending import intrinsic
 
 from .._numba import jit
 
-__all__ = ["bits_to_float", "fast_ln", "float_to_bits"]
+__all__ = ["bits_to_float", "fast_ln", "float_to_bits", "xlogx"]
 
 _LN2 = 0.6931471805599453
 # bit pattern of sqrt(1/2): subtracting it before taking the exponent puts the
@@ -72,3 +72,9 @@ def fast_ln(x):
     p = p * s2 + 1.0 / 3.0
     p = p * s2 + 1.0
     return e * _LN2 + 2.0 * s * p
+
+
+@jit(inline="always")
+def xlogx(v):
+    """``φ(v) = v ln v`` for ``v >= 0`` (0 at 0), with :func:`fast_ln`."""
+    return v * fast_ln(v) if v > 0.0 else 0.0

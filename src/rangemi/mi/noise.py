@@ -33,7 +33,7 @@ from ..defaults import (
     GAUSSIAN_TRUNCATE,
     UNIFORM_STEPS_PER_HALF_WIDTH,
 )
-from ..kernels.box import box_capacity
+from ..kernels.box import BISECTION_COLUMNS, box_capacity
 from ..kernels.distorted import ORDERS, work_columns
 from ..kernels.params import (
     ENTROPY,
@@ -562,8 +562,8 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
     params[INV_STEP] = 1.0 / du
     params[MODE] = EXACT_BOX if exact else GRID
     cols = work_columns(K)
-    if exact:
-        cols = max(cols, box_capacity(delta / unit))
+    if exact:  # the stack of cells within 2Δ, and the bisection stack
+        cols = max(cols, box_capacity(delta / unit), BISECTION_COLUMNS)
     return NoiseTables(du, K, np.ascontiguousarray(kern), np.ascontiguousarray(fw), params, cols)
 
 
