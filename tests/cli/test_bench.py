@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 from click.testing import CliRunner
 
 from rangemi.cli import main
@@ -71,3 +72,11 @@ def test_bench_killian_on_the_slice(capsys, tmp_path):
     assert_one_line_error(status, err, 2, "follow scans 1, 21, 41")
     status, _, err = run(capsys, *args, *small, "--draw", "61", "--force")
     assert_one_line_error(status, err, 2, "no MI surface after scan(s) [61]")
+
+
+@pytest.mark.parametrize("flag", ["--max-range", "--mi-range", "--window", "--resolution"])
+@pytest.mark.parametrize("value", ["inf", "nan", "0", "-1", "far"])
+def test_bench_killian_refuses_lengths_that_are_not_finite_metres(capsys, tmp_path, flag, value):
+    # refused by the option itself, before the (missing) log is looked for
+    status, _, err = run(capsys, "bench", "killian", tmp_path / "none.g2o", flag, value)
+    assert_one_line_error(status, err, 2, flag)

@@ -13,7 +13,14 @@ from pathlib import Path
 import click
 
 from ..defaults import DEFAULT_BEAMS, KILLIAN, MAX_MAP_CELLS
-from .options import BEAMS, check_run_folder, force_option, map_argument, values_option
+from .options import (
+    BEAMS,
+    METRES,
+    check_run_folder,
+    force_option,
+    map_argument,
+    values_option,
+)
 
 __all__ = ["command"]
 
@@ -368,17 +375,15 @@ def _scans(text):
         ) from None
 
 
-_METRES = click.FloatRange(min=0.0, min_open=True)
-
 #: (flag, type, KILLIAN key, help) of ``bench killian``'s settings.
 _KILLIAN_OPTIONS = (
     ("--every", click.IntRange(min=1), "every", "Scans between two MI surfaces (and from a pose "
      "to the 'next' one)."),
-    ("--resolution", _METRES, "resolution", "Cell side of the map, metres."),
-    ("--max-range", _METRES, "max_range", "Readings are trusted below this (metres); beyond, "
+    ("--resolution", METRES, "resolution", "Cell side of the map, metres."),
+    ("--max-range", METRES, "max_range", "Readings are trusted below this (metres); beyond, "
      "no return."),
-    ("--mi-range", _METRES, "mi_range", "Range (metres) of the MI's sensor."),
-    ("--window", _METRES, "window", "Side (metres) of the square of map around the robot the "
+    ("--mi-range", METRES, "mi_range", "Range (metres) of the MI's sensor."),
+    ("--window", METRES, "window", "Side (metres) of the square of map around the robot the "
      "MI is computed on."),
     ("--beams", click.IntRange(min=1), "beams", "Beams of the MI's scan over the full circle "
      "(a 180° field of view sees half)."),

@@ -16,6 +16,8 @@ from ..defaults import DEFAULT_MEAN_FREE_PATH, EXPLORE, MAX_BEAMS
 
 __all__ = [
     "BEAMS",
+    "METRES",
+    "FiniteMetres",
     "PlannerChoice",
     "UnknownPrior",
     "check_output",
@@ -251,8 +253,9 @@ def planner_names() -> str:
 _POSITIVE = click.FloatRange(0, min_open=True)
 
 
-class _FiniteMetres(click.ParamType):
-    """A finite length > 0 in metres (``inf`` and ``nan`` refused in the CLI's words)."""
+class FiniteMetres(click.ParamType):
+    """A finite length > 0 in metres (``inf`` and ``nan`` refused in the CLI's words);
+    :data:`METRES` is one."""
 
     name = "metres"
 
@@ -264,6 +267,10 @@ class _FiniteMetres(click.ParamType):
         if not (math.isfinite(metres) and metres > 0):
             self.fail(f"{value!r} must be a finite length > 0 in metres", param, ctx)
         return metres
+
+
+#: The type of every option that takes a length in metres.
+METRES = FiniteMetres()
 
 
 #: (flag, type, default, help) of the options explore and compare share.
@@ -283,7 +290,7 @@ _SENSOR_OPTIONS = (
     ),
     (
         "--max-range",
-        _FiniteMetres(),
+        METRES,
         EXPLORE["max_range"],
         "Maximum range in metres, of the sensor and of every MI the planners use (a beam "
         "that reaches it reports no return).",
