@@ -10,7 +10,9 @@ does. Target (issue 7): the whole decision within 1 s on 2 cores with 36
 orientations.
 
 Run: ``python benchmarks/bench_planning.py [--fov 90] [--orientations 36]
-[--mi-beams 144] [--max-range 8] [--planner rate] [--repeat 5]``. Prints the
+[--beams 100] [--mi-beams N] [--max-range 8] [--planner rate] [--repeat 5]``: by
+default the MI has the beams ``rangemi explore`` gives it for that sensor
+(``ExplorationConfig.mi_beam_count``: 432 for 100 beams over 90° and 36 yaws). Prints the
 best time of each part (after one warm-up call that compiles or loads the numba
 kernels).
 """
@@ -36,6 +38,7 @@ from rangemi.explore.planners import (
     PlanningContext,
     ViewInformation,
 )
+from rangemi.explore.run import ExplorationConfig
 from rangemi.explore.sensor import RangeSensor
 from rangemi.explore.world import traversable_mask
 
@@ -69,11 +72,19 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fov", type=float, default=90.0, help="field of view, degrees")
     ap.add_argument("--orientations", type=int, default=36)
-    ap.add_argument("--mi-beams", type=int, default=144, help="MI directions over the circle")
+    ap.add_argument("--beams", type=int, default=100, help="the sensor's beams over its fov")
+    ap.add_argument(
+        "--mi-beams", type=int, default=None, help="MI beams over the circle (default: as explore)"
+    )
     ap.add_argument("--max-range", type=float, default=8.0, help="sensor range, m (0: none)")
     ap.add_argument("--planner", default="rate", choices=["rate", "gbl", "frontier"])
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
+    if args.mi_beams is None:
+        sensor = ExplorationConfig(
+            beams=args.beams, fov=math.radians(args.fov), orientations=args.orientations
+        )
+        args.mi_beams = sensor.mi_beam_count
 
     _, grid, cell = explored_map()
     k = args.orientations
