@@ -81,10 +81,10 @@ def main():
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
     if args.mi_beams is None:
-        sensor = ExplorationConfig(
+        config = ExplorationConfig(
             beams=args.beams, fov=math.radians(args.fov), orientations=args.orientations
         )
-        args.mi_beams = sensor.mi_beam_count
+        args.mi_beams = config.mi_beam_count
 
     _, grid, cell = explored_map()
     k = args.orientations

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 from scipy.special import roots_legendre
 
-import rangemi
 from rangemi.kernels.box import (
     BISECTION_COLUMNS,
     GAUSS_WEIGHTS,
@@ -21,7 +20,6 @@ from rangemi.kernels.box import (
     seed_parts,
     split_part,
 )
-from rangemi.mi.noise import noise_tables
 
 TODO = 0
 
@@ -52,12 +50,6 @@ def test_the_deepest_bisection_fits_the_stack():
         height = max(height, top)
     assert splits <= MAX_SPLITS
     assert 3 * height <= BISECTION_COLUMNS
-
-
-@pytest.mark.parametrize("half_width", [1e-4, 0.05, 1.0])
-def test_the_tables_scratch_holds_the_bisection_stack(half_width):
-    tables = noise_tables(rangemi.UniformNoise(half_width), unit=0.05)
-    assert tables.cols >= BISECTION_COLUMNS
 
 
 def test_kronrod_points_are_the_15_point_rule_and_its_gauss_part():

@@ -269,7 +269,8 @@ class FiniteMetres(click.ParamType):
         return metres
 
 
-#: The type of every option that takes a length in metres.
+#: The type of the options that take a finite length > 0 in metres (explore / compare
+#: ``--max-range``, ``bench killian``'s lengths).
 METRES = FiniteMetres()
 
 

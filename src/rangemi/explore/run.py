@@ -111,8 +111,8 @@ class ExplorationConfig:
         Yaws evaluated per cell for a limited field of view.
     mi_beams : int, optional
         Beams over the full circle for the MI (default: the sensor's
-        angular density, ``beams * 2π / fov``, rounded up to a multiple of
-        ``orientations``).
+        angular density, ``beams * 2π / fov``); either is rounded up to a
+        multiple of ``orientations`` (:attr:`mi_beam_count`).
     min_information : float, optional
         MI (nats·m) below which a state is not informative; default
         ``information_floor`` times the largest MI of the first decision.

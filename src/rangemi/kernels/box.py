@@ -134,14 +134,15 @@ SEED_EFOLDS = 16.0
 ENTROPY_FLOOR = 1e-9
 #: rows of ``work``: the stack of cells behind, the breakpoints, the bisection stack
 _WID, _RATE, _BP, _TODO = 0, 1, 2, 3
-#: most parts :func:`seed_parts` cuts a piece into, and the narrowest part (in the
-#: piece's ``t`` in ``[0, 1]``) that is still bisected: a part is halved at most
-#: ``MAX_SPLITS`` times, so the depth-first stack never holds more than
+#: most parts :func:`seed_parts` cuts a piece into, and the width (in the piece's ``t``
+#: in ``[0, 1]``) at or below which a part is no longer bisected: a part is halved at
+#: most ``MAX_SPLITS`` times, so the depth-first stack never holds more than
 #: ``MAX_SEEDS + MAX_SPLITS`` parts
 MAX_SEEDS = 40
 MAX_SPLITS = 47
 MIN_PART = 2.0**-MAX_SPLITS
-#: columns the bisection stack needs (three per part); the tables' scratch has them
+#: columns the bisection stack needs (three per part, and one spare part should the
+#: rounding of the midpoints allow one more halving); the tables' scratch has them
 BISECTION_COLUMNS = 3 * (MAX_SEEDS + MAX_SPLITS + 1)
 
 
@@ -150,9 +151,10 @@ def seed_parts(work, row, r, span, left, right):
     """Seed the bisection stack (row ``row`` of ``work``, triples ``t_lo, t_hi,
     mapped``) with parts of a piece of length ``span`` growing from its left end
     (widths 1, 2, 4, ... x :data:`SEED_EFOLDS` ``/ r``, ``r`` its fastest rate;
-    one part if ``r * span`` is small), so that no feature narrower than the piece
-    goes unseen. The parts touching a vanishing end (``left``/``right``) are
-    mapped. Returns the stack's height. Inner API of the box kernels."""
+    one part if ``r * span`` is small; at most :data:`MAX_SEEDS`, the last one
+    reaching the end), so that no feature narrower than the piece goes unseen.
+    The parts touching a vanishing end (``left``/``right``) are mapped. Returns
+    the stack's height. Inner API of the box kernels."""
     top = 0
     t_hi = 1.0
     if r * span > SEED_EFOLDS:
@@ -202,8 +204,8 @@ def pop_part(work, row, top):
 @jit(inline="always")
 def keep_splitting(err, tol, ta, tb):
     """Whether the part ``[ta, tb]`` with error estimate ``err`` is bisected:
-    it misses ``tol`` and is wider than :data:`MIN_PART` (the stack has room:
-    :data:`BISECTION_COLUMNS`). Inner API of the box kernels."""
+    it misses ``tol`` and is wider than :data:`MIN_PART` (so the stack always has
+    room: :data:`BISECTION_COLUMNS`). Inner API of the box kernels."""
     return err > tol and tb - ta > MIN_PART
 
 
