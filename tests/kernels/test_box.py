@@ -36,8 +36,9 @@ def test_seeds_cover_the_piece_and_stay_within_the_stack(rate_span):
 
 
 def test_the_deepest_bisection_fits_the_stack():
-    # always split the newest (narrowest) part, as a part that never converges would be
-    work = np.zeros((1, BISECTION_COLUMNS))
+    # always split the newest (narrowest) part, as a part that never converges would be;
+    # twice the columns, so that an overflow is measured here instead of written past the end
+    work = np.zeros((1, 2 * BISECTION_COLUMNS))
     top = seed_parts(work, TODO, 1e300, 1.0, True, True)
     height = top
     splits = 0
