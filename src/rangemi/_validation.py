@@ -30,6 +30,7 @@ __all__ = [
     "check_positive",
     "check_real",
     "check_resolution",
+    "check_scale",
     "check_unit_interval",
     "whole_steps",
 ]
@@ -103,6 +104,16 @@ def check_positive(value, name: str) -> float:
     value = float(value)
     if not math.isfinite(value) or value <= 0.0:
         raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    return value
+
+
+def check_scale(value, name: str) -> float:
+    """A length or time scale: a real number ``> 0``, ``inf`` allowed (no scale)."""
+    if not _is_real(value):
+        raise ValueError(f"{name} must be a positive number or inf, got {value!r}")
+    value = float(value)
+    if not value > 0.0:  # NaN fails too
+        raise ValueError(f"{name} must be > 0 (inf: none), got {value!r}")
     return value
 
 

@@ -75,6 +75,7 @@ DEMO_BEAMS = 200
 EXPLORE = {
     "planner": "rate",
     "eta": 0.5,
+    "rate_horizon": 3.0,
     "beams": 100,
     "fov": 2.0 * math.pi,
     "max_range": 8.0,

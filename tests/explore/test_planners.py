@@ -100,7 +100,7 @@ def test_nothing_informative_gives_none():
     assert GonzalezBanosLatombe().choose(ctx) is None
 
 
-def _brute_rate(ctx, cost):
+def _brute_rate(ctx, cost, horizon=math.inf):
     best, arg = -np.inf, None
     _, ny, nx = ctx.information.shape
     for y in range(ny):
@@ -112,24 +112,42 @@ def _brute_rate(ctx, cost):
             i = ctx.information[kk, y, x]
             if i <= 0 or i < ctx.min_information:
                 continue
-            if i / (d + cost) > best:
-                best, arg = i / (d + cost), (kk, y, x)
+            value = i * math.exp(-d / horizon) / (d + cost)
+            if value > best:
+                best, arg = value, (kk, y, x)
     return arg
 
 
 @pytest.mark.parametrize("cost", [0.1, 1.0, 10.0])
-def test_rate_is_the_argmax_of_information_per_metre(cost):
+@pytest.mark.parametrize("horizon", [math.inf, 0.5, 3.0])
+def test_rate_is_the_argmax_of_information_per_metre(cost, horizon):
     rng = np.random.default_rng(11)
     info = rng.random((1, 9, 11)) * 10
     passable = rng.random((9, 11)) > 0.2
     passable[0, 0] = True
     excluded = rng.random((9, 11)) < 0.1
     ctx = _context(info, passable, excluded=excluded, min_information=3.0)
-    goal = InformationRate(cost).choose(ctx)
-    k, y, x = _brute_rate(ctx, cost)
+    goal = InformationRate(cost, horizon=horizon).choose(ctx)
+    k, y, x = _brute_rate(ctx, cost, horizon)
     assert goal.cell == (y, x)
     assert goal.information == info[k, y, x]
-    assert goal.score == pytest.approx(info[k, y, x] / (ctx.distances.distance[y, x] + cost))
+    d = ctx.distances.distance[y, x]
+    assert goal.score == pytest.approx(info[k, y, x] * math.exp(-d / horizon) / (d + cost))
+
+
+def test_the_horizon_discounts_long_trips():
+    # 4 nats at 1 m, 30 nats at 6 m, c = 1 m: rates 2.0 and 4.29, the far view wins;
+    # with ℓ = 2 m they count 2.0 e^-0.5 = 1.21 and 4.29 e^-3 = 0.21: the near one
+    info = np.zeros((1, 1, 10))
+    info[0, 0, 1] = 4.0
+    info[0, 0, 6] = 30.0
+    assert InformationRate(1.0).choose(_context(info)).cell == (0, 6)
+    assert InformationRate(1.0, horizon=2.0).choose(_context(info)).cell == (0, 1)
+    # ℓ = 20 m: 2.0 e^-0.05 = 1.90 against 4.29 e^-0.3 = 3.18, the far one again
+    assert InformationRate(1.0, horizon=20.0).choose(_context(info)).cell == (0, 6)
+    for bad in (0.0, -1.0, math.nan, "far"):
+        with pytest.raises(ValueError, match="horizon"):
+            InformationRate(horizon=bad)
 
 
 def test_rate_trades_information_against_distance():

@@ -317,6 +317,9 @@ def test_ctrl_c_before_the_first_scan_has_no_run(monkeypatch):
 def test_a_field_of_view_needing_too_many_mi_beams_is_refused():
     with pytest.raises(ValueError, match=r"0\.001°\) with 100 beams means 36000000 beams"):
         ExplorationConfig(fov=math.radians(0.001), beams=100)
+    for bad in (0.0, -2.0, math.nan):
+        with pytest.raises(ValueError, match="rate_horizon"):
+            ExplorationConfig(rate_horizon=bad)
     with pytest.raises(ValueError, match="eta must be a finite number"):
         ExplorationConfig(eta=math.nan)
 
@@ -337,3 +340,13 @@ def test_the_rate_planners_view_counts_the_beams_of_the_surfaces():
     assert planner_from_config(lidar, 0.2).view.beams == 100
     chosen = ExplorationConfig(planner="rate", fov=math.pi, orientations=8, mi_beams=50)
     assert chosen.mi_beam_count == 56 and planner_from_config(chosen, 0.2).view.beams == 56
+
+
+def test_the_rate_planners_horizon_is_in_sensor_ranges():
+    from rangemi.explore.planners import planner_from_config
+
+    cfg = ExplorationConfig(planner="rate", max_range=3.5, rate_horizon=2.0)
+    assert planner_from_config(cfg, 0.2).horizon == pytest.approx(7.0)
+    plain = ExplorationConfig(planner="rate", rate_horizon=math.inf)
+    assert planner_from_config(plain, 0.2).horizon == math.inf
+    assert plain.to_dict()["rate_horizon"] is None  # JSON has no inf

@@ -282,6 +282,13 @@ _SENSOR_OPTIONS = (
         EXPLORE["eta"],
         "Distance penalty of gbl (per metre) / threshold e^-eta of conditional.",
     ),
+    (
+        "--horizon",
+        _POSITIVE,
+        EXPLORE["rate_horizon"],
+        "rate: a goal d metres away counts exp(-d / (HORIZON x max range)) of its "
+        "information per metre ('inf': no discount).",
+    ),
     ("--beams", BEAMS, EXPLORE["beams"], "Beams of the sensor over its field of view."),
     (
         "--fov",
@@ -398,6 +405,7 @@ def exploration_config(
     seed,
     start,
     eta,
+    horizon,
     beams,
     fov,
     max_range,
@@ -415,6 +423,7 @@ def exploration_config(
     return ExplorationConfig(
         planner=planner,
         eta=eta,
+        rate_horizon=horizon,
         beams=beams,
         fov=math.radians(fov),
         max_range=max_range,

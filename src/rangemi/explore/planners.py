@@ -22,7 +22,8 @@ the yaw.
   falls below ``e^-η`` times the first one's MI; then go to the nearest key
   state.
 * :class:`InformationRate` (the default of ``rangemi explore``): information
-  per metre travelled, ``argmax I / (d + c)``; with a limited field of view
+  per metre travelled, ``argmax I e^{-d/ℓ} / (d + c)`` (``ℓ`` a few sensor
+  ranges); with a limited field of view
   the views from the robot's own cell (a turn, no distance) come first.
 * :class:`NearestFrontier`: Yamauchi (1997): the nearest place next to a
   frontier (a known free cell with an unknown 4-neighbour).
@@ -46,6 +47,7 @@ from .._validation import (
     check_max_range,
     check_positive,
     check_real,
+    check_scale,
     whole_steps,
 )
 from ..defaults import DEFAULT_NOISE_RATE
@@ -365,12 +367,15 @@ class ViewInformation:
 
 
 class InformationRate:
-    """Information per metre travelled: ``argmax I(x) / (d(x) + c)``.
+    """Information per metre travelled: ``argmax I(x) e^{-d(x)/ℓ} / (d(x) + c)``.
 
     ``I`` is the MI of the cell's best view (computed with the sensor's
     range), ``d`` the geodesic distance to it and ``c`` a fixed cost per goal
     in metres, which keeps the robot from hopping to the nearest cell that
-    sees anything at all. With a limited field of view turning costs no
+    sees anything at all. ``ℓ`` (``horizon``, metres) discounts trips much
+    longer than it: what a far goal would see is the less certain to be
+    there on arrival, and a long trip leaves the more behind that the robot
+    must come back for (``inf``: the plain rate). With a limited field of view turning costs no
     distance: while a view from the robot's own cell is informative, the
     planner takes the best of them before it moves (``look_first``). With a
     ``view`` (:class:`ViewInformation`), the goal carries a stop rule: the
@@ -390,6 +395,9 @@ class InformationRate:
     replan : float
         In ``(0, 1)``: replan once the goal's MI fell below this share of its
         MI at the decision.
+    horizon : float
+        ``ℓ``, metres, ``> 0`` (``inf``: no discount).
+        :func:`planner_from_config` uses ``rate_horizon`` sensor ranges.
     """
 
     name = "rate"
@@ -401,8 +409,10 @@ class InformationRate:
         look_first: bool = True,
         view: ViewInformation | None = None,
         replan: float = 0.5,
+        horizon: float = math.inf,
     ):
         self.cost = check_positive(cost, "cost (metres)")
+        self.horizon = check_scale(horizon, "horizon (metres)")
         self.replan = check_real(replan, "replan")
         if not 0.0 < self.replan < 1.0:
             raise ValueError(f"replan must lie in (0, 1), got {replan!r}")
@@ -419,14 +429,15 @@ class InformationRate:
         else:
             d = np.where(ctx.candidates, ctx.distances.distance, 0.0)  # others are not valid
             with np.errstate(divide="ignore"):
-                score = np.log(np.maximum(best, 0.0)) - np.log(d + self.cost)
+                score = np.log(np.maximum(best, 0.0)) - np.log(d + self.cost) - d / self.horizon
             cell = _argmax_cell(score, valid)
             if cell is None:
                 return None
         iy, ix = cell
         yaw = float(ctx.yaws[int(kbest[iy, ix])])
         info = float(best[iy, ix])
-        rate = info / (float(ctx.distances.distance[iy, ix]) + self.cost)
+        d = float(ctx.distances.distance[iy, ix])
+        rate = info * math.exp(-d / self.horizon) / (d + self.cost)
         stop = None
         if self.view is not None and not turn:
             stop = self._stop_rule(ctx.grid, cell, yaw)
@@ -563,7 +574,7 @@ def planner_from_config(config, resolution: float) -> Planner:
     if config.planner == "rate":
         # the goal's view, for replanning on the way: the loop's MI beams and range
         view = ViewInformation(config.mi_beam_count, config.max_range, config.fov)
-        options = {"view": view}
+        options = {"view": view, "horizon": config.rate_horizon * config.max_range}
     elif config.planner == "conditional":
         options = {"bound": config.conditional_bound, "max_key_states": config.max_key_states}
     elif config.planner == "frontier":

@@ -44,6 +44,7 @@ from .._validation import (
     check_int,
     check_nonnegative,
     check_positive,
+    check_scale,
     whole_steps,
 )
 from ..defaults import EXPLORE, MAX_BEAMS
@@ -92,6 +93,10 @@ class ExplorationConfig:
         ``conditional``, ``frontier`` or ``random``.
     eta : float
         η of ``gbl`` (per metre) and ``conditional`` (the threshold ``e^-η``).
+    rate_horizon : float
+        ``rate``'s horizon ℓ in sensor ranges: a goal ``d`` metres away
+        counts ``e^{-d / (rate_horizon · max_range)}`` of its information per
+        metre (``inf``: the plain rate; :class:`~rangemi.explore.InformationRate`).
     beams, fov, max_range, noise
         The sensor (:class:`~rangemi.explore.sensor.RangeSensor`): beams,
         field of view in **radians**, metres, and its range noise (a
@@ -134,6 +139,7 @@ class ExplorationConfig:
 
     planner: str = EXPLORE["planner"]
     eta: float = EXPLORE["eta"]
+    rate_horizon: float = EXPLORE["rate_horizon"]
     beams: int = EXPLORE["beams"]
     fov: float = EXPLORE["fov"]
     max_range: float = EXPLORE["max_range"]
@@ -174,6 +180,7 @@ class ExplorationConfig:
         check_positive(self.unknown, "unknown (the prior's mean free path in metres)")
         if self.min_information is not None:
             check_nonnegative(self.min_information, "min_information (nats·m)")
+        check_scale(self.rate_horizon, "rate_horizon (sensor ranges)")
         if not math.isfinite(self.eta):
             raise ValueError(f"eta must be a finite number (per metre), got {self.eta!r}")
         self._check_sensor()
@@ -222,7 +229,7 @@ class ExplorationConfig:
         d = asdict(self)
         d["start"] = None if self.start is None else [float(v) for v in self.start]
         d["noise"] = None if self.noise is None else self.noise.spec
-        for key in ("distance_budget",):
+        for key in ("distance_budget", "rate_horizon"):
             if math.isinf(d[key]):
                 d[key] = None
         return d
