@@ -209,16 +209,22 @@ def test_compare_refuses_a_planner_named_twice(tmp_path, capsys):
         ["compare", "rooms:20x20:0.25", "--noise", "cauchy:1"],
         ["explore", "rooms:20x20:0.25", "--max-range", "inf"],
         ["compare", "rooms:20x20:0.25", "--max-range", "nan", "--planners", "frontier"],
+        ["explore", "rooms:20x20:0.25", "--horizon", "nan"],
+        ["explore", "rooms:20x20:0.25", "--horizon", "0"],
+        ["compare", "rooms:20x20:0.25", "--horizon", "-3", "--planners", "rate"],
+        ["explore", "rooms:20x20:0.25", "--horizon", "far"],
     ],
 )
 def test_a_refused_run_leaves_no_folder(tmp_path, capsys, args):
     """Issue 16 §9: options are checked first, the folder is created last."""
     status = main([*args, "-o", str(tmp_path / "run"), "--no-progress"])
     _, err = capsys.readouterr()
-    usage = "nan,nan" in args or "--max-range" in args  # 2: a usage error
+    usage = {"nan,nan", "--max-range", "--horizon"} & set(args)  # 2: a usage error
     assert_one_line_error(status, err, 2 if usage else 1)
     if "--max-range" in args:
         assert "finite length > 0 in metres" in err
+    if "--horizon" in args:
+        assert "--horizon" in err
     assert not (tmp_path / "run").exists()
 
 

@@ -114,8 +114,9 @@ def test_info_options(small_map, options):
 
 #: Small sensors and short trips: each successful run is a fraction of a second.
 EXPLORE_OPTIONS = {
-    "--planner": st.sampled_from(["frontier", "gbl", "nbv", "random", "conditional"]),
+    "--planner": st.sampled_from(["rate", "frontier", "gbl", "nbv", "random", "conditional"]),
     "--eta": _floats(0.0, 5.0),
+    "--horizon": st.one_of(_floats(0.1, 10.0), st.just("inf"), st.just("0")),
     "--beams": st.integers(1, 40).map(str),
     "--fov": _floats(10.0, 360.0),
     "--max-range": _floats(0.5, 20.0),

@@ -274,6 +274,25 @@ class FiniteMetres(click.ParamType):
 METRES = FiniteMetres()
 
 
+class Scale(click.ParamType):
+    """A number > 0, ``inf`` allowed (no scale), ``nan`` refused; :data:`SCALE` is one."""
+
+    name = "float"
+
+    def convert(self, value, param, ctx):
+        try:
+            scale = float(value)
+        except (TypeError, ValueError):
+            self.fail(f"{value!r} is not a number", param, ctx)
+        if not scale > 0:  # NaN fails too
+            self.fail(f"{value!r} must be > 0 ('inf': none)", param, ctx)
+        return scale
+
+
+#: The type of ``--horizon`` (explore / compare): in sensor ranges, ``inf`` allowed.
+SCALE = Scale()
+
+
 #: (flag, type, default, help) of the options explore and compare share.
 _SENSOR_OPTIONS = (
     (
@@ -284,7 +303,7 @@ _SENSOR_OPTIONS = (
     ),
     (
         "--horizon",
-        _POSITIVE,
+        SCALE,
         EXPLORE["rate_horizon"],
         "rate: a goal d metres away counts exp(-d / (HORIZON x max range)) of its "
         "information per metre ('inf': no discount).",
