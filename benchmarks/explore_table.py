@@ -10,7 +10,7 @@ lines.
 
 Run: ``python benchmarks/explore_table.py --out /tmp/table [--planners
 rate,frontier,gbl] [--seeds 5] [--max-range 8] [--fov 360] [--cell 0.2]
-[--generated rooms,caves,offices --gen-seeds 1,2]``.
+[--generated rooms,caves,offices --gen-seeds 1,2] [--horizon inf --tag -plain]``.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+from rangemi.defaults import EXPLORE
 from rangemi.explore.compare import summarise, write_table
 from rangemi.explore.generate import generate_world
 from rangemi.explore.run import ExplorationConfig, explore
@@ -50,6 +51,12 @@ def main():
     ap.add_argument("--gen-seeds", default="1,2", help="seeds of the generated worlds")
     ap.add_argument("--gen-shape", default="160x160", help="cells of the generated worlds")
     ap.add_argument("--eta", type=float, default=0.5, help="η of gbl and conditional")
+    ap.add_argument(
+        "--horizon",
+        type=float,
+        default=EXPLORE["rate_horizon"],
+        help="rate's horizon in sensor ranges (inf: the plain rate)",
+    )
     ap.add_argument("--tag", default="", help="appended to planner names in the table")
     args = ap.parse_args()
 
@@ -65,7 +72,11 @@ def main():
     if args.worlds:
         paths = [p for p in paths if p.stem in args.worlds.split(",")]
     base = ExplorationConfig(
-        beams=args.beams, max_range=args.max_range, eta=args.eta, fov=math.radians(args.fov)
+        beams=args.beams,
+        max_range=args.max_range,
+        eta=args.eta,
+        rate_horizon=args.horizon,
+        fov=math.radians(args.fov),
     )
 
     def worlds():
