@@ -10,7 +10,7 @@ lines.
 
 Run: ``python benchmarks/explore_table.py --out /tmp/table [--planners
 rate,frontier,gbl] [--seeds 5] [--max-range 8] [--fov 360] [--cell 0.2]
-[--generated rooms,caves,offices --gen-seeds 1,2] [--horizon inf --tag -plain]``.
+[--generated rooms,caves,offices --gen-seeds 1,2] [--horizon inf --tag=-plain]``.
 """
 
 from __future__ import annotations
