@@ -130,6 +130,9 @@ def test_limited_fov_chooses_a_yaw_too(planner):
 
 
 def test_config_validation():
+    for bad in (0.0, -2.0, math.nan):
+        with pytest.raises(ValueError, match="rate_horizon"):
+            ExplorationConfig(rate_horizon=bad)
     with pytest.raises(ValueError, match="planner"):
         ExplorationConfig(planner="astar")
     with pytest.raises(ValueError, match="coverage_target"):
@@ -317,9 +320,6 @@ def test_ctrl_c_before_the_first_scan_has_no_run(monkeypatch):
 def test_a_field_of_view_needing_too_many_mi_beams_is_refused():
     with pytest.raises(ValueError, match=r"0\.001°\) with 100 beams means 36000000 beams"):
         ExplorationConfig(fov=math.radians(0.001), beams=100)
-    for bad in (0.0, -2.0, math.nan):
-        with pytest.raises(ValueError, match="rate_horizon"):
-            ExplorationConfig(rate_horizon=bad)
     with pytest.raises(ValueError, match="eta must be a finite number"):
         ExplorationConfig(eta=math.nan)
 
