@@ -275,18 +275,22 @@ METRES = FiniteMetres()
 
 
 class Scale(click.ParamType):
-    """A number > 0, ``inf`` allowed (no scale), ``nan`` refused; :data:`SCALE` is one."""
+    """A number > 0, ``inf`` allowed (no scale), ``nan`` refused, as
+    :func:`rangemi._validation.check_scale` says; :data:`SCALE` is one."""
 
     name = "float"
 
     def convert(self, value, param, ctx):
+        from .._validation import check_scale  # numpy: not at the CLI's start
+
         try:
             scale = float(value)
         except (TypeError, ValueError):
             self.fail(f"{value!r} is not a number", param, ctx)
-        if not scale > 0:  # NaN fails too
-            self.fail(f"{value!r} must be > 0 ('inf': none)", param, ctx)
-        return scale
+        try:
+            return check_scale(scale, "the value")
+        except ValueError as exc:
+            self.fail(str(exc), param, ctx)
 
 
 #: The type of ``--horizon`` (explore / compare): in sensor ranges, ``inf`` allowed.
