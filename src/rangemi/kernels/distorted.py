@@ -106,6 +106,8 @@ __all__ = [
     "distorted_line",
     "distorted_line_backward",
     "distorted_mi",
+    "distorted_node",
+    "distorted_nodes",
     "distorted_own",
     "distorted_position",
     "distorted_start",
@@ -264,14 +266,17 @@ def piece_window(u_lo, u_hi, params):
 
 
 @borrowing_jit
-def distorted_own(work, kern, params, lam, u_lo, u_hi):
+def distorted_own(work, kern, params, lam, u_lo, u_hi, shift, phase):
     """The own density of a piece (rate ``lam``, from ``u_lo`` to its entry ``u_hi``)
     convolved with the noise, as :func:`distorted_step` computes it, into
-    ``work[OWN_ROW, :nn]`` on the nodes of :func:`piece_window` (scratch: row
-    ``DPHI_ROW``). For the part of a cell within range (:mod:`.distorted_range`)."""
+    ``work[OWN_ROW, t]`` for the nodes ``mlo + t`` of :func:`piece_window` with
+    ``t ≡ phase`` modulo ``2**shift`` (only those: ``shift = phase = 0`` gives
+    all; scratch: row ``DPHI_ROW``). For the part of a cell beyond a maximum
+    range, on the coarse nodes of :mod:`.distorted_range`."""
     dr = params[STEP]
     K = int(params[STEPS])
     n2 = 2 * K
+    step = 1 << shift
     inv_h = 2.0 * params[INV_STEP]
     q5 = lam * dr >= QUINTIC
     mlo, mhi = piece_window(u_lo, u_hi, params)
@@ -286,7 +291,9 @@ def distorted_own(work, kern, params, lam, u_lo, u_hi):
     if L > 0.0:
         c = (j + 0.5) * dr
         m0, m1, m2, m3, m4, m5, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h, q5)
-        _combine(work, _KC, j - K + 1 - mlo, kern, 0, 0, n2, m0, m1, m2, m3, m4, m5, q5, True)
+        s0 = j - K + 1 - mlo
+        d0 = (phase - s0) & (step - 1)
+        _combine_every(work, _KC, s0, kern, d0, n2, step, m0, m1, m2, m3, m4, m5, q5)
         scale = pb
     j -= 1
     nfull = j - j_lo
@@ -294,8 +301,9 @@ def distorted_own(work, kern, params, lam, u_lo, u_hi):
         m0, m1, m2, m3, m4, m5, rho = _bin_moments(lam * dr, 2.0, 1.0, q5)
         _combine(work, _E, 0, kern, 0, 0, n2, m0, m1, m2, m3, m4, m5, q5, False)
         for _ in range(nfull):
-            s = np.uint64(j - K + 1 - mlo)
-            for d in range(n2):
+            sb = j - K + 1 - mlo
+            s = np.uint64(sb)
+            for d in range((phase - sb) & (step - 1), n2, step):
                 du = np.uint64(d)
                 work[_KC, s + du] += scale * work[_E, du]
             scale *= rho
@@ -306,14 +314,16 @@ def distorted_own(work, kern, params, lam, u_lo, u_hi):
         if L > 0.0:
             c = (j + 0.5) * dr
             m0, m1, m2, m3, m4, m5, pb = _bin_moments(lam * L, L * inv_h, (beta - c) * inv_h, q5)
-            _combine(
+            s0 = j - K + 1 - mlo
+            d0 = (phase - s0) & (step - 1)
+            _combine_every(
                 work,
                 _KC,
-                j - K + 1 - mlo,
+                s0,
                 kern,
-                0,
-                0,
+                d0,
                 n2,
+                step,
                 m0 * scale,
                 m1 * scale,
                 m2 * scale,
@@ -321,8 +331,76 @@ def distorted_own(work, kern, params, lam, u_lo, u_hi):
                 m4 * scale,
                 m5 * scale,
                 q5,
-                True,
             )
+
+
+@jit(inline="always")
+def _combine_every(out, row, start, kern, d0, n2, step, a0, a1, a2, a3, a4, a5, quintic):
+    """:func:`_combine` of ``f_N`` (accumulating) for every ``step``-th tap from ``d0``."""
+    s = np.uint64(start)
+    r = np.uint64(row)
+    k = np.uint64(4) if quintic else np.uint64(0)
+    one = np.uint64(1)
+    for d in range(d0, n2, step):
+        du = np.uint64(d)
+        v = (
+            a0 * kern[k, du]
+            + a1 * kern[k + one, du]
+            + a2 * kern[k + np.uint64(2), du]
+            + a3 * kern[k + np.uint64(3), du]
+        )
+        if quintic:
+            v += a4 * kern[k + np.uint64(4), du] + a5 * kern[k + np.uint64(5), du]
+        out[r, s + du] += v
+
+
+@jit(inline="always")
+def distorted_nodes(st, work, wallv, params, m0, shift, count, dst, row_f, row_lf, d0, mask):
+    """Copy ``f_Z`` and ``ln f_Z`` of the beam of ``st`` at the nodes
+    ``m0 + (t << shift)``, ``t < count``, into ``dst[row_f]`` and ``dst[row_lf]``
+    at columns ``(d0 + t) & mask`` (a ring; ``mask = -1``: no wrap), as
+    :func:`distorted_node` reads them (a plain strided copy where all lie in the
+    buffer)."""
+    off = int(st[_OFF])
+    if st[_OPEN] != 0.0 and m0 >= off:
+        # the nodes up to the highest written, then zeros
+        n_in = min(count, max(0, ((int(st[_HI]) - m0) >> shift) + 1))
+        src = m0 - off
+        for t in range(n_in):
+            su = np.uint64(src + (t << shift))
+            du = np.uint64((d0 + t) & mask)
+            dst[row_f, du] = work[_F, su]
+            dst[row_lf, du] = work[_LF, su]
+        for t in range(n_in, count):
+            du = np.uint64((d0 + t) & mask)
+            dst[row_f, du] = 0.0
+            dst[row_lf, du] = 0.0
+        return
+    for t in range(count):
+        f, lf = distorted_node(st, work, wallv, params, m0 + (t << shift))
+        du = np.uint64((d0 + t) & mask)
+        dst[row_f, du] = f
+        dst[row_lf, du] = lf
+
+
+@jit(inline="always")
+def distorted_node(st, work, wallv, params, m):
+    """``(f_Z, ln f_Z)`` of the beam of ``st`` at node ``m`` of its grid, and ``(0, 0)``
+    where ``f_Z`` is 0 (nodes never written; ``ln`` is that of the node grid's
+    buffer, finite). The wall of a beam whose buffer is not written yet (only free
+    cells since the wall) is read from ``wallv``. Node grid only (not
+    :data:`EXACT_BOX`); for the range kernel (:mod:`.distorted_range`)."""
+    if st[_OPEN] == 0.0:
+        t = m + int(params[STEPS]) - 1
+        if t < 0 or t >= wallv.shape[0] // 2:
+            return 0.0, 0.0
+        v = wallv[np.uint64(t)]
+        return v, fast_ln(v)
+    off = int(st[_OFF])
+    if m < off or m > int(st[_HI]):
+        return 0.0, 0.0
+    mu = np.uint64(m - off)
+    return work[_F, mu], work[_LF, mu]
 
 
 @jit(inline="always")

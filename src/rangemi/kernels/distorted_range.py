@@ -71,15 +71,14 @@ import numpy as np
 from .._numba import borrowing_jit, jit
 from .box_cut import box_cut
 from .distorted import (
-    DPHI_ROW,
     MOMENTS,
     OWN_ROW,
     STATE,
-    SUB_BINS,
     WORK_ROWS,
     distorted_advance,
     distorted_line,
     distorted_mi,
+    distorted_nodes,
     distorted_own,
     distorted_position,
     distorted_start,
@@ -89,7 +88,17 @@ from .distorted import (
     regular_piece,
 )
 from .fastlog import fast_ln
-from .params import ENTROPY, EXACT_BOX, INV_STEP, MODE, STEP, STEPS, VARIANCE, VARIANCE_INFO
+from .params import (
+    CUT_STRIDE,
+    ENTROPY,
+    EXACT_BOX,
+    INV_STEP,
+    MODE,
+    STEP,
+    STEPS,
+    VARIANCE,
+    VARIANCE_INFO,
+)
 
 __all__ = [
     "RANGE_ROWS",
@@ -102,18 +111,18 @@ __all__ = [
 
 # rows of work[2] (one column per cell boundary of the line, beam order):
 # distance from the line's start, optical depth since the last occupied cell,
-# the unlimited pass's node frame and whether a cell's window is to be kept
-# (a partly free cell in the zone of a replayed beam), the unlimited moments
-# after each cell; where a kept window lies in the ring (row, column), a kept
-# cell's e^{-λw}, P(l0 → l) of the zone being replayed; and, per start cell,
-# what its beam needs (_KIND) with its cut cell j and first zone cell l0
+# the unlimited pass's node frame and whether the density behind a cell is to be
+# kept (the cut cell of a replayed beam), the unlimited moments after each cell;
+# where a kept density lies in the slots (row, column), a cell's e^{-λw},
+# P(l0 → l) of the zone being replayed; and, per start cell, what its beam needs
+# (_KIND) with its cut cell j and first zone cell l0
 _S, _X, _UA, _KEPT, _MOM = 0, 1, 2, 3, 4
 _SR, _SC, _PC, _PZ, _KIND, _J, _L0 = range(_MOM + MOMENTS, _MOM + MOMENTS + 7)
 #: Rows of each plane of the range kernel's ``work``.
 RANGE_ROWS = max(WORK_ROWS, _L0 + 1)
 # what a beam needs: the unlimited MI (it stops before the cut, or an opaque
 # stretch hides the zone), 0 (only free cells in range), the zone re-run, the
-# zone replayed from kept windows (node grid), the window at the cut (box noise)
+# zone replayed from kept densities (node grid), the window at the cut (box noise)
 _UNLIMITED, _NOTHING, _RERUN, _REPLAY, _BOX_CUT = 0.0, 1.0, 2.0, 3.0, 4.0
 #: Round-off bound (relative to the terms it is the difference of) within which
 #: a range-limited MI is 0, as for :data:`.distorted.ROUNDING`.
@@ -121,30 +130,80 @@ _ROUNDING = 1e-12
 #: A wall this close to the cut (relative to the range), to rounding of the sums
 #: of widths that place both, is at the cut: beyond range.
 _AT_CUT = 1e-12
-# work[0]: the line's own scratch; work[1]: the zone's (re-run or replay, with
-# the replayed f^c and its φ in rows _FC, _LFC); work[2]: per cell; work[3]: the
-# ring of kept windows, one slot of _SLOT windows per kept cell, slots packed
-# along the rows: the cell's own density E, then the cumulative node sums of
-# its window integrand Δφ z^q and of E z^q (q = 0, 1, 2; z from the cell's
-# entry, from the lowest node up)
-_FC, _LFC = WORK_ROWS - 2, WORK_ROWS - 1
-_SLOT = 1 + MOMENTS
+# work[0]: the line's own scratch; work[1]: the zone's (re-run, or the window at
+# the cut: F_{l0}, then f^c, in row _FW; φ(F_{l0}) − φ(F_{j+1}) in _GW; the
+# cut cell's own density beyond the cut, −P_c E, in _MW; −φ(f^c) in _LFC);
+# work[2]: per cell; work[3]: rows _FIN_F, _FIN_LF the *final* densities of the
+# unlimited pass and their logs (a node is final once no nearer cell's window
+# reaches it: ``f_l`` of the cell l that finalised it), a ring over the coarse
+# nodes (every CUT_STRIDE-th); rows from _SLOT_ROW on: slots of the density
+# behind each kept cut cell (f and ln f of the beam beyond it, on the coarse
+# nodes from its far boundary's window up), packed along the rows
+_FW, _GW, _MW, _LFC = 0, 1, 4, WORK_ROWS - 1
+_FIN_F, _FIN_LF, _SLOT_ROW = 0, 1, 2
+# node indices are >= -K - 8 in every frame; the bias makes them >= 0 for the ring
+_BIAS_STEPS = 8
 
 
 @jit(inline="always")
-def _window(params):
-    """Most nodes in the window of a regular piece (``SUB_BINS + 2K + 2``)."""
-    return SUB_BINS + 2 * int(params[STEPS]) + 2
+def _shift(params):
+    """``log2`` of the cut window's node stride (``params[CUT_STRIDE]``, a power of two)."""
+    stride = int(params[CUT_STRIDE])
+    k = 0
+    while (1 << (k + 1)) <= stride:
+        k += 1
+    return k
+
+
+@jit(inline="always")
+def _bias(params, shift):
+    """A multiple of the stride that makes every node index non-negative."""
+    return (int(params[STEPS]) + _BIAS_STEPS) << shift
+
+
+@jit(inline="always")
+def _coarse_up(m, bias, shift):
+    """The first coarse node (a multiple of the stride) at or above node ``m``."""
+    return (((m + bias + (1 << shift) - 1) >> shift) << shift) - bias
+
+
+@jit(inline="always")
+def _final_edge(params, u):
+    """First node that is not final after the step of the cell entered at ``u``:
+    the lowest node of the next (nearer) cell's window."""
+    return int(math.floor(u * params[INV_STEP])) - int(params[STEPS]) + 1
+
+
+@jit(inline="always")
+def _slot_width(params):
+    """Columns of one kept density: the coarse nodes of the ``2K + 2`` nodes above
+    a cut cell's far window edge (``f`` in one row of a pair, ``ln f`` in the other)."""
+    return ((2 * int(params[STEPS]) + 2) >> _shift(params)) + 2
 
 
 @jit(inline="always")
 def _ring(params, reach):
-    """Slots of the ring of kept windows: every cell a line crosses between a start and
-    the end of its zone (3-D lines cross at most ``1.74 L + 3`` unit cells in ``L``)."""
+    """Slots of kept densities: every cell a line crosses between a start and the end
+    of its zone (3-D lines cross at most ``1.74 L + 3`` unit cells in ``L``)."""
     if params[MODE] == EXACT_BOX or not reach < math.inf:
         return 0
     span = reach + 2.0 * params[STEPS] * params[STEP] + 2.0 * params[STEP] + 2.0
     return int(math.ceil(1.74 * span)) + 4
+
+
+@jit(inline="always")
+def _final_nodes(params, reach):
+    """Coarse nodes of the ring of final densities (a power of two): those from a
+    cut cell's far window edge to a start's, for cells of up to 2 length units."""
+    if params[MODE] == EXACT_BOX or not reach < math.inf:
+        return 0
+    dr = params[STEP]
+    span = reach + 2.0 * params[STEPS] * dr + 8.0 * dr * params[CUT_STRIDE] + 2.0
+    need = int(math.ceil(span / (dr * params[CUT_STRIDE]))) + 4
+    size = 1
+    while size < need:
+        size *= 2
+    return size
 
 
 @jit(inline="always")
@@ -154,18 +213,15 @@ def range_columns(cols, n, params, reach):
     c = max(cols, n + 2)
     ring = _ring(params, reach)
     if ring > 0:
-        c = max(c, _SLOT * _window(params))  # at least one slot to a row
-        per_row = c // (_SLOT * _window(params))
-        rows = (ring + per_row - 1) // per_row
-        if rows > RANGE_ROWS:
-            c = max(c, (ring + RANGE_ROWS - 1) // RANGE_ROWS * _SLOT * _window(params))
+        pairs = (RANGE_ROWS - _SLOT_ROW) // 2
+        c = max(c, _final_nodes(params, reach), (ring + pairs - 1) // pairs * _slot_width(params))
     return c
 
 
 def range_scratch(cols, n, params, reach):
     """``(st, work)`` for :func:`distorted_line_range`: shapes ``(2, STATE)`` and
     ``(4, RANGE_ROWS, range_columns(...))`` (the line's own state and scratch,
-    those of the zone, one column per cell, the ring of kept windows)."""
+    those of the zone, one column per cell, the kept densities)."""
     shape = (4, RANGE_ROWS, range_columns(int(cols), int(n), params, float(reach)))
     return np.zeros((2, STATE)), np.zeros(shape)
 
@@ -220,8 +276,8 @@ def _beyond_cut(cell, j, l0, p):
 
 @jit(inline="always")
 def _next_slot(s, r, c0, ring, per_row, width):
-    """The ring slot after slot ``s`` at ``(row r, column c0)`` (slots ``width``
-    columns wide, ``per_row`` to a row, ``ring`` in all): ``(s, r, c0)``."""
+    """The slot after slot ``s`` at ``(row r, column c0)`` (slots ``width`` columns
+    wide, ``per_row`` to a row, ``ring`` in all): ``(s, r, c0)``."""
     s += 1
     if s == ring:
         return 0, 0, 0
@@ -231,77 +287,32 @@ def _next_slot(s, r, c0, ring, per_row, width):
 
 
 @jit(inline="always")
-def _keep(rate, width, params, cell, store, w0, i, r, c0, dimension):
-    """Keep cell ``i``'s window (just stepped by the unlimited pass, ``w0``) in the
-    ring slot at ``(row r, column c0)``: its own density ``E`` and the cumulative
-    node sums of ``Δφ z^q`` and ``E z^q`` (``q < dimension``); and its ``e^{-λw}``.
-
-    With the sums a zone takes a cell's offsets over the nodes below its cut
-    (the set ``S`` of :func:`_window_cut`) as one entry instead of a pass."""
-    dr = params[STEP]
-    nw = np.uint64(_window(params))
-    u_hi = cell[_UA, i]
-    mlo, mhi = piece_window(cell[_UA, i + 1], u_hi, params)
-    ru = np.uint64(r)
-    cu = np.uint64(c0)
-    a0 = a1 = a2 = e0 = e1 = e2 = 0.0
-    for m in range(mlo, mhi + 1):
-        t = np.uint64(m - mlo)
-        e = w0[OWN_ROW, t]
-        a = w0[DPHI_ROW, t]
-        q = cu + t
-        store[ru, q] = e
-        a0 += a
-        e0 += e
-        store[ru, q + nw] = a0
-        store[ru, q + np.uint64(4) * nw] = e0
-        if dimension >= 2:
-            z = u_hi - m * dr
-            a1 += a * z
-            e1 += e * z
-            store[ru, q + np.uint64(2) * nw] = a1
-            store[ru, q + np.uint64(5) * nw] = e1
-            if dimension >= 3:
-                a2 += a * z * z
-                e2 += e * z * z
-                store[ru, q + np.uint64(3) * nw] = a2
-                store[ru, q + np.uint64(6) * nw] = e2
-    cell[_SR, i] = r
-    cell[_SC, i] = c0
-    cell[_PC, i] = math.exp(-rate[i] * width[i])
+def _keep_final(st, w0, wallv, params, store, m_from, m_to, mask):
+    """Copy the coarse nodes ``m_from <= m < m_to`` of the unlimited beam (just
+    final) into the ring of final densities."""
+    shift = _shift(params)
+    bias = _bias(params, shift)
+    m0 = _coarse_up(m_from, bias, shift)
+    if m0 < m_to:
+        count = ((m_to - m0 - 1) >> shift) + 1
+        d0 = (m0 + bias) >> shift
+        distorted_nodes(st, w0, wallv, params, m0, shift, count, store, _FIN_F, _FIN_LF, d0, mask)
 
 
 @jit(inline="always")
-def _sums_below(params, cell, store, k, mz, dimension):
-    """Kept cell ``k``'s window sums ``(Σ Δφ z^q, Σ E z^q) dr`` (``q < dimension``,
-    0 above) over its nodes below ``mz`` (:func:`_keep`)."""
-    dr = params[STEP]
-    mlo, mhi = piece_window(cell[_UA, k + 1], cell[_UA, k], params)
-    top = min(mhi, mz - 1) - mlo
-    a0 = a1 = a2 = e0 = e1 = e2 = 0.0
-    if top >= 0:
-        nw = np.uint64(_window(params))
-        r = np.uint64(cell[_SR, k])
-        q = np.uint64(cell[_SC, k]) + np.uint64(top) + nw
-        a0 = store[r, q] * dr
-        e0 = store[r, q + np.uint64(3) * nw] * dr
-        if dimension >= 2:
-            a1 = store[r, q + nw] * dr
-            e1 = store[r, q + np.uint64(4) * nw] * dr
-        if dimension >= 3:
-            a2 = store[r, q + np.uint64(2) * nw] * dr
-            e2 = store[r, q + np.uint64(5) * nw] * dr
-    return a0, a1, a2, e0, e1, e2
-
-
-@jit(inline="always")
-def _gather(params, cell, store, w1, k, P, mb, mz):
-    """``f^c += P E_k`` (kept cell ``k``'s own density) on the nodes ``mb .. mz-1``."""
-    mlo, mhi = piece_window(cell[_UA, k + 1], cell[_UA, k], params)
-    r = np.uint64(cell[_SR, k])
-    c0 = np.uint64(cell[_SC, k])
-    for m in range(max(mlo, mb), min(mhi, mz - 1) + 1):
-        w1[_FC, np.uint64(m - mb)] += P * store[r, c0 + np.uint64(m - mlo)]
+def _keep_behind(st, w0, wallv, params, cell, store, j, r, c0):
+    """Before the unlimited pass steps the cut cell ``j``: keep the density of the
+    beam beyond it (``f_{j+1}``, and its log) on the coarse nodes from its far
+    window edge up, in the slot at ``(row pair r, column c0)``."""
+    shift = _shift(params)
+    bias = _bias(params, shift)
+    m0 = _coarse_up(_final_edge(params, cell[_UA, j + 1]), bias, shift)
+    row = _SLOT_ROW + 2 * r
+    distorted_nodes(
+        st, w0, wallv, params, m0, shift, _slot_width(params), store, row, row + 1, c0, -1
+    )
+    cell[_SR, j] = r
+    cell[_SC, j] = c0
 
 
 @borrowing_jit
@@ -318,95 +329,129 @@ def _rerun(rate, width, kern, wallv, params, s1, w1, u_c, j, wp, l0, dimension, 
 
 
 @borrowing_jit
-def _window_cut(rate, width, kern, params, cell, w1, store, u_c, j, wp, l0, dimension):
-    """``T − S_{l0}`` (moments) from the kept windows of the zone ``l0 .. j``.
+def _window_cut(rate, width, kern, params, cell, w1, store, u_c, j, wp, l0, mask, dimension):
+    """``T − S_{l0}`` (moments) from one window at the cut, on the coarse nodes.
 
-    Only the nodes ``m < mZ`` (below ``u_c + Δ``: the set ``S``) see the cut.
-    On a fixed node set the recursion's node sums telescope: the truncated
-    world's offsets of the zone, carried to ``l0``, sum over ``S`` to the node
-    sums of ``(−φ(f^c_{l0}), f^c_{l0}) z^k`` (nothing lies beyond the cut), and
-    elsewhere they are the unlimited offsets. So
-    ``T − S_{l0} = sums_S(f^c_{l0}) − Σ_l carried(offsets of l on S) − carried(S_{j+1})``
-    with ``f^c_{l0} = Σ_l P(l0→l) E_l`` (kept own densities; the part of a cut
-    cell in range convolved afresh, unless it is the whole cell) on the ``2K``
-    nodes where it is not 0, and the unlimited offsets on ``S`` from the
-    cumulative sums of the kept windows (:func:`_keep`), one entry per cell.
+    With ``F_l`` the unlimited density of the beam entering ``l0`` due to the
+    cells from ``l`` on, ``f^c`` the truncated one and ``B`` the unlimited state
+    beyond the cut cell carried to ``l0``: ``T − S_{l0} = ∫ z^k g − B`` with
+    ``g = φ(F_{l0}) − φ(f^c) − φ(F_{j+1})`` (``A``) and ``g = −P_c E`` (``M``;
+    ``E`` the own density of the cut cell's part beyond the cut, ``P_c`` the
+    survival to the cut), since
+    ``S_{j+1} = −∫ z^k φ(F_{j+1})``. ``g`` vanishes outside
+    ``(c − Δ, s_{j+1} + Δ)`` (below, ``f^c = F_{l0}`` and ``F_{j+1} = 0``; above,
+    ``f^c = 0`` and ``F_{l0} = F_{j+1}``), smoothly, and it is smooth between
+    (all three are densities convolved with the noise), so its node sum on every
+    ``CUT_STRIDE``-th node is exact to rounding for smooth noise. There
+    ``F_{l0}`` is ``P(l0 → l)`` times the final density ``f_l`` of the cell
+    ``l`` that finalised the node (the ring of final densities), ``F_{j+1}`` is
+    ``P(l0 → j+1)`` times the kept density behind ``j``, and
+    ``f^c = F_{l0} − F_{j+1} − P_c E``: no window of the zone is revisited, and
+    one logarithm per coarse node is new.
     """
     dr = params[STEP]
     inv_dr = params[INV_STEP]
     K = int(params[STEPS])
+    shift = _shift(params)
+    stride = 1 << shift
+    bias = _bias(params, shift)
+    h = stride * dr
     jc = int(math.floor(u_c * inv_dr))
     mb = jc - K + 1  # lowest node of f^c
     mz = jc + K + 1  # nodes m >= mz do not see the cut
-    for q in range(2 * K):
-        w1[_FC, np.uint64(q)] = 0.0
+    u1 = cell[_UA, j + 1]
+    lo = _coarse_up(_final_edge(params, u1), bias, shift)
+    nq = (mz - lo + stride - 1) >> shift if mz > lo else 0
     # ---- P(l0 → k) for k = l0 .. j+1, from the cells' e^{-λw}
     cell[_PZ, l0] = 1.0
     for k in range(l0, j + 1):
-        p = cell[_PC, k] if rate[k] > 0.0 and width[k] > 0.0 else 1.0
-        cell[_PZ, k + 1] = cell[_PZ, k] * p
-    # ---- the cut cell: its part in range (f^c), and its unlimited offsets on S
-    lam = rate[j]
-    u_hi = cell[_UA, j]
+        cell[_PZ, k + 1] = cell[_PZ, k] * cell[_PC, k]
     Pj = cell[_PZ, j]
-    U0 = U1 = U2 = V0 = V1 = V2 = 0.0
-    if lam > 0.0 and width[j] > 0.0:
-        if wp == width[j]:  # the whole cell is in range: its kept E
-            _gather(params, cell, store, w1, j, Pj, mb, mz)
-        elif wp > 0.0:
-            distorted_own(w1, kern, params, lam, u_c, u_hi)
-            mlo_c, mhi_c = piece_window(u_c, u_hi, params)
-            for m in range(max(mlo_c, mb), min(mhi_c, mz - 1) + 1):
-                w1[_FC, np.uint64(m - mb)] += Pj * w1[OWN_ROW, np.uint64(m - mlo_c)]
-        U0, U1, U2, V0, V1, V2 = _sums_below(params, cell, store, j, mz, dimension)
-    # ---- the zone's full cells, towards the start
-    for k in range(j - 1, l0 - 1, -1):
-        w = width[k]
-        lam = rate[k]
-        if lam == 0.0 or w == 0.0:  # a free cell: no window
-            U0, U1, U2, V0, V1, V2 = _transport(1.0, w, 0.0, U0, U1, U2, V0, V1, V2)
-            continue
-        U0, U1, U2, V0, V1, V2 = _transport(cell[_PC, k], w, lam * w, U0, U1, U2, V0, V1, V2)
-        _gather(params, cell, store, w1, k, cell[_PZ, k], mb, mz)
-        a0, a1, a2, e0, e1, e2 = _sums_below(params, cell, store, k, mz, dimension)
-        U0 += a0
-        U1 += a1
-        U2 += a2
-        V0 += e0
-        V1 += e1
-        V2 += e2
-    # ---- the truncated density of the beam entering l0, on the nodes where it lives
-    for q in range(2 * K):  # its φ first (a loop of logarithms that vectorises)
-        qu = np.uint64(q)
-        f = w1[_FC, qu]
+    P1 = cell[_PZ, j + 1]
+    x0 = cell[_X, l0]
+    lnP1 = x0 - cell[_X, j + 1]
+    # ---- the cut cell's own density beyond the cut (scratch rows _E, _KC)
+    lam = rate[j]
+    own = lam > 0.0 and width[j] > 0.0 and wp < width[j]
+    elo = 1
+    ehi = 0
+    Pc = Pj  # P(l0 → c), the cut
+    if own:
+        elo, ehi = piece_window(u1, u_c, params)
+        distorted_own(w1, kern, params, lam, u1, u_c, shift, lo - elo)
+        Pc = Pj * math.exp(-lam * wp)
+    # ---- F_{l0} and φ(F_{l0}) from the final densities, cell by cell
+    k = j
+    q = 0
+    while q < nq:
+        m = lo + (q << shift)
+        while k > l0 and _final_edge(params, cell[_UA, k]) <= m:
+            k -= 1
+        top = nq
+        if k > l0:  # the coarse nodes below the cell's final edge
+            top = min(nq, (_final_edge(params, cell[_UA, k]) - lo + stride - 1) >> shift)
+        Pk = cell[_PZ, k]
+        lnPk = x0 - cell[_X, k]
+        r0 = (lo + bias) >> shift
+        for t in range(q, top):
+            tu = np.uint64(t)
+            r = np.uint64((r0 + t) & mask)
+            f = store[_FIN_F, r] * Pk
+            w1[_FW, tu] = f
+            w1[_GW, tu] = f * (store[_FIN_LF, r] + lnPk)
+            w1[_MW, tu] = 0.0
+        q = top
+    # ---- minus F_{j+1} (kept behind j) where it lives, and φ(F_{j+1})
+    row = np.uint64(_SLOT_ROW + 2 * int(cell[_SR, j]))
+    c0 = np.uint64(cell[_SC, j])
+    for t in range(min(nq, _slot_width(params))):
+        tu = np.uint64(t)
+        f1 = store[row, c0 + tu] * P1
+        w1[_GW, tu] -= f1 * (store[row + np.uint64(1), c0 + tu] + lnP1)
+        w1[_FW, tu] -= f1
+    # ---- minus the cut cell's own part beyond the cut (its nodes elo..ehi)
+    if own:
+        t0 = max(0, (elo - lo + stride - 1) >> shift)
+        t1 = min(nq, ((ehi - lo) >> shift) + 1)
+        base = lo - elo
+        for t in range(t0, t1):
+            tu = np.uint64(t)
+            e = Pc * w1[OWN_ROW, np.uint64(base + (t << shift))]
+            w1[_FW, tu] -= e
+            w1[_MW, tu] = -e
+    # ---- f^c: 0 below the cut's window; −φ(f^c), a loop of logarithms that vectorises
+    tb = min(nq, max(0, (mb - lo + stride - 1) >> shift))
+    for t in range(tb):
+        w1[_FW, np.uint64(t)] = 0.0
+    for t in range(nq):
+        tu = np.uint64(t)
+        f = w1[_FW, tu]
         f = f if f > 0.0 else 0.0
-        w1[_FC, qu] = f
-        w1[_LFC, qu] = -f * fast_ln(f)
-    z0 = cell[_UA, l0] - mb * dr
+        w1[_LFC, tu] = -f * fast_ln(f)
+    # ---- the node sums of g z^k, z = z0 - t h from the entry of l0
     a0 = a1 = a2 = e0 = e1 = e2 = 0.0
-    for q in range(2 * K):
-        qu = np.uint64(q)
-        f = w1[_FC, qu]
-        a = w1[_LFC, qu]
-        a0 += a
-        e0 += f
+    for t in range(nq):
+        tu = np.uint64(t)
+        g = w1[_GW, tu] + w1[_LFC, tu]
+        gm = w1[_MW, tu]
+        a0 += g
+        e0 += gm
         if dimension >= 2:
-            z = z0 - q * dr
-            a1 += a * z
-            e1 += f * z
+            a1 += g * t
+            e1 += gm * t
             if dimension >= 3:
-                a2 += a * z * z
-                e2 += f * z * z
+                a2 += g * t * t
+                e2 += gm * t * t
+    z0 = cell[_UA, l0] - lo * dr
+    A0 = a0 * h
+    M0 = e0 * h
+    A1 = (z0 * a0 - h * a1) * h
+    M1 = (z0 * e0 - h * e1) * h
+    A2 = (z0 * z0 * a0 - 2.0 * z0 * h * a1 + h * h * a2) * h
+    M2 = (z0 * z0 * e0 - 2.0 * z0 * h * e1 + h * h * e2) * h
     # ---- minus the unlimited state beyond the cut cell, carried to l0
-    B0, B1, B2, N0, N1, N2 = _beyond_cut(cell, j, l0, cell[_PZ, j + 1])
-    return (
-        a0 * dr - U0 - B0,
-        a1 * dr - U1 - B1,
-        a2 * dr - U2 - B2,
-        e0 * dr - V0 - N0,
-        e1 * dr - V1 - N1,
-        e2 * dr - V2 - N2,
-    )
+    B0, B1, B2, N0, N1, N2 = _beyond_cut(cell, j, l0, P1)
+    return A0 - B0, A1 - B1, A2 - B2, M0 - N0, M1 - N1, M2 - N2
 
 
 @borrowing_jit
@@ -466,17 +511,18 @@ def _box_window(rate, width, n, params, cell, w1, c, j, wp, l0, dimension):
 
 
 @borrowing_jit
-def _plan(rate, width, n, params, cell, reach, margin, ring, box):
+def _plan(rate, width, n, params, cell, reach, margin, ring, span, box):
     """What each start cell's beam needs (``cell[_KIND]``, with its cut cell and
-    first zone cell in ``cell[_J]``, ``cell[_L0]``), and which cells' windows the
-    unlimited pass keeps (``cell[_KEPT]``: the partly free cells of replayed
-    zones). From the positions and optical depths alone, before the pass;
-    ``box``: beams whose zone does not reach the start take the window at the
-    cut (:func:`.box_cut.box_cut`)."""
+    first zone cell in ``cell[_J]``, ``cell[_L0]``), and behind which cells the
+    unlimited pass keeps the density (``cell[_KEPT]``: the cut cells of replayed
+    beams). From the positions and optical depths alone, before the pass;
+    ``span``: the length the ring of final densities holds; ``box``: beams whose
+    zone does not reach the start take the window at the cut
+    (:func:`.box_cut.box_cut`). Returns whether any beam is replayed."""
     wall = n  # first occupied cell at or after i (n: the map edge)
     j = n - 1  # the cell holding the cut
     l0 = n - 1  # first cell of the zone
-    low = n  # lowest cell marked kept so far
+    any_replay = False
     for i in range(n):
         cell[_KEPT, i] = 0.0
     for i in range(n - 1, -1, -1):
@@ -504,7 +550,8 @@ def _plan(rate, width, n, params, cell, reach, margin, ring, box):
             l0 -= 1
         cell[_J, i] = j
         cell[_L0, i] = l0
-        kind = _REPLAY if l0 > i and j - i < ring else _RERUN
+        fits = j - i < ring and cell[_S, j + 1] - cell[_S, i] < span
+        kind = _REPLAY if l0 > i and fits else _RERUN
         if box and l0 > i:
             cell[_KIND, i] = _BOX_CUT
             continue
@@ -514,10 +561,9 @@ def _plan(rate, width, n, params, cell, reach, margin, ring, box):
                 kind = _RERUN
         cell[_KIND, i] = kind
         if kind == _REPLAY:
-            for k in range(min(j, low - 1), l0 - 1, -1):
-                if rate[k] > 0.0 and width[k] > 0.0:
-                    cell[_KEPT, k] = 1.0
-            low = min(low, l0)
+            cell[_KEPT, j] = 1.0
+            any_replay = True
+    return any_replay
 
 
 @borrowing_jit
@@ -536,12 +582,18 @@ def _range_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work
     if params[MODE] != EXACT_BOX:
         margin += 2.0 * dr  # and two steps of node rounding
     vol = reach ** (dimension - 1)
-    nw = _window(params)
+    sw = _slot_width(params)
     ring = _ring(params, reach) if fast else 0
-    per_row = store.shape[1] // (_SLOT * nw)
-    ring = min(ring, store.shape[0] * per_row)  # what work[3] holds
+    per_row = store.shape[1] // sw
+    ring = min(ring, (store.shape[0] - _SLOT_ROW) // 2 * per_row)  # what work[3] holds
     slot, sr, sc = ring - 1, 0, 0  # the slot last written (the next is slot 0)
-    # ---- positions and optical depths (reset after each occupied cell)
+    nodes = _final_nodes(params, reach) if fast else 0
+    while nodes > store.shape[1]:
+        nodes //= 2
+    mask = nodes - 1
+    # the length of line whose final nodes the ring holds, less the margins
+    span = (nodes - 4) * params[CUT_STRIDE] * dr - 2.0 * params[STEPS] * dr - 4.0 * dr
+    # ---- positions, optical depths (reset after each occupied cell), e^{-λw}
     cell[_S, 0] = 0.0
     cell[_X, 0] = 0.0
     for i in range(n):
@@ -554,20 +606,28 @@ def _range_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work
         else:
             cell[_X, i + 1] = cell[_X, i]
     box = fast and params[MODE] == EXACT_BOX
-    _plan(rate, width, n, params, cell, reach, margin, ring, box)
+    keep = _plan(rate, width, n, params, cell, reach, margin, ring, span, box) and not box
+    if keep:
+        for i in range(n):
+            lam = rate[i]
+            cell[_PC, i] = math.exp(-lam * width[i]) if lam > 0.0 and width[i] > 0.0 else 1.0
     distorted_start(s0, w0, wallv, params)
     cell[_UA, n] = distorted_position(s0)
     for k in range(MOMENTS):
         cell[_MOM + k, n] = s0[k]
     for i in range(n - 1, -1, -1):
-        # ---- the unlimited line, one cell further: its moments, frame and window
+        # ---- the unlimited line, one cell further: its moments, frame, final nodes
+        if keep and cell[_KEPT, i] != 0.0:  # a cut cell: the density behind it
+            slot, sr, sc = _next_slot(slot, sr, sc, ring, per_row, sw)
+            _keep_behind(s0, w0, wallv, params, cell, store, i, sr, sc)
         mi_unl = distorted_step(s0, w0, kern, wallv, params, rate[i], width[i], dimension)
         for k in range(MOMENTS):
             cell[_MOM + k, i] = s0[k]
         cell[_UA, i] = distorted_position(s0)
-        if cell[_KEPT, i] != 0.0:
-            slot, sr, sc = _next_slot(slot, sr, sc, ring, per_row, _SLOT * nw)
-            _keep(rate, width, params, cell, store, w0, i, sr, sc, dimension)
+        if keep:
+            m_from = _final_edge(params, cell[_UA, i + 1])
+            m_to = _final_edge(params, cell[_UA, i])
+            _keep_final(s0, w0, wallv, params, store, m_from, m_to, mask)
         # ---- the beam starting at cell i
         kind = cell[_KIND, i]
         if kind == _UNLIMITED:
@@ -614,7 +674,7 @@ def _range_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work
             )
         elif ok:
             d0, d1, d2, n0, n1, n2 = _window_cut(
-                rate, width, kern, params, cell, w1, store, u_c, j, wp, l0, dimension
+                rate, width, kern, params, cell, w1, store, u_c, j, wp, l0, mask, dimension
             )
         if ok:
             ad, bd = _carried(P, W, L, d0, d1, d2, n0, n1, n2, params, dimension)

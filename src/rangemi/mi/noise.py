@@ -36,6 +36,7 @@ from ..defaults import (
 from ..kernels.box import BISECTION_COLUMNS, box_capacity
 from ..kernels.distorted import ORDERS, work_columns
 from ..kernels.params import (
+    CUT_STRIDE,
     ENTROPY,
     EXACT_BOX,
     GRID,
@@ -56,6 +57,8 @@ MAX_TRUNCATE = 38.0
 MAX_TABLE_STEPS = 1 << 16
 #: Most integration steps per cell (the node grid's work per partly free cell).
 MAX_STEPS_PER_CELL = 1 << 14
+#: A Gaussian truncated at least this many σ out is smooth to 1e-7 of its peak.
+_SMOOTH_TRUNCATE = 5.7
 
 __all__ = [
     "MAX_HALF_WIDTH",
@@ -69,6 +72,7 @@ __all__ = [
     "as_noise",
     "check_noise",
     "check_work",
+    "cut_stride",
     "noise_tables",
     "parse_noise",
     "table_steps",
@@ -160,6 +164,15 @@ class NoiseModel:
     def default_step(self) -> float:
         """Default integration step: ``Δ / 16`` metres."""
         return self.half_width / DEFAULT_STEPS_PER_HALF_WIDTH
+
+    @property
+    def smooth_step(self):
+        """Largest step (metres) at which a plain node sum integrates a range density
+        smoothed by this noise to rounding, or ``None`` (the default: no such
+        claim; the integration step is used). With a maximum range, Algorithm 2
+        sums the window at each cut on nodes this far apart
+        (:mod:`rangemi.kernels.distorted_range`)."""
+        return None
 
     def check(self) -> None:
         """Raise ValueError unless :meth:`pdf` is a symmetric density on ``[-Δ, Δ]``."""
@@ -314,6 +327,15 @@ class GaussianNoise(NoiseModel):
         truncation), whatever the truncation: the density varies on the scale
         of ``σ``."""
         return self._sigma / GAUSSIAN_STEPS_PER_SIGMA
+
+    @property
+    def smooth_step(self):
+        """``σ/2`` for a truncation of at least 5.7σ, else ``None``: a density
+        smoothed by a Gaussian has Fourier modes ``e^{-σ²ω²/2}``, so the node
+        sum's error at step ``h`` is ``~e^{-2π²σ²/h²}`` (``e^{-79}`` at ``σ/2``),
+        apart from the truncation's jumps of ``e^{-t²/2}`` at ``±tσ`` (below 1e-7
+        of the peak from ``t = 5.7``; the thesis's ``4σ`` jumps by 3e-4)."""
+        return 0.5 * self._sigma if self._truncate >= _SMOOTH_TRUNCATE else None
 
     def sample(self, rng, size) -> np.ndarray:
         """``size`` draws of the truncated normal (metres) from ``rng``."""
@@ -561,10 +583,23 @@ def noise_tables(noise: NoiseModel, step=None, *, unit=1.0) -> NoiseTables:
     params[VARIANCE_INFO] = noise.second_moment_information / unit**2 - ln_u * var
     params[INV_STEP] = 1.0 / du
     params[MODE] = EXACT_BOX if exact else GRID
+    params[CUT_STRIDE] = cut_stride(noise, dr)
     cols = work_columns(K)
     if exact:  # the stack of cells within 2Δ, and the bisection stack
         cols = max(cols, box_capacity(delta / unit), BISECTION_COLUMNS)
     return NoiseTables(du, K, np.ascontiguousarray(kern), np.ascontiguousarray(fw), params, cols)
+
+
+def cut_stride(noise: NoiseModel, step: float) -> float:
+    """Node steps between the nodes of the range kernel's window at a cut: the
+    largest power of two (at most 8) whose multiple of ``step`` is within the
+    noise's :attr:`~NoiseModel.smooth_step`; 1 where it makes no claim."""
+    smooth = noise.smooth_step
+    stride = 1
+    if smooth is not None:
+        while stride < 8 and 2 * stride * step <= smooth * (1.0 + 1e-12):
+            stride *= 2
+    return float(stride)
 
 
 def _plogp(f):
