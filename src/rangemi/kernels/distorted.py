@@ -266,13 +266,14 @@ def piece_window(u_lo, u_hi, params):
 
 
 @borrowing_jit
-def distorted_own(work, kern, params, lam, u_lo, u_hi, shift, phase):
+def distorted_own(work, kern, params, lam, u_lo, u_hi, shift, phase, cached):
     """The own density of a piece (rate ``lam``, from ``u_lo`` to its entry ``u_hi``)
     convolved with the noise, as :func:`distorted_step` computes it, into
     ``work[OWN_ROW, t]`` for the nodes ``mlo + t`` of :func:`piece_window` with
     ``t ≡ phase`` modulo ``2**shift`` (only those: ``shift = phase = 0`` gives
-    all; scratch: row ``DPHI_ROW``). For the part of a cell beyond a maximum
-    range, on the coarse nodes of :mod:`.distorted_range`."""
+    all). For the part of a cell beyond a maximum range, on the coarse nodes of
+    :mod:`.distorted_range`. Row ``DPHI_ROW`` keeps the kernel of a full bin of
+    the rate ``cached`` (``-1``: none) between calls; returns the rate it keeps."""
     dr = params[STEP]
     K = int(params[STEPS])
     n2 = 2 * K
@@ -298,8 +299,12 @@ def distorted_own(work, kern, params, lam, u_lo, u_hi, shift, phase):
     j -= 1
     nfull = j - j_lo
     if nfull > 0:
-        m0, m1, m2, m3, m4, m5, rho = _bin_moments(lam * dr, 2.0, 1.0, q5)
-        _combine(work, _E, 0, kern, 0, 0, n2, m0, m1, m2, m3, m4, m5, q5, False)
+        if lam != cached:  # the kernel of a full bin (and e^{-λ dr}) depend on the rate alone
+            m0, m1, m2, m3, m4, m5, rho = _bin_moments(lam * dr, 2.0, 1.0, q5)
+            _combine(work, _E, 0, kern, 0, 0, n2, m0, m1, m2, m3, m4, m5, q5, False)
+            work[_E, np.uint64(n2)] = rho
+            cached = lam
+        rho = work[_E, np.uint64(n2)]
         for _ in range(nfull):
             sb = j - K + 1 - mlo
             s = np.uint64(sb)
@@ -332,6 +337,7 @@ def distorted_own(work, kern, params, lam, u_lo, u_hi, shift, phase):
                 m5 * scale,
                 q5,
             )
+    return cached
 
 
 @jit(inline="always")
@@ -355,30 +361,31 @@ def _combine_every(out, row, start, kern, d0, n2, step, a0, a1, a2, a3, a4, a5, 
 
 
 @jit(inline="always")
-def distorted_nodes(st, work, wallv, params, m0, shift, count, dst, row_f, row_lf, d0, mask):
+def distorted_nodes(st, work, wallv, params, m0, shift, count, dst, row_f, row_lf, d0):
     """Copy ``f_Z`` and ``ln f_Z`` of the beam of ``st`` at the nodes
-    ``m0 + (t << shift)``, ``t < count``, into ``dst[row_f]`` and ``dst[row_lf]``
-    at columns ``(d0 + t) & mask`` (a ring; ``mask = -1``: no wrap), as
-    :func:`distorted_node` reads them (a plain strided copy where all lie in the
-    buffer)."""
+    ``m0 + (t << shift)``, ``t < count``, into ``dst[row_f, d0 + t]`` and
+    ``dst[row_lf, d0 + t]``, as :func:`distorted_node` reads them (a plain
+    strided copy where they lie in the buffer)."""
     off = int(st[_OFF])
     if st[_OPEN] != 0.0 and m0 >= off:
         # the nodes up to the highest written, then zeros
         n_in = min(count, max(0, ((int(st[_HI]) - m0) >> shift) + 1))
         src = m0 - off
+        rf = np.uint64(row_f)
+        rl = np.uint64(row_lf)
         for t in range(n_in):
             su = np.uint64(src + (t << shift))
-            du = np.uint64((d0 + t) & mask)
-            dst[row_f, du] = work[_F, su]
-            dst[row_lf, du] = work[_LF, su]
+            du = np.uint64(d0 + t)
+            dst[rf, du] = work[_F, su]
+            dst[rl, du] = work[_LF, su]
         for t in range(n_in, count):
-            du = np.uint64((d0 + t) & mask)
-            dst[row_f, du] = 0.0
-            dst[row_lf, du] = 0.0
+            du = np.uint64(d0 + t)
+            dst[rf, du] = 0.0
+            dst[rl, du] = 0.0
         return
     for t in range(count):
         f, lf = distorted_node(st, work, wallv, params, m0 + (t << shift))
-        du = np.uint64((d0 + t) & mask)
+        du = np.uint64(d0 + t)
         dst[row_f, du] = f
         dst[row_lf, du] = lf
 

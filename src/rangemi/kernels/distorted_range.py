@@ -118,8 +118,10 @@ __all__ = [
 # (_KIND) with its cut cell j and first zone cell l0
 _S, _X, _UA, _KEPT, _MOM = 0, 1, 2, 3, 4
 _SR, _SC, _PC, _PZ, _KIND, _J, _L0 = range(_MOM + MOMENTS, _MOM + MOMENTS + 7)
+# ...and how many partly free cells before a cell are not regular pieces
+_IRR = _L0 + 1
 #: Rows of each plane of the range kernel's ``work``.
-RANGE_ROWS = max(WORK_ROWS, _L0 + 1)
+RANGE_ROWS = max(WORK_ROWS, _IRR + 1)
 # what a beam needs: the unlimited MI (it stops before the cut, or an opaque
 # stretch hides the zone), 0 (only free cells in range), the zone re-run, the
 # zone replayed from kept densities (node grid), the window at the cut (box noise)
@@ -295,8 +297,13 @@ def _keep_final(st, w0, wallv, params, store, m_from, m_to, mask):
     m0 = _coarse_up(m_from, bias, shift)
     if m0 < m_to:
         count = ((m_to - m0 - 1) >> shift) + 1
-        d0 = (m0 + bias) >> shift
-        distorted_nodes(st, w0, wallv, params, m0, shift, count, store, _FIN_F, _FIN_LF, d0, mask)
+        d0 = ((m0 + bias) >> shift) & mask
+        first = min(count, mask + 1 - d0)  # up to the ring's end, then from its start
+        distorted_nodes(st, w0, wallv, params, m0, shift, first, store, _FIN_F, _FIN_LF, d0)
+        if first < count:
+            m1 = m0 + (first << shift)
+            rest = count - first
+            distorted_nodes(st, w0, wallv, params, m1, shift, rest, store, _FIN_F, _FIN_LF, 0)
 
 
 @jit(inline="always")
@@ -308,9 +315,8 @@ def _keep_behind(st, w0, wallv, params, cell, store, j, r, c0):
     bias = _bias(params, shift)
     m0 = _coarse_up(_final_edge(params, cell[_UA, j + 1]), bias, shift)
     row = _SLOT_ROW + 2 * r
-    distorted_nodes(
-        st, w0, wallv, params, m0, shift, _slot_width(params), store, row, row + 1, c0, -1
-    )
+    count = _slot_width(params)
+    distorted_nodes(st, w0, wallv, params, m0, shift, count, store, row, row + 1, c0)
     cell[_SR, j] = r
     cell[_SC, j] = c0
 
@@ -329,7 +335,9 @@ def _rerun(rate, width, kern, wallv, params, s1, w1, u_c, j, wp, l0, dimension, 
 
 
 @borrowing_jit
-def _window_cut(rate, width, kern, params, cell, w1, store, u_c, j, wp, l0, mask, dimension):
+def _window_cut(
+    rate, width, kern, params, cell, w1, store, u_c, j, wp, l0, mask, cached, dimension
+):
     """``T − S_{l0}`` (moments) from one window at the cut, on the coarse nodes.
 
     With ``F_l`` the unlimited density of the beam entering ``l0`` due to the
@@ -378,7 +386,7 @@ def _window_cut(rate, width, kern, params, cell, w1, store, u_c, j, wp, l0, mask
     Pc = Pj  # P(l0 → c), the cut
     if own:
         elo, ehi = piece_window(u1, u_c, params)
-        distorted_own(w1, kern, params, lam, u1, u_c, shift, lo - elo)
+        cached = distorted_own(w1, kern, params, lam, u1, u_c, shift, lo - elo, cached)
         Pc = Pj * math.exp(-lam * wp)
     # ---- F_{l0} and φ(F_{l0}) from the final densities, cell by cell
     k = j
@@ -392,15 +400,18 @@ def _window_cut(rate, width, kern, params, cell, w1, store, u_c, j, wp, l0, mask
             top = min(nq, (_final_edge(params, cell[_UA, k]) - lo + stride - 1) >> shift)
         Pk = cell[_PZ, k]
         lnPk = x0 - cell[_X, k]
-        r0 = (lo + bias) >> shift
-        for t in range(q, top):
-            tu = np.uint64(t)
-            r = np.uint64((r0 + t) & mask)
-            f = store[_FIN_F, r] * Pk
-            w1[_FW, tu] = f
-            w1[_GW, tu] = f * (store[_FIN_LF, r] + lnPk)
-            w1[_MW, tu] = 0.0
-        q = top
+        while q < top:  # up to the ring's end, then from its start
+            r0 = (((lo + bias) >> shift) + q) & mask
+            seg = min(top - q, mask + 1 - r0)
+            d = r0 - q
+            for t in range(q, q + seg):
+                tu = np.uint64(t)
+                r = np.uint64(d + t)
+                f = store[_FIN_F, r] * Pk
+                w1[_FW, tu] = f
+                w1[_GW, tu] = f * (store[_FIN_LF, r] + lnPk)
+                w1[_MW, tu] = 0.0
+            q += seg
     # ---- minus F_{j+1} (kept behind j) where it lives, and φ(F_{j+1})
     row = np.uint64(_SLOT_ROW + 2 * int(cell[_SR, j]))
     c0 = np.uint64(cell[_SC, j])
@@ -451,7 +462,7 @@ def _window_cut(rate, width, kern, params, cell, w1, store, u_c, j, wp, l0, mask
     M2 = (z0 * z0 * e0 - 2.0 * z0 * h * e1 + h * h * e2) * h
     # ---- minus the unlimited state beyond the cut cell, carried to l0
     B0, B1, B2, N0, N1, N2 = _beyond_cut(cell, j, l0, P1)
-    return A0 - B0, A1 - B1, A2 - B2, M0 - N0, M1 - N1, M2 - N2
+    return A0 - B0, A1 - B1, A2 - B2, M0 - N0, M1 - N1, M2 - N2, cached
 
 
 @borrowing_jit
@@ -523,6 +534,10 @@ def _plan(rate, width, n, params, cell, reach, margin, ring, span, box):
     j = n - 1  # the cell holding the cut
     l0 = n - 1  # first cell of the zone
     any_replay = False
+    cell[_IRR, 0] = 0.0
+    for i in range(n):
+        odd = rate[i] > 0.0 and width[i] > 0.0 and not regular_piece(rate[i], width[i], params)
+        cell[_IRR, i + 1] = cell[_IRR, i] + (1.0 if odd else 0.0)
     for i in range(n):
         cell[_KEPT, i] = 0.0
     for i in range(n - 1, -1, -1):
@@ -555,10 +570,8 @@ def _plan(rate, width, n, params, cell, reach, margin, ring, span, box):
         if box and l0 > i:
             cell[_KIND, i] = _BOX_CUT
             continue
-        for k in range(l0, j + 1):  # every partly free zone cell a regular piece
-            free = not (rate[k] > 0.0 and width[k] > 0.0)
-            if kind == _REPLAY and not free and not regular_piece(rate[k], width[k], params):
-                kind = _RERUN
+        if cell[_IRR, j + 1] > cell[_IRR, l0]:  # a partly free zone cell not a regular piece
+            kind = _RERUN
         cell[_KIND, i] = kind
         if kind == _REPLAY:
             cell[_KEPT, j] = 1.0
@@ -591,6 +604,7 @@ def _range_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work
     while nodes > store.shape[1]:
         nodes //= 2
     mask = nodes - 1
+    cached = -1.0  # the rate whose full-bin kernel work[1] keeps (distorted_own)
     # the length of line whose final nodes the ring holds, less the margins
     span = (nodes - 4) * params[CUT_STRIDE] * dr - 2.0 * params[STEPS] * dr - 4.0 * dr
     # ---- positions, optical depths (reset after each occupied cell), e^{-λw}
@@ -673,8 +687,8 @@ def _range_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work
                 rate, width, n, params, cell, w1, c, j, wp, l0, dimension
             )
         elif ok:
-            d0, d1, d2, n0, n1, n2 = _window_cut(
-                rate, width, kern, params, cell, w1, store, u_c, j, wp, l0, mask, dimension
+            d0, d1, d2, n0, n1, n2, cached = _window_cut(
+                rate, width, kern, params, cell, w1, store, u_c, j, wp, l0, mask, cached, dimension
             )
         if ok:
             ad, bd = _carried(P, W, L, d0, d1, d2, n0, n1, n2, params, dimension)
@@ -682,6 +696,7 @@ def _range_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work
             size = abs(mi_unl) + abs(aS) + abs(bS) + abs(ad) + abs(bd) + abs(sym)
         else:
             v = _rerun(rate, width, kern, wallv, params, s1, w1, u_c, j, wp, l0, dimension, l0 == i)
+            cached = -1.0  # the re-run used the scratch of the windows at the cut
             if l0 == i:  # the zone reaches the start: v is the truncated beam's MI
                 mi = v + sym
                 size = abs(v) + abs(sym)
