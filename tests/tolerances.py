@@ -80,10 +80,17 @@ DISTORTED_UNIFORM_RTOL = 2e-4
 #: reference to 3e-8).
 DISTORTED_EXACT_RTOL = 1e-5
 #: The range kernel's windows at the cut against its zone re-run (the same model by
-#: other quadratures: for box noise adaptive Gauss-Kronrod stopping at 1e-4 of the
-#: 7-point estimate against 1e-6; measured 1e-9 of the line's largest MI, 1e-12 for
-#: the node grid), relative to the largest |MI| of the line.
-RANGE_WINDOW_RTOL = 1e-8
+#: other quadratures), relative to the largest |MI| of the line: for box noise
+#: adaptive Gauss-Kronrod stopping at 1e-4 of the 7-point estimate against 1e-6
+#: (measured 1e-9 on one harsh line, 2.5e-8 on three).
+RANGE_WINDOW_RTOL = 1e-7
+#: ...for Gaussian noise, whose window is summed on every second node: the coarse
+#: sum sees the node-level error of the interpolated densities that the fine sum
+#: averages out (measured <= 1.1e-7 on lines with near-opaque cells just beyond
+#: the cut; the kernel itself is ~1e-5 from the definition, DISTORTED_RTOL).
+RANGE_COARSE_RTOL = 1e-6
+#: ...on every node (``CUT_STRIDE`` 1): the same node sums telescoped (measured 1e-15).
+RANGE_TELESCOPE_RTOL = 1e-12
 #: Exact uniform quadrature against a closed form (measured 1e-12..1e-14).
 CLOSED_FORM_RTOL = 1e-10
 #: The same line with a cell cut into thin pieces of its rate: the same f_Z,

@@ -11,12 +11,15 @@ from rangemi.kernels.distorted_range import (
     distorted_line_range_rerun,
     range_scratch,
 )
+from rangemi.kernels.params import CUT_STRIDE
 from rangemi.mi.distorted import distorted_beam_mutual_information, distorted_line_map
-from rangemi.mi.noise import GaussianNoise, UniformNoise, noise_tables
+from rangemi.mi.noise import GaussianNoise, UniformNoise, cut_stride, noise_tables
 from tests.reference.distorted_max_range import line_mi_range
 from tests.tolerances import (
     DISTORTED_EXACT_RTOL,
     DISTORTED_RTOL,
+    RANGE_COARSE_RTOL,
+    RANGE_TELESCOPE_RTOL,
     RANGE_WINDOW_RTOL,
     SYMMETRY_RTOL,
 )
@@ -108,35 +111,74 @@ def test_random_lines(noise, dimension):
         _check(rates, widths, noise, rtol, dimension, rng.uniform(0.3, 5.0))
 
 
-@pytest.mark.parametrize("noise", [GaussianNoise(0.25), UniformNoise(0.5)], ids=repr)
-@pytest.mark.parametrize("reach", [0.4, 1.5, 3.0, 20.0])
-def test_kept_windows_agree_with_the_zone_rerun(noise, reach):
-    """Long lines (the reference's are 7 cells): the windows at the cut from the
-    kept densities (and, for box noise, the exact window) against the zone re-run
-    with Algorithm 2's own step, with walls, opaque stretches (rate 1e3 per unit)
-    and ranges from under a cell to many cells (short ranges once took the re-run
-    for every beam: the ring had no slot to a row)."""
-    rng = np.random.default_rng(11)
-    n = 150
+def _harsh_line(seed, n=150):
+    """Free, grey, dark, near-opaque (rate 1e3 per unit) and occupied cells."""
+    rng = np.random.default_rng(seed)
     rates = rng.choice(
         [0.0, 0.1, 0.7, 4.0, 1e3, np.inf], size=n, p=[0.35, 0.2, 0.2, 0.15, 0.05, 0.05]
     )
-    widths = rng.uniform(0.2, 1.4, n)
+    return rates, rng.uniform(0.2, 1.4, n)
+
+
+def _fast_and_rerun(rates, widths, t, params, reach, dimension):
+    n = rates.size
+    out = []
+    for kernel in (distorted_line_range, distorted_line_range_rerun):
+        st, work = range_scratch(t.cols, n, params, reach)
+        got = np.empty(n)
+        kernel(rates, widths, n, dimension, 1.0, t.kern, t.wallv, params, st, work, reach, got)
+        out.append(got)
+    return out
+
+
+@pytest.mark.parametrize(
+    ("noise", "rtol"),
+    [(GaussianNoise(0.25), RANGE_COARSE_RTOL), (UniformNoise(0.5), RANGE_WINDOW_RTOL)],
+    ids=repr,
+)
+@pytest.mark.parametrize("reach", [0.4, 1.5, 3.0, 7.3, 20.0])
+def test_windows_at_the_cut_agree_with_the_zone_rerun(noise, rtol, reach):
+    """Long lines (the reference's are 7 cells): the window at the cut (from the
+    final densities, or for box noise the exact window) against the zone re-run
+    with Algorithm 2's own step, with walls, opaque stretches (rate 1e3 per unit)
+    and ranges from under a cell to many cells."""
     t = noise_tables(noise, unit=1.0)
-    for dimension in (1, 2, 3):
-        out = []
-        for kernel in (distorted_line_range, distorted_line_range_rerun):
-            st, work = range_scratch(t.cols, n, t.params, reach)
-            got = np.empty(n)
-            kernel(
-                rates, widths, n, dimension, 1.0, t.kern, t.wallv, t.params, st, work, reach, got
-            )
-            out.append(got)
-        fast, plain = out
-        assert np.isfinite(fast).all() and fast.min() >= 0.0
-        np.testing.assert_allclose(
-            fast, plain, rtol=0, atol=RANGE_WINDOW_RTOL * np.abs(plain).max()
-        )
+    for seed in (11, 2):
+        rates, widths = _harsh_line(seed)
+        for dimension in (1, 2, 3):
+            fast, plain = _fast_and_rerun(rates, widths, t, t.params, reach, dimension)
+            assert np.isfinite(fast).all() and fast.min() >= 0.0
+            np.testing.assert_allclose(fast, plain, rtol=0, atol=rtol * np.abs(plain).max())
+
+
+@pytest.mark.parametrize("sigma", [0.25, 0.6])
+@pytest.mark.parametrize("reach", [0.4, 3.0, 7.3])
+def test_the_window_on_every_node_is_the_rerun_telescoped(sigma, reach):
+    """With the window summed on every node (``CUT_STRIDE`` 1) the kernel's
+    ``T − S`` is the zone re-run's node sums telescoped: equal to rounding. A
+    slip in any term (the final densities, the density behind the cut cell, the
+    cut cell's part beyond the cut, the state beyond it) shows here undiluted."""
+    t = noise_tables(GaussianNoise(sigma), unit=1.0)
+    params = t.params.copy()
+    params[CUT_STRIDE] = 1.0
+    for seed in (11, 2, 5):
+        rates, widths = _harsh_line(seed)
+        for dimension in (1, 2, 3):
+            fast, plain = _fast_and_rerun(rates, widths, t, params, reach, dimension)
+            tol = RANGE_TELESCOPE_RTOL * np.abs(plain).max()
+            np.testing.assert_allclose(fast, plain, rtol=0, atol=tol)
+
+
+def test_cut_stride_follows_the_noise():
+    """Every second node for a 6σ Gaussian at its default step σ/4 (the node sum of
+    its smoothed densities is exact there), more for finer steps, every node where
+    the noise makes no smoothness claim (a 4σ Gaussian jumps by 3e-4; uniform)."""
+    assert cut_stride(GaussianNoise(0.1), 0.1 / 4) == 2.0
+    assert cut_stride(GaussianNoise(0.1), 0.1 / 8) == 4.0
+    assert cut_stride(GaussianNoise(0.1), 0.1 / 2) == 1.0
+    assert cut_stride(GaussianNoise(0.1, truncate=4.0), 0.1 / 4) == 1.0
+    assert cut_stride(UniformNoise(0.1), 0.1 / 64) == 1.0
+    assert noise_tables(GaussianNoise(0.1), unit=0.05).params[CUT_STRIDE] == 2.0
 
 
 def test_unlimited_reach_is_the_unlimited_kernel():

@@ -94,7 +94,6 @@ from .params import (
 from .raycast import trace2d
 
 __all__ = [
-    "DPHI_ROW",
     "MOMENTS",
     "ORDERS",
     "OWN_ROW",
@@ -233,12 +232,10 @@ def distorted_start_empty(st, work, params, u):
         st[_HI] = off - 1.0
 
 
-#: After :func:`distorted_step` over a regular piece (:func:`regular_piece`),
-#: ``work[OWN_ROW, :nn]`` holds the piece's own density convolved with the noise
-#: (``E``) and ``work[DPHI_ROW, :nn]`` its window integrand ``φ(p f_b) − φ(f_a)``,
-#: on the nodes ``piece_window(...)`` of the piece (:mod:`.distorted_range`).
+#: The row of ``work`` into which :func:`distorted_own` writes a piece's own density
+#: convolved with the noise, on the nodes ``piece_window(...)`` of the piece (after
+#: :func:`distorted_step` over a regular piece it holds that piece's, too).
 OWN_ROW = _KC
-DPHI_ROW = _E
 
 
 @jit(inline="always")
@@ -272,8 +269,9 @@ def distorted_own(work, kern, params, lam, u_lo, u_hi, shift, phase, cached):
     ``work[OWN_ROW, t]`` for the nodes ``mlo + t`` of :func:`piece_window` with
     ``t ≡ phase`` modulo ``2**shift`` (only those: ``shift = phase = 0`` gives
     all). For the part of a cell beyond a maximum range, on the coarse nodes of
-    :mod:`.distorted_range`. Row ``DPHI_ROW`` keeps the kernel of a full bin of
-    the rate ``cached`` (``-1``: none) between calls; returns the rate it keeps."""
+    :mod:`.distorted_range`. Its scratch row (the other row it writes) keeps the
+    kernel of a full bin of the rate ``cached`` (``-1``: none) between calls;
+    returns the rate it keeps."""
     dr = params[STEP]
     K = int(params[STEPS])
     n2 = 2 * K

@@ -44,14 +44,17 @@ cell's entry (Lemma 3.6). For the beam starting at cell ``i`` with its cut at
 Cost: ``T − S_{l0}`` without re-running the zone (what the re-run,
 :func:`distorted_line_range_rerun`, spends ~5 unlimited steps per beam on):
 
-* node grid (:func:`_window_cut`): on a fixed node set the zone's offsets
-  telescope, so ``T − S_{l0}`` is the node sums of ``φ(f^c_{l0})`` on the ``2K``
-  nodes of the cut's window (the one integral taken anew, ``f^c`` from the zone
-  cells' kept own densities) minus the zone's unlimited offsets below
-  ``c + Δ`` and the state beyond the cut cell. The unlimited pass keeps, for
-  the cells of zones only (:func:`_plan` finds them from the line before the
-  pass), each window's own density and its *cumulative* node sums
-  (:func:`_keep`): a zone takes a cell's offsets below its cut as one entry;
+* node grid (:func:`_window_cut`): with ``F_l`` the unlimited density of the
+  beam entering ``l0`` due to the cells from ``l`` on and ``B`` the unlimited
+  state beyond the cut cell carried to ``l0``, ``T − S_{l0} = ∫ z^k g − B`` with
+  ``g = φ(F_{l0}) − φ(f^c) − φ(F_{j+1})``, which vanishes outside
+  ``(c − Δ, s_{j+1} + Δ)``: one window. ``F_{l0}`` there is a multiple of the
+  unlimited pass's *final* densities (copied once per node into a ring,
+  :func:`_keep_final`), ``F_{j+1}`` of the density kept just before the pass
+  steps the cut cell (:func:`_keep_behind`; :func:`_plan` marks those cells),
+  and ``f^c = F_{l0} − F_{j+1} − P_c E`` (``E`` the cut cell's part beyond the
+  cut, convolved afresh). Summed on every node this is the re-run's node sums
+  telescoped; for smooth noise on every ``params[CUT_STRIDE]``-th node;
 * box noise (:func:`.box_cut.box_cut`): with ``f = g + b + h`` (in range, the
   rest of the cut cell, beyond it), ``T − S_{l0}`` is minus the state beyond
   the cut cell plus ``∫ z^k [φ(f) − φ(g) − φ(h)]`` over ``[c − Δ, c + e + Δ]``,
