@@ -129,6 +129,9 @@ RANGE_ROWS = max(WORK_ROWS, _IRR + 1)
 # stretch hides the zone), 0 (only free cells in range), the zone re-run, the
 # zone replayed from kept densities (node grid), the window at the cut (box noise)
 _UNLIMITED, _NOTHING, _RERUN, _REPLAY, _BOX_CUT = 0.0, 1.0, 2.0, 3.0, 4.0
+# cell[_KEPT]: in a replayed zone (its final nodes are kept), and the cut cell of a
+# replayed beam (the density behind it is kept too)
+_ZONE, _CUT = 1.0, 2.0
 #: Round-off bound (relative to the terms it is the difference of) within which
 #: a range-limited MI is 0, as for :data:`.distorted.ROUNDING`.
 _ROUNDING = 1e-12
@@ -529,7 +532,8 @@ def _plan(rate, width, n, params, cell, reach, margin, ring, span, box):
     """What each start cell's beam needs (``cell[_KIND]``, with its cut cell and
     first zone cell in ``cell[_J]``, ``cell[_L0]``), and behind which cells the
     unlimited pass keeps the density (``cell[_KEPT]``: the cut cells of replayed
-    beams). From the positions and optical depths alone, before the pass;
+    beams) and which cells' final nodes (the cells of replayed zones). From the
+    positions and optical depths alone, before the pass;
     ``span``: the length the ring of final densities holds; ``box``: beams whose
     zone does not reach the start take the window at the cut
     (:func:`.box_cut.box_cut`). Returns whether any beam is replayed."""
@@ -537,6 +541,7 @@ def _plan(rate, width, n, params, cell, reach, margin, ring, span, box):
     j = n - 1  # the cell holding the cut
     l0 = n - 1  # first cell of the zone
     any_replay = False
+    low = n  # lowest cell marked as a zone cell so far
     cell[_IRR, 0] = 0.0
     for i in range(n):
         odd = rate[i] > 0.0 and width[i] > 0.0 and not regular_piece(rate[i], width[i], params)
@@ -577,7 +582,10 @@ def _plan(rate, width, n, params, cell, reach, margin, ring, span, box):
             kind = _RERUN
         cell[_KIND, i] = kind
         if kind == _REPLAY:
-            cell[_KEPT, j] = 1.0
+            for k in range(min(j, low - 1), l0 - 1, -1):
+                cell[_KEPT, k] = _ZONE
+            low = min(low, l0)
+            cell[_KEPT, j] = _CUT
             any_replay = True
     return any_replay
 
@@ -627,21 +635,22 @@ def _range_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work
     if keep:
         for i in range(n):
             lam = rate[i]
-            cell[_PC, i] = math.exp(-lam * width[i]) if lam > 0.0 and width[i] > 0.0 else 1.0
+            if cell[_KEPT, i] != 0.0:
+                cell[_PC, i] = math.exp(-lam * width[i]) if lam > 0.0 and width[i] > 0.0 else 1.0
     distorted_start(s0, w0, wallv, params)
     cell[_UA, n] = distorted_position(s0)
     for k in range(MOMENTS):
         cell[_MOM + k, n] = s0[k]
     for i in range(n - 1, -1, -1):
         # ---- the unlimited line, one cell further: its moments, frame, final nodes
-        if keep and cell[_KEPT, i] != 0.0:  # a cut cell: the density behind it
+        if keep and cell[_KEPT, i] == _CUT:  # a cut cell: the density behind it
             slot, sr, sc = _next_slot(slot, sr, sc, ring, per_row, sw)
             _keep_behind(s0, w0, wallv, params, cell, store, i, sr, sc)
         mi_unl = distorted_step(s0, w0, kern, wallv, params, rate[i], width[i], dimension)
         for k in range(MOMENTS):
             cell[_MOM + k, i] = s0[k]
         cell[_UA, i] = distorted_position(s0)
-        if keep:
+        if keep and cell[_KEPT, i] != 0.0:  # a zone cell: the nodes it finalises
             m_from = _final_edge(params, cell[_UA, i + 1])
             m_to = _final_edge(params, cell[_UA, i])
             _keep_final(s0, w0, wallv, params, store, m_from, m_to, mask)
