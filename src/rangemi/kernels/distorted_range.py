@@ -356,12 +356,13 @@ def _window_cut(
     ``(c − Δ, s_{j+1} + Δ)`` (below, ``f^c = F_{l0}`` and ``F_{j+1} = 0``; above,
     ``f^c = 0`` and ``F_{l0} = F_{j+1}``), smoothly, and it is smooth between
     (all three are densities convolved with the noise), so its node sum on every
-    ``CUT_STRIDE``-th node is exact to rounding for smooth noise. There
+    ``CUT_STRIDE``-th node is as good as on every node for smooth noise. There
     ``F_{l0}`` is ``P(l0 → l)`` times the final density ``f_l`` of the cell
     ``l`` that finalised the node (the ring of final densities), ``F_{j+1}`` is
     ``P(l0 → j+1)`` times the kept density behind ``j``, and
     ``f^c = F_{l0} − F_{j+1} − P_c E``: no window of the zone is revisited, and
-    one logarithm per coarse node is new.
+    one logarithm per coarse node is new. Also returned: the rate whose full-bin
+    kernel ``w1`` keeps, and the survival ``P(l0 → c)`` to the cut.
     """
     dr = params[STEP]
     inv_dr = params[INV_STEP]
@@ -389,11 +390,13 @@ def _window_cut(
     own = lam > 0.0 and width[j] > 0.0 and wp < width[j]
     elo = 1
     ehi = 0
-    Pc = Pj  # P(l0 → c), the cut
+    Pc = Pj  # P(l0 → c), the cut, where the cut cell's part beyond it is convolved
+    p_cut = P1 if wp == width[j] else Pj  # P(l0 → c) (a free cut cell: P_j)
     if own:
         elo, ehi = piece_window(u1, u_c, params)
         cached = distorted_own(w1, kern, params, lam, u1, u_c, shift, lo - elo, cached)
         Pc = Pj * math.exp(-lam * wp)
+        p_cut = Pc
     # ---- F_{l0} and φ(F_{l0}) from the final densities, cell by cell
     k = j
     q = 0
@@ -468,7 +471,7 @@ def _window_cut(
     M2 = (z0 * z0 * e0 - 2.0 * z0 * h * e1 + h * h * e2) * h
     # ---- minus the unlimited state beyond the cut cell, carried to l0
     B0, B1, B2, N0, N1, N2 = _beyond_cut(cell, j, l0, P1)
-    return A0 - B0, A1 - B1, A2 - B2, M0 - N0, M1 - N1, M2 - N2, cached
+    return A0 - B0, A1 - B1, A2 - B2, M0 - N0, M1 - N1, M2 - N2, cached, p_cut
 
 
 @borrowing_jit
@@ -671,7 +674,6 @@ def _range_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work
         xc = cell[_X, j] - cell[_X, i]
         if rate[j] > 0.0:
             xc += rate[j] * wp
-        sym = math.exp(-xc) * xc * vol  # −P ln P r_max^(n−1)
         L = cell[_X, l0] - cell[_X, i]
         P = math.exp(-L)
         if l0 > i and P == 0.0:  # an opaque stretch hides the zone
@@ -694,14 +696,17 @@ def _range_line(rate, width, n, dimension, dtheta, kern, wallv, params, st, work
         )
         ok = kind == _REPLAY
         d0 = d1 = d2 = n0 = n1 = n2 = 0.0
+        p_cut = -1.0  # P(l0 → c) where the window at the cut gives it
         if kind == _BOX_CUT:
             d0, d1, d2, n0, n1, n2, ok = _box_window(
                 rate, width, n, params, cell, w1, c, j, wp, l0, dimension
             )
         elif ok:
-            d0, d1, d2, n0, n1, n2, cached = _window_cut(
+            d0, d1, d2, n0, n1, n2, cached, p_cut = _window_cut(
                 rate, width, kern, params, cell, w1, store, u_c, j, wp, l0, mask, cached, dimension
             )
+        # the symbol's −P ln P r_max^(n−1), P = P(i → c) = P(i → l0) P(l0 → c)
+        sym = (P * p_cut if p_cut >= 0.0 else math.exp(-xc)) * xc * vol
         if ok:
             ad, bd = _carried(P, W, L, d0, d1, d2, n0, n1, n2, params, dimension)
             mi = mi_unl + (ad - bd) + sym
