@@ -114,9 +114,9 @@ __all__ = [
 
 # rows of work[2] (one column per cell boundary of the line, beam order):
 # distance from the line's start, optical depth since the last occupied cell,
-# the unlimited pass's node frame and whether the density behind a cell is to be
-# kept (the cut cell of a replayed beam), the unlimited moments after each cell;
-# where a kept density lies in the slots (row, column), a cell's e^{-λw},
+# the unlimited pass's node frame and what the pass keeps of a cell (_ZONE, _CUT
+# below), the unlimited moments after each cell; where the density kept behind a
+# cut cell lies in the slots (row pair, column), a cell's e^{-λw},
 # P(l0 → l) of the zone being replayed; and, per start cell, what its beam needs
 # (_KIND) with its cut cell j and first zone cell l0
 _S, _X, _UA, _KEPT, _MOM = 0, 1, 2, 3, 4
@@ -145,8 +145,8 @@ _AT_CUT = 1e-12
 # unlimited pass and their logs (a node is final once no nearer cell's window
 # reaches it: ``f_l`` of the cell l that finalised it), a ring over the coarse
 # nodes (every CUT_STRIDE-th); rows from _SLOT_ROW on: slots of the density
-# behind each kept cut cell (f and ln f of the beam beyond it, on the coarse
-# nodes from its far boundary's window up), packed along the rows
+# behind each kept cut cell (f and ln f of the beam beyond it, in a pair of rows,
+# on the coarse nodes from its far boundary's window up), packed along the rows
 _FW, _GW, _MW, _LFC = 0, 1, 4, WORK_ROWS - 1
 _FIN_F, _FIN_LF, _SLOT_ROW = 0, 1, 2
 # node indices are >= -K - 8 in every frame; the bias makes them >= 0 for the ring
