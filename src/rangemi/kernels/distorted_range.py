@@ -217,8 +217,12 @@ def _final_nodes(params, reach):
 @jit(inline="always")
 def range_columns(cols, n, params, reach):
     """Columns of the range kernel's ``work`` for lines of up to ``n`` cells,
-    ``cols`` those of :func:`.distorted.distorted_line`'s scratch."""
+    ``cols`` those of :func:`.distorted.distorted_line`'s scratch. A range longer
+    than such a line of unit cells (``1.74 n`` in 3-D) needs no more room: the
+    kernel re-runs the zone of any beam its ring cannot hold (wider cells)."""
     c = max(cols, n + 2)
+    if reach < math.inf:
+        reach = min(reach, 1.74 * n + 2.0)
     ring = _ring(params, reach)
     if ring > 0:
         pairs = (RANGE_ROWS - _SLOT_ROW) // 2
