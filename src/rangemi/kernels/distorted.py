@@ -344,18 +344,23 @@ def _combine_every(out, row, start, kern, d0, n2, step, a0, a1, a2, a3, a4, a5, 
     s = np.uint64(start)
     r = np.uint64(row)
     k = np.uint64(4) if quintic else np.uint64(0)
-    one = np.uint64(1)
     for d in range(d0, n2, step):
         du = np.uint64(d)
-        v = (
-            a0 * kern[k, du]
-            + a1 * kern[k + one, du]
-            + a2 * kern[k + np.uint64(2), du]
-            + a3 * kern[k + np.uint64(3), du]
-        )
-        if quintic:
-            v += a4 * kern[k + np.uint64(4), du] + a5 * kern[k + np.uint64(5), du]
-        out[r, s + du] += v
+        out[r, s + du] += _taps(kern, k, du, a0, a1, a2, a3, a4, a5, quintic)
+
+
+@jit(inline="always")
+def _taps(kern, k, du, a0, a1, a2, a3, a4, a5, quintic):
+    """``Σ_q a_q kern[k + q, du]`` over ``q < 6`` (``quintic``) or ``q < 4``."""
+    v = (
+        a0 * kern[k, du]
+        + a1 * kern[k + np.uint64(1), du]
+        + a2 * kern[k + np.uint64(2), du]
+        + a3 * kern[k + np.uint64(3), du]
+    )
+    if quintic:
+        v = v + a4 * kern[k + np.uint64(4), du] + a5 * kern[k + np.uint64(5), du]
+    return v
 
 
 @jit(inline="always")
@@ -502,19 +507,11 @@ def _combine(out, row, start, kern, krow, d0, n2, a0, a1, a2, a3, a4, a5, quinti
     s = np.uint64(start)
     r = np.uint64(row)
     k = np.uint64(krow)
-    one = np.uint64(1)
     if quintic:
         k4 = k + np.uint64(4)
         for d in range(d0, n2):
             du = np.uint64(d)
-            v = (
-                a0 * kern[k4, du]
-                + a1 * kern[k4 + one, du]
-                + a2 * kern[k4 + np.uint64(2), du]
-                + a3 * kern[k4 + np.uint64(3), du]
-                + a4 * kern[k4 + np.uint64(4), du]
-                + a5 * kern[k4 + np.uint64(5), du]
-            )
+            v = _taps(kern, k4, du, a0, a1, a2, a3, a4, a5, True)
             if accumulate:
                 out[r, s + du] += v
             else:
@@ -522,12 +519,7 @@ def _combine(out, row, start, kern, krow, d0, n2, a0, a1, a2, a3, a4, a5, quinti
     else:
         for d in range(d0, n2):
             du = np.uint64(d)
-            v = (
-                a0 * kern[k, du]
-                + a1 * kern[k + one, du]
-                + a2 * kern[k + np.uint64(2), du]
-                + a3 * kern[k + np.uint64(3), du]
-            )
+            v = _taps(kern, k, du, a0, a1, a2, a3, 0.0, 0.0, False)
             if accumulate:
                 out[r, s + du] += v
             else:
